@@ -1,0 +1,3 @@
+# Virtual plant: equations (model/) apart from integration (solver/, the only code that includes SUNDIALS).
+add_subdirectory(model)
+add_subdirectory(solver)

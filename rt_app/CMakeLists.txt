@@ -1,0 +1,14 @@
+# Start-up configuration helpers (non-RT).
+add_library(svoc_config STATIC config/config_reader.cpp)
+target_include_directories(svoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(svoc_config PUBLIC tomlplusplus::tomlplusplus)
+svoc_target_options(svoc_config)
+
+add_subdirectory(control)
+
+# Loader of the controller's section of the parameter table.
+add_library(svoc_controller_config STATIC config/controller_config.cpp)
+target_link_libraries(svoc_controller_config PUBLIC svoc_config svoc_control)
+svoc_target_options(svoc_controller_config)
+
+add_subdirectory(app)

@@ -1,0 +1,1 @@
+# Executables (wiring + main) come here: svoc-sim (offline simulator), later svoc-rt.

@@ -1,0 +1,215 @@
+#include "config/config_reader.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace svoc::config {
+namespace {
+
+std::string Describe(const toml::node& node) {
+  std::ostringstream os;
+  if (node.is_string()) {
+    os << '"' << node.as_string()->get() << '"';
+  } else if (node.is_table()) {
+    os << "a table";
+  } else if (node.is_array()) {
+    os << "an array";
+  } else if (auto f = node.as_floating_point()) {
+    os << f->get();
+  } else if (auto i = node.as_integer()) {
+    os << i->get();
+  } else if (auto b = node.as_boolean()) {
+    os << (b->get() ? "true" : "false");
+  } else {
+    os << "a " << node.type() << " value";
+  }
+  return os.str();
+}
+
+std::string Range(double lo, double hi, std::string_view unit) {
+  std::ostringstream os;
+  os << "[" << lo << ", " << hi << "]";
+  if (!unit.empty()) os << " " << unit;
+  return os.str();
+}
+
+}  // namespace
+
+toml::table ParseFile(const std::string& path) {
+  try {
+    return toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+       << e.description();
+    throw ConfigError(os.str());
+  }
+}
+
+toml::table ParseString(std::string_view text, const std::string& name) {
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+       << e.description();
+    throw ConfigError(os.str());
+  }
+}
+
+TableReader::TableReader(const toml::table& table, std::string file, std::string prefix)
+    : table_(&table), file_(std::move(file)), prefix_(std::move(prefix)) {}
+
+std::string TableReader::Key(std::string_view key) const {
+  return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key);
+}
+
+std::string TableReader::Where(const toml::node* node) const {
+  std::ostringstream os;
+  os << file_;
+  const toml::source_region& src = node ? node->source() : table_->source();
+  if (src.begin.line > 0) os << ":" << src.begin.line << ":" << src.begin.column;
+  return os.str();
+}
+
+void TableReader::Fail(std::string_view key, const std::string& problem) const {
+  const toml::node* node = table_->get(key);
+  throw ConfigError(Where(node) + ": " + Key(key) + ": " + problem);
+}
+
+const toml::node* TableReader::Get(std::string_view key, bool required, std::string_view expected) {
+  used_.emplace(key);
+  const toml::node* node = table_->get(key);
+  if (node == nullptr && required) {
+    throw ConfigError(Where(nullptr) + ": " + Key(key) + ": missing (expected " +
+                      std::string(expected) + ")");
+  }
+  return node;
+}
+
+bool TableReader::Has(std::string_view key) const { return table_->contains(key); }
+
+double TableReader::Number(std::string_view key, double lo, double hi, std::string_view unit) {
+  const std::string expected = "a number in " + Range(lo, hi, unit);
+  const toml::node* node = Get(key, true, expected);
+  double v = 0.0;
+  if (auto f = node->as_floating_point()) {
+    v = f->get();
+  } else if (auto i = node->as_integer()) {
+    v = static_cast<double>(i->get());
+  } else {
+    Fail(key, Describe(*node) + " is not a number (expected " + expected + ")");
+  }
+  if (!std::isfinite(v)) Fail(key, Describe(*node) + " is not finite (expected " + expected + ")");
+  if (v < lo || v > hi) Fail(key, Describe(*node) + " is out of range " + Range(lo, hi, unit));
+  return v;
+}
+
+double TableReader::NumberOr(std::string_view key, double fallback, double lo, double hi,
+                             std::string_view unit) {
+  if (!Has(key)) {
+    used_.emplace(key);
+    return fallback;
+  }
+  return Number(key, lo, hi, unit);
+}
+
+std::int64_t TableReader::Integer(std::string_view key, std::int64_t lo, std::int64_t hi) {
+  const std::string expected =
+      "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  const toml::node* node = Get(key, true, expected);
+  auto i = node->as_integer();
+  if (!i) Fail(key, Describe(*node) + " is not an integer (expected " + expected + ")");
+  const std::int64_t v = i->get();
+  if (v < lo || v > hi) Fail(key, Describe(*node) + " is out of range (expected " + expected + ")");
+  return v;
+}
+
+std::int64_t TableReader::IntegerOr(std::string_view key, std::int64_t fallback, std::int64_t lo,
+                                    std::int64_t hi) {
+  if (!Has(key)) {
+    used_.emplace(key);
+    return fallback;
+  }
+  return Integer(key, lo, hi);
+}
+
+bool TableReader::Bool(std::string_view key) {
+  const toml::node* node = Get(key, true, "true or false");
+  auto b = node->as_boolean();
+  if (!b) Fail(key, Describe(*node) + " is not a boolean (expected true or false)");
+  return b->get();
+}
+
+bool TableReader::BoolOr(std::string_view key, bool fallback) {
+  if (!Has(key)) {
+    used_.emplace(key);
+    return fallback;
+  }
+  return Bool(key);
+}
+
+std::string TableReader::String(std::string_view key, std::initializer_list<std::string_view> allowed) {
+  std::string expected = "a string";
+  if (allowed.size() > 0) {
+    expected = "one of";
+    for (auto a : allowed) expected += " \"" + std::string(a) + "\"";
+  }
+  const toml::node* node = Get(key, true, expected);
+  auto s = node->as_string();
+  if (!s) Fail(key, Describe(*node) + " is not a string (expected " + expected + ")");
+  std::string v = s->get();
+  if (allowed.size() > 0) {
+    bool ok = false;
+    for (auto a : allowed) ok = ok || (a == v);
+    if (!ok) Fail(key, "\"" + v + "\" is not allowed (expected " + expected + ")");
+  }
+  return v;
+}
+
+std::string TableReader::StringOr(std::string_view key, std::string fallback,
+                                  std::initializer_list<std::string_view> allowed) {
+  if (!Has(key)) {
+    used_.emplace(key);
+    return fallback;
+  }
+  return String(key, allowed);
+}
+
+TableReader TableReader::Table(std::string_view key) {
+  const toml::node* node = Get(key, true, "a table");
+  auto t = node->as_table();
+  if (!t) Fail(key, Describe(*node) + " is not a table");
+  return TableReader(*t, file_, Key(key));
+}
+
+std::vector<TableReader> TableReader::TableArray(std::string_view key, bool allow_empty) {
+  std::vector<TableReader> out;
+  if (!Has(key)) {
+    used_.emplace(key);
+    if (!allow_empty) Fail(key, "missing (expected an array of tables, [[" + Key(key) + "]])");
+    return out;
+  }
+  const toml::node* node = Get(key, true, "an array of tables");
+  auto arr = node->as_array();
+  if (!arr) Fail(key, Describe(*node) + " is not an array of tables ([[" + Key(key) + "]])");
+  std::size_t idx = 0;
+  for (const toml::node& elem : *arr) {
+    auto t = elem.as_table();
+    if (!t) Fail(key, "element " + std::to_string(idx) + " is not a table");
+    out.emplace_back(*t, file_, Key(key) + "[" + std::to_string(idx) + "]");
+    ++idx;
+  }
+  if (out.empty() && !allow_empty) Fail(key, "is empty (expected at least one entry)");
+  return out;
+}
+
+void TableReader::Finish() const {
+  for (const auto& [k, v] : *table_) {
+    if (used_.find(k.str()) == used_.end()) {
+      throw ConfigError(Where(&v) + ": " + Key(k.str()) + ": unknown key (misspelt?)");
+    }
+  }
+}
+
+}  // namespace svoc::config

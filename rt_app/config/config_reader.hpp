@@ -1,0 +1,70 @@
+// Typed, range-checked reading of TOML tables with errors that name the file, line, key, value and
+// the allowed range. Used at start-up only (NOT real-time safe: allocates and throws).
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+namespace svoc::config {
+
+// Thrown for any problem in a configuration or scenario file. what() is a complete, human-readable
+// message: "<file>:<line>:<col>: <key>: <problem>".
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses a TOML file, converting toml++ parse errors into ConfigError with file and line.
+toml::table ParseFile(const std::string& path);
+// Parses TOML text (for tests and embedded defaults); `name` stands in for the file name in errors.
+toml::table ParseString(std::string_view text, const std::string& name);
+
+// Reads one table. Every key read is remembered so Finish() can reject unknown (misspelt) keys.
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string file, std::string prefix = "");
+
+  // A required finite number in [lo, hi]; `unit` is shown in errors ("V", "A/V", "s").
+  double Number(std::string_view key, double lo, double hi, std::string_view unit);
+  // Optional number: returns `fallback` when the key is absent.
+  double NumberOr(std::string_view key, double fallback, double lo, double hi, std::string_view unit);
+  std::int64_t Integer(std::string_view key, std::int64_t lo, std::int64_t hi);
+  std::int64_t IntegerOr(std::string_view key, std::int64_t fallback, std::int64_t lo, std::int64_t hi);
+  bool Bool(std::string_view key);
+  bool BoolOr(std::string_view key, bool fallback);
+  // A required string that must be one of `allowed` (if non-empty).
+  std::string String(std::string_view key, std::initializer_list<std::string_view> allowed = {});
+  std::string StringOr(std::string_view key, std::string fallback,
+                       std::initializer_list<std::string_view> allowed = {});
+  bool Has(std::string_view key) const;
+  // A required sub-table.
+  TableReader Table(std::string_view key);
+  // A required array of tables (may be empty if `allow_empty`).
+  std::vector<TableReader> TableArray(std::string_view key, bool allow_empty = true);
+  // Throws if the table holds a key that was never read.
+  void Finish() const;
+
+  // Error helpers, for checks that span several keys.
+  [[noreturn]] void Fail(std::string_view key, const std::string& problem) const;
+  const std::string& prefix() const { return prefix_; }
+  const std::string& file() const { return file_; }
+
+ private:
+  const toml::node* Get(std::string_view key, bool required, std::string_view expected);
+  std::string Where(const toml::node* node) const;
+  std::string Key(std::string_view key) const;
+
+  const toml::table* table_;
+  std::string file_;
+  std::string prefix_;
+  std::set<std::string, std::less<>> used_;
+};
+
+}  // namespace svoc::config

@@ -1,0 +1,66 @@
+#include "config/controller_config.hpp"
+
+#include <cmath>
+
+namespace svoc::config {
+
+control::ControllerParams LoadControllerParams(TableReader& t) {
+  control::ControllerParams p;
+  p.v_n_rms = t.Number("v_n_rms", 1.0, 1000.0, "V rms");
+  p.f_n_hz = t.Number("f_n_hz", 40.0, 70.0, "Hz");
+  p.ts_s = t.Number("ts_s", 1e-6, 1e-3, "s");
+  p.s_rated_va = t.Number("s_rated_va", 1.0, 1e6, "VA");
+  p.ramp_w_per_s = t.Number("ramp_w_per_s", 1.0, 1e7, "W/s");
+  p.sync_s = t.Number("sync_s", 0.0, 10.0, "s");
+
+  TableReader o = t.Table("oscillator");
+  p.osc.xi = o.Number("xi", 1e-9, 10.0, "1/(V^2 s)");
+  p.osc.k_v = o.Number("k_v", 1e-3, 1e3, "V/V");
+  p.osc.k_i = o.Number("k_i", 1e-3, 1e3, "A/A");
+  p.osc.c_f = o.Number("c_f", 1e-6, 1e3, "F");
+  o.Finish();
+
+  TableReader q = t.Table("qsg");
+  p.qsg.k = q.Number("k", 0.1, 5.0, "1");
+  p.qsg.k_dc = q.Number("k_dc", 0.01, 5.0, "1");
+  p.qsg.retune_hz = q.Number("retune_hz", 1e-4, 1.0, "Hz");
+  q.Finish();
+
+  TableReader l = t.Table("loop");
+  p.loop.kp_v = l.Number("kp_v", 0.0, 10.0, "A/V");
+  p.loop.ki_v = l.Number("ki_v", 0.0, 1e5, "A/(V s)");
+  p.loop.ki_v_rotation_deg = l.Number("ki_v_rotation_deg", -90.0, 90.0, "deg");
+  p.loop.k_aw = l.Number("k_aw", 0.0, 1e5, "1/s");
+  p.loop.c_ff_f = l.Number("c_ff_f", 0.0, 1e-3, "F");
+  p.loop.kp_i = l.Number("kp_i", 0.1, 100.0, "V/A");
+  p.loop.i_max_rms_a = l.Number("i_max_rms_a", 0.1, 1000.0, "A rms");
+  l.Finish();
+
+  TableReader f = t.Table("fault");
+  p.fault.detect_pu = f.Number("detect_pu", 0.01, 0.95, "pu");
+  p.fault.release_pu = f.Number("release_pu", 0.02, 1.0, "pu");
+  p.fault.detect_s = f.Number("detect_s", 0.0, 1.0, "s");
+  p.fault.release_s = f.Number("release_s", 0.0, 10.0, "s");
+  if (p.fault.release_pu <= p.fault.detect_pu) {
+    f.Fail("release_pu", "must be greater than detect_pu = " + std::to_string(p.fault.detect_pu) +
+                             " (hysteresis), got " + std::to_string(p.fault.release_pu));
+  }
+  f.Finish();
+
+  // Cross-checks that single keys cannot express.
+  if (p.loop.k_aw * p.ts_s >= 1.0) {
+    l.Fail("k_aw", "k_aw * ts_s must be < 1 for a stable discrete anti-windup (k_aw <= " +
+                       std::to_string(1.0 / p.ts_s) + " 1/s)");
+  }
+  t.Finish();
+  return p;
+}
+
+control::ControllerParams LoadControllerParamsFromFile(const std::string& path) {
+  const toml::table root = ParseFile(path);
+  TableReader r(root, path);
+  TableReader c = r.Table("controller");
+  return LoadControllerParams(c);
+}
+
+}  // namespace svoc::config

@@ -1,0 +1,90 @@
+// The controllers behind one interface: the S-VOC of the paper (with or without the feedback
+// estimator) and the baseline "existing VOC" of Fig. 1(b) / Fig. 6.
+//
+// Step(inputs, outputs) runs one Ts sample: measurements in, inverter leg-voltage references out.
+// Conventions: types.hpp. Parameters: params.hpp (loaded from config/svoc.toml).
+//
+// Inputs (ControllerInputs): PCC (capacitor) voltage v_pcc_v (V), inverter (bridge-side inductor)
+// current i_inv_a (A, positive out of the inverter), grid-emulator voltage v_grid_v (V, telemetry
+// only), dc-link voltage v_dc_v (V, total of both halves), sample counter and time.
+// Outputs (ControllerOutputs): leg-voltage reference w.r.t. the dc midpoint v_inv_ref_v (V), the
+// same as modulation index in [-1, 1] (v_inv_ref / (v_dc/2)), and gates_enabled.
+//
+// Modes: after construction or Reset() the controller is SYNCHRONISING for sync_s: gates off, the
+// quadrature generators lock onto the PCC voltage; then the positive-sequence oscillator starts on
+// the PCC's positive-sequence phasor at nominal amplitude, the integrators start at zero, the applied
+// setpoint ramps from zero to the target, and the controller is RUNNING with gates on.
+// Non-finite measurements or a dc link below 10 % of nominal put the outputs in the safe state
+// (gates off, zero reference) for that sample and count it (`bad_input_samples`).
+//
+// Real-time safety: Step(), SetSetpoint(), telemetry() are noexcept and allocation-free;
+// MakeController() (construction) is not.
+#pragma once
+
+#include <memory>
+
+#include "control/fault_detector.hpp"
+#include "control/feedback_estimator.hpp"
+#include "control/nested_loop.hpp"
+#include "control/params.hpp"
+#include "control/qsg.hpp"
+#include "control/setpoints.hpp"
+#include "control/svoc_reference.hpp"
+
+namespace svoc::control {
+
+enum class ControllerKind : std::uint8_t { kSvoc = 0, kSvocNoEstimator = 1, kBaseline = 2 };
+enum class ControllerMode : std::uint8_t { kSynchronising = 0, kRunning = 1 };
+
+// "svoc", "svoc-noest", "baseline"; false if unknown.
+bool ParseControllerKind(std::string_view name, ControllerKind* out) noexcept;
+const char* ControllerKindName(ControllerKind k) noexcept;
+
+struct ControllerInputs {
+  std::uint64_t sample = 0;  // sample counter of the measurement
+  double t_s = 0.0;          // sample time, s
+  Abc v_pcc_v{};             // PCC / capacitor voltage, V
+  Abc i_inv_a{};             // inverter-side inductor current, A
+  Abc v_grid_v{};            // grid-emulator voltage, V
+  double v_dc_v = 0.0;       // total dc-link voltage, V
+};
+
+struct ControllerOutputs {
+  Abc v_inv_ref_v{};         // leg-voltage reference w.r.t. the dc midpoint, V
+  Abc modulation{};          // v_inv_ref / (v_dc / 2), in [-1, 1]
+  bool gates_enabled = false;
+};
+
+struct Telemetry {
+  ControllerMode mode = ControllerMode::kSynchronising;
+  double freq_hz = 0.0;                 // frequency of the positive-sequence oscillator
+  AbcZ v_ref{};                         // v*_x (analytic, V peak)
+  Sequences v_seq{};                    // oscillator outputs (phase a of each sequence, V peak)
+  Sequences i_fb_seq{};                 // feedback c+, c-, c0 (A peak)
+  Abc p_w{}, q_var{};                   // per-phase P, Q at the PCC from the QSG (W, var)
+  Abc v_pcc_rms_v{}, i_inv_rms_a{};     // per-phase amplitudes from the QSG, rms
+  Abc i_ref_a{};                        // instantaneous current reference
+  Abc i_ref_dq_pk_a{};                  // |limited sync-frame current reference|, A peak
+  std::array<bool, 3> limiting{};       // current limiter active
+  std::array<bool, 3> faulty{};         // fault detector flags
+  EstimatorMode estimator = EstimatorMode::kOff;
+  PowerSetpoint setpoint_target{}, setpoint_applied{};
+  std::uint64_t bad_input_samples = 0;
+  std::uint64_t rejected_setpoints = 0;
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual void Step(const ControllerInputs& in, ControllerOutputs* out) noexcept = 0;
+  // Validates and (if valid) sets the target; the applied value ramps to it. Invalid: nothing changes.
+  virtual SetpointCheck SetSetpoint(const PowerSetpoint& sp) noexcept = 0;
+  virtual const Telemetry& telemetry() const noexcept = 0;
+  virtual void Reset() noexcept = 0;
+  virtual ControllerKind kind() const noexcept = 0;
+};
+
+// Builds a controller (NOT real-time safe: allocates once; nothing allocates afterwards).
+std::unique_ptr<Controller> MakeController(ControllerKind kind, const ControllerParams& p);
+
+}  // namespace svoc::control

@@ -1,0 +1,72 @@
+// Andronov-Hopf virtual oscillator, the building block of the S-VOC (eqs. 1-10).
+//
+// State w = w_alpha + j w_beta (V peak). Continuous-time model, turning COUNTER-clockwise (NOTES 1:
+// the printed (1)-(2) turn clockwise; with their current-feedback signs that is destabilising):
+//   dw/dt = (xi/k_v^2) (2 Vn^2 - |w|^2) w + j wn w - j (k_v k_i / C) c
+// i.e. dw_a/dt = .. - wn w_b + K c_b,  dw_b/dt = .. + wn w_a - K c_a  with K = k_v k_i / C (the
+// printed feedback signs of (1)-(2) are kept). c is the feedback current (A): for the positive
+// oscillator c = alpha-beta of i_f; for the negative and zero oscillators c is the analytic signal of
+// phase a of that sequence, which is (1)-(2) run on the conjugated negative-sequence signal (NOTES 4;
+// this reproduces the printed signs of (3)-(4)).
+// Steady-state droops (per phase, |w| ~ sqrt(2) Vn): an active-power excess dP (W) lowers the
+// frequency by K dP / Vn^2 (rad/s); a reactive excess dQ (var) lowers the amplitude by
+// K dQ / (xi/k_v^2 * (sqrt2 Vn)^3) (V peak). The limit cycle is |w| = sqrt(2) Vn at wn.
+//
+// Discretisation at Ts (Lie splitting): w <- (w + Ts * [amplitude and feedback terms]) * e^{j wn Ts}.
+// The rotation is exact, so the free-running frequency is wn exactly and the amplitude settles on
+// sqrt(2) Vn without the O(wn Ts) bias a forward-Euler rotation would add.
+// Real-time safe: Step() is noexcept, allocation-free, O(1).
+#pragma once
+
+#include <cmath>
+
+#include "control/params.hpp"
+#include "control/types.hpp"
+
+namespace svoc::control {
+
+class HopfOscillator {
+ public:
+  HopfOscillator() = default;
+  HopfOscillator(const OscillatorParams& p, double v_n_rms, double omega_n_rad_s, double ts_s) noexcept
+      : gamma_(p.xi / (p.k_v * p.k_v)),
+        k_(p.k_v * p.k_i / p.c_f),
+        v2_(2.0 * v_n_rms * v_n_rms),
+        v_pk_(kSqrt2 * v_n_rms),
+        omega_n_(omega_n_rad_s),
+        ts_(ts_s),
+        rot_(std::polar(1.0, omega_n_rad_s * ts_s)),
+        w_(v_pk_, 0.0),
+        omega_(omega_n_rad_s) {}
+
+  void Reset(Complex w0) noexcept {
+    w_ = w0;
+    omega_ = omega_n_;
+  }
+
+  // Advances one sample with feedback current c (A, analytic / alpha-beta).
+  void Step(Complex c) noexcept {
+    const double m2 = std::norm(w_);
+    const Complex fb = Complex{0.0, -k_} * c;
+    omega_ = m2 > 1e-12 ? omega_n_ + (std::conj(w_) * fb).imag() / m2 : omega_n_;
+    w_ = (w_ + ts_ * (gamma_ * (v2_ - m2) * w_ + fb)) * rot_;
+  }
+
+  Complex state() const noexcept { return w_; }
+  // Output of the negative- and zero-sequence oscillators, eqs. (5)-(6), (9)-(10) in analytic form:
+  // the amplitude deviation from the limit cycle along the oscillator's direction.
+  Complex deviation() const noexcept {
+    const double m = std::abs(w_);
+    return m > 1e-9 ? (m - v_pk_) * (w_ / m) : Complex{0.0, 0.0};
+  }
+  double omega() const noexcept { return omega_; }  // instantaneous frequency of the last step, rad/s
+  double gain_k() const noexcept { return k_; }
+
+ private:
+  double gamma_ = 0.0, k_ = 0.0, v2_ = 0.0, v_pk_ = 0.0, omega_n_ = 0.0, ts_ = 0.0;
+  Complex rot_{1.0, 0.0};
+  Complex w_{0.0, 0.0};
+  double omega_ = 0.0;
+};
+
+}  // namespace svoc::control

@@ -1,0 +1,17 @@
+# svoc_add_test(<name> LABELS <label>... SOURCES <src>... [LIBS <lib>...] [TIMEOUT s])
+# One GoogleTest executable, registered with ctest test by test, labelled.
+function(svoc_add_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "LABELS;SOURCES;LIBS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  svoc_target_options(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(support)
+add_subdirectory(rt_app)
+add_subdirectory(plant_hil)

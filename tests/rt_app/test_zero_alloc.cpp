@@ -1,0 +1,85 @@
+// The 20 kHz path never touches the heap: construct, then 10^5 controller steps through every mode
+// (synchronising, normal, current limiting, estimator with one and two faulty phases, setpoint
+// changes, rejected setpoints, bad inputs) while a malloc guard counts heap calls.
+#include <gtest/gtest.h>
+
+#include "control/controller.hpp"
+#include "malloc_guard.hpp"
+#include "test_common.hpp"
+#include "toy_plant.hpp"
+
+namespace svoc::test {
+namespace {
+
+struct Visited {
+  bool running = false, limiting = false, one = false, two = false;
+};
+
+Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
+  ToyPlant plant;
+  control::ControllerInputs in;
+  control::ControllerOutputs out;
+  Visited seen;
+  // Everything above is constructed before the guard is armed.
+  MallocGuard guard;
+  c.SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  for (int k = 0; k < n_steps; ++k) {
+    const double t = k * kTs;
+    plant.grid_pu = {1.0, 1.0, 1.0};
+    if (t > 1.0 && t < 2.5) plant.grid_pu[0] = 0.1;
+    if (t > 3.0 && t < 4.0) plant.grid_pu = {1.0, 0.1, 0.1};
+    if (k == 90000) c.SetSetpoint(control::PowerSetpoint::Total(900.0, 0.0));
+    if (k == 90001) c.SetSetpoint(control::PowerSetpoint::Total(std::nan(""), 0.0));  // rejected
+    in.sample = static_cast<std::uint64_t>(k);
+    in.t_s = t;
+    for (int x = 0; x < 3; ++x) {
+      in.v_pcc_v[x] = plant.v_c[x];
+      in.i_inv_a[x] = plant.i_f[x];
+      in.v_grid_v[x] = plant.Grid(x, t);
+    }
+    in.v_dc_v = (k == 50000) ? std::nan("") : 200.0;  // one bad sample
+    c.Step(in, &out);
+    plant.Step(out.v_inv_ref_v, out.gates_enabled);
+    const auto& tel = c.telemetry();
+    seen.running |= tel.mode == control::ControllerMode::kRunning;
+    seen.limiting |= tel.limiting[0] || tel.limiting[1] || tel.limiting[2];
+    seen.one |= tel.estimator == control::EstimatorMode::kOnePhase;
+    seen.two |= tel.estimator == control::EstimatorMode::kTwoPhase;
+  }
+  *mallocs = guard.Count();
+  return seen;
+}
+
+TEST(ZeroAllocation, SvocStepsThroughEveryModeWithoutHeapCalls) {
+  auto c = control::MakeController(control::ControllerKind::kSvoc, ShippedParams());
+  std::size_t mallocs = 1;
+  const Visited v = RunSteps(*c, 100000, &mallocs);
+  EXPECT_EQ(mallocs, 0u);
+  EXPECT_TRUE(v.running);
+  EXPECT_TRUE(v.limiting);
+  EXPECT_TRUE(v.one);
+  EXPECT_TRUE(v.two);
+  EXPECT_EQ(c->telemetry().bad_input_samples, 1u);
+  EXPECT_EQ(c->telemetry().rejected_setpoints, 1u);
+}
+
+TEST(ZeroAllocation, BaselineAndNoEstimatorVariantsToo) {
+  for (auto kind : {control::ControllerKind::kBaseline, control::ControllerKind::kSvocNoEstimator}) {
+    auto c = control::MakeController(kind, ShippedParams());
+    std::size_t mallocs = 1;
+    const Visited v = RunSteps(*c, 100000, &mallocs);
+    EXPECT_EQ(mallocs, 0u) << control::ControllerKindName(kind);
+    EXPECT_TRUE(v.limiting) << control::ControllerKindName(kind);
+  }
+}
+
+TEST(ZeroAllocation, GuardCountsHeapCalls) {
+  // The guard itself must be able to fail.
+  MallocGuard guard;
+  auto* p = new std::vector<double>(100);
+  delete p;
+  EXPECT_GE(guard.Count(), 2u);
+}
+
+}  // namespace
+}  // namespace svoc::test

@@ -1,0 +1,40 @@
+// A minimal per-phase LCL plant for the controller's own unit tests (zero-allocation run, benchmark):
+// inverter leg -> Lf -> PCC capacitor <- Lg <- grid source, semi-implicit Euler with 10 sub-steps.
+// The real plant (plant_hil/, SUNDIALS) is what the closed-loop tests use; this one only has to
+// exercise every controller mode with physically plausible signals.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+namespace svoc::test {
+
+struct ToyPlant {
+  double lf = 2e-3, rf = 0.1, c = 40e-6, lg = 2e-3, rg = 0.1, ts = 50e-6;
+  std::array<double, 3> i_f{}, v_c{}, i_g{};
+  std::array<double, 3> grid_pu{1.0, 1.0, 1.0};
+  double t = 0.0;
+
+  double Grid(int x, double time) const {
+    return grid_pu[x] * std::sqrt(2.0) * 50.0 * std::cos(2 * M_PI * 50 * time - x * 2 * M_PI / 3);
+  }
+  void Step(const std::array<double, 3>& u, bool enabled) {
+    const int n = 10;
+    const double h = ts / n;
+    for (int s = 0; s < n; ++s) {
+      const double tm = t + s * h;
+      for (int x = 0; x < 3; ++x) {
+        if (enabled) {
+          i_f[x] += h / lf * (u[x] - v_c[x] - rf * i_f[x]);
+        } else {
+          i_f[x] = 0.0;  // gates off: bridge current blocked (good enough for this fixture)
+        }
+        i_g[x] += h / lg * (Grid(x, tm) - v_c[x] - rg * i_g[x]);
+        v_c[x] += h / c * (i_f[x] + i_g[x]);
+      }
+    }
+    t += ts;
+  }
+};
+
+}  // namespace svoc::test

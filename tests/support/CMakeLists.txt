@@ -1,0 +1,3 @@
+add_library(svoc_malloc_guard STATIC malloc_guard.cpp)
+target_include_directories(svoc_malloc_guard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+svoc_target_options(svoc_malloc_guard)

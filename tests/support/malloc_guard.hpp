@@ -1,0 +1,22 @@
+// Counts heap calls (malloc, calloc, realloc, aligned allocations, operator new) made while armed.
+// Link `svoc_malloc_guard` into a test executable: it interposes glibc's allocator entry points.
+//
+//   svoc::test::MallocGuard guard;   // arms on construction
+//   ... code under test ...
+//   EXPECT_EQ(guard.Count(), 0u);    // heap calls since construction (disarms on destruction)
+#pragma once
+
+#include <cstddef>
+
+namespace svoc::test {
+
+class MallocGuard {
+ public:
+  MallocGuard();
+  ~MallocGuard();
+  MallocGuard(const MallocGuard&) = delete;
+  MallocGuard& operator=(const MallocGuard&) = delete;
+  std::size_t Count() const;  // allocation calls while armed
+};
+
+}  // namespace svoc::test
