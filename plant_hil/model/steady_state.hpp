@@ -1,0 +1,36 @@
+// Analytic sinusoidal steady state of the plant circuit (complex impedances), for tests and for
+// starting a run in steady state. Phasor convention: x(t) = Re(X * exp(j*omega*t)), |X| = PEAK value.
+// Not real-time safe concerns: none (pure, no allocation), but meant for set-up.
+#pragma once
+
+#include <array>
+#include <complex>
+
+#include "model/plant_types.hpp"
+
+namespace svoc::plant {
+
+using Phasor = std::complex<double>;
+using PhasorSet = std::array<Phasor, kPhases>;
+
+struct PhaseSteadyState {
+  Phasor i_f, v_pcc, i_g, i_load;  // peak phasors (sign conventions of plant_types.hpp)
+};
+
+// One phase driven by leg voltage phasor U and grid source phasor E at omega [rad/s]:
+//   V = (U/Zf + E/Zg) / (1/Zf + 1/Zg + j*omega*C + 1/Zload),  Zf = Rf + j*omega*Lf, ...
+PhaseSteadyState SolvePhaseSteadyState(const PlantParams& p, int phase, Phasor u_v, Phasor e_v,
+                                       double omega_rad_s);
+
+// Instantaneous state at time t for the three phases driven by u[] and e[].
+StateVector SteadyStateAt(const PlantParams& p, const PhasorSet& u_v, const PhasorSet& e_v,
+                          double omega_rad_s, double t_s);
+
+// Balanced nominal grid phasors sqrt(2)*V_nom * exp(j*{0, -120, +120} deg) (GridEmulator at t=0).
+PhasorSet NominalGridPhasors(const PlantParams& p);
+
+// Fundamental of a sinusoid U sampled every ts and held (ZOH):
+//   U * sinc(omega*ts/2) * exp(-j*omega*ts/2), sinc(x) = sin(x)/x  (gain and half-sample delay).
+Phasor ZohFundamental(Phasor u_v, double omega_rad_s, double ts_s);
+
+}  // namespace svoc::plant

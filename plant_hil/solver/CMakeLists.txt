@@ -1,0 +1,8 @@
+# Virtual plant integration: the ONLY code that includes SUNDIALS headers.
+add_library(svoc_plant_solver STATIC
+  arkode_stepper.cpp
+  plant.cpp)
+target_include_directories(svoc_plant_solver PUBLIC ${PROJECT_SOURCE_DIR}/plant_hil)
+target_link_libraries(svoc_plant_solver PUBLIC svoc_plant_model
+                      PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial)
+svoc_target_options(svoc_plant_solver)

@@ -1,0 +1,16 @@
+# Virtual plant tests (label unit) and the plant step benchmark (label benchmark).
+svoc_add_test(test_plant_hil LABELS unit
+  SOURCES test_plant_steady_state.cpp test_plant_solvers.cpp test_grid_emulator.cpp
+          test_plant_limits.cpp test_plant_config.cpp
+  LIBS svoc_plant_solver svoc_plant_config)
+target_compile_definitions(test_plant_hil PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+svoc_add_test(test_plant_alloc LABELS unit
+  SOURCES test_plant_alloc.cpp
+  LIBS svoc_plant_solver svoc_malloc_guard)
+
+add_executable(bench_plant bench_plant.cpp)
+target_link_libraries(bench_plant PRIVATE svoc_plant_solver benchmark::benchmark)
+svoc_target_options(bench_plant)
+add_test(NAME bench_plant COMMAND bench_plant --benchmark_min_time=0.01)
+set_tests_properties(bench_plant PROPERTIES LABELS benchmark TIMEOUT 120)

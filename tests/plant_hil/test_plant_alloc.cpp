@@ -1,0 +1,74 @@
+// The plant step path does not touch the heap (ARKODE and exact steppers, and the Plant facade).
+#include <gtest/gtest.h>
+
+#include "malloc_guard.hpp"
+#include "model/exact_stepper.hpp"
+#include "plant_test_util.hpp"
+#include "solver/arkode_stepper.hpp"
+
+namespace svoc::plant::test {
+namespace {
+
+constexpr int kSteps = 10000;
+
+PlantInputs InputsAt(int k, const PlantParams& p) {
+  // Sinusoid with a gates-off window and a clamped window (all code paths of the step).
+  PlantInputs in = SampledSinusoid(InverterPhasors(k > 5000 && k < 6000 ? 130.0 : 72.0, 3.0),
+                                   Omega(p), k * p.ts_s, !(k > 7000 && k < 8000));
+  return in;
+}
+
+template <typename Stepper>
+std::size_t CountStepperAllocations() {
+  PlantParams p;
+  GridEmulator grid(p.grid_v_rms, p.grid_hz);
+  Stepper s(p, grid);
+  std::array<PlantInputs, 10> unused{};  // keep the input computation out of the guard's way
+  (void)unused;
+  int failures = 0;
+  std::size_t count = 0;
+  {
+    svoc::test::MallocGuard guard;
+    for (int k = 0; k < kSteps; ++k) {
+      if (k == 3000) grid.Set(0, GridTarget{.amplitude_pu = 0.5, .ramp_s = 0.01}, s.t_s());
+      failures += s.Step(InputsAt(k, p)) == StepStatus::kOk ? 0 : 1;
+    }
+    count = guard.Count();
+  }
+  EXPECT_EQ(failures, 0);
+  return count;
+}
+
+TEST(PlantAllocation, ExactStepperStepDoesNotAllocate) {
+  EXPECT_EQ(CountStepperAllocations<ExactPlantStepper>(), 0u);
+}
+
+TEST(PlantAllocation, ArkodeStepperStepDoesNotAllocate) {
+  EXPECT_EQ(CountStepperAllocations<ArkodePlantStepper>(), 0u);
+}
+
+TEST(PlantAllocation, PlantFacadeStepAndMeasureDoNotAllocate) {
+  for (PlantSolverKind kind : {PlantSolverKind::kArkode, PlantSolverKind::kExact}) {
+    PlantParams p;
+    Plant plant(p, PlantSolverOptions{kind, 12.5e-6});
+    double sink = 0.0;
+    int failures = 0;
+    std::size_t count = 0;
+    {
+      svoc::test::MallocGuard guard;
+      for (int k = 0; k < kSteps; ++k) {
+        if (k == 2000) plant.grid().SetAll(GridTarget{.frequency_hz = 51.0, .ramp_s = 0.05}, plant.t_s());
+        failures += plant.Step(InputsAt(k, p)) == StepStatus::kOk ? 0 : 1;
+        sink += plant.Measure().i_inv_a[0];
+      }
+      plant.Reset();
+      count = guard.Count();
+    }
+    EXPECT_EQ(failures, 0);
+    EXPECT_EQ(count, 0u) << (kind == PlantSolverKind::kArkode ? "arkode" : "exact");
+    EXPECT_TRUE(std::isfinite(sink));
+  }
+}
+
+}  // namespace
+}  // namespace svoc::plant::test
