@@ -114,6 +114,34 @@ double TableReader::NumberOr(std::string_view key, double fallback, double lo, d
   return Number(key, lo, hi, unit);
 }
 
+std::vector<double> TableReader::NumberArray(std::string_view key, std::size_t n, double lo,
+                                             double hi, std::string_view unit) {
+  const std::string expected =
+      "an array of " + std::to_string(n) + " numbers, each in " + Range(lo, hi, unit);
+  const toml::node* node = Get(key, true, expected);
+  auto arr = node->as_array();
+  if (!arr || arr->size() != n) Fail(key, Describe(*node) + " is not " + expected);
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const toml::node& e = *arr->get(i);
+    double v = 0.0;
+    if (auto f = e.as_floating_point()) {
+      v = f->get();
+    } else if (auto k = e.as_integer()) {
+      v = static_cast<double>(k->get());
+    } else {
+      Fail(key, "element " + std::to_string(i) + " (" + Describe(e) + ") is not a number (expected " +
+                    expected + ")");
+    }
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      Fail(key, "element " + std::to_string(i) + " = " + Describe(e) + " is out of range " +
+                    Range(lo, hi, unit));
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
 std::int64_t TableReader::Integer(std::string_view key, std::int64_t lo, std::int64_t hi) {
   const std::string expected =
       "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";

@@ -35,6 +35,9 @@ class TableReader {
   double Number(std::string_view key, double lo, double hi, std::string_view unit);
   // Optional number: returns `fallback` when the key is absent.
   double NumberOr(std::string_view key, double fallback, double lo, double hi, std::string_view unit);
+  // A required array of exactly `n` finite numbers, each in [lo, hi].
+  std::vector<double> NumberArray(std::string_view key, std::size_t n, double lo, double hi,
+                                  std::string_view unit);
   std::int64_t Integer(std::string_view key, std::int64_t lo, std::int64_t hi);
   std::int64_t IntegerOr(std::string_view key, std::int64_t fallback, std::int64_t lo, std::int64_t hi);
   bool Bool(std::string_view key);

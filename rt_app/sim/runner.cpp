@@ -1,0 +1,188 @@
+#include "sim/runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "config/config_reader.hpp"
+#include "solver/plant.hpp"
+
+namespace svoc::sim {
+namespace {
+
+// Applies one grid event to the emulator. Phase jumps are accumulated so that `clear` can undo them.
+void ApplyGrid(const GridEvent& e, plant::GridEmulator& g, std::array<double, 3>& jumps, double t) {
+  for (int x = 0; x < 3; ++x) {
+    if (!e.phases[x]) continue;
+    plant::GridTarget tg;
+    tg.ramp_s = e.ramp_s;
+    if (e.clear) {
+      tg.amplitude_pu = 1.0;
+      tg.frequency_hz = g.nominal_hz();
+      if (jumps[x] != 0.0) tg.phase_jump_deg = -jumps[x];
+      jumps[x] = 0.0;
+    } else {
+      tg.amplitude_pu = e.residual_pu;
+      tg.frequency_hz = e.frequency_hz;
+      tg.phase_jump_deg = e.phase_jump_deg;
+      if (e.phase_jump_deg) jumps[x] += *e.phase_jump_deg;
+    }
+    g.Set(x, tg, t);
+  }
+}
+
+}  // namespace
+
+RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
+                      const plant::PlantParams& pp_in, const RunOptions& opt) {
+  plant::PlantParams pp = pp_in;
+  if (sc.load.override_config) {
+    for (auto& l : pp.load) {
+      l.enabled = sc.load.enabled;
+      if (sc.load.enabled) {
+        l.r_ohm = sc.load.r_ohm;
+        l.l_h = sc.load.l_h;
+      }
+    }
+  }
+  if (std::abs(pp.ts_s - cp.ts_s) > 1e-12) {
+    throw config::ConfigError("plant.ts_s and controller.ts_s differ: lock-step needs one sample time");
+  }
+  plant::PlantSolverOptions so;
+  so.kind = opt.solver;
+  plant::Plant plant(pp, so);
+  const double t0 = -opt.preroll_s;
+  plant.grid().ResetToNominal(t0);
+  plant.Reset(plant::StateVector::Zero(), t0);
+
+  RunResult res;
+  auto ctrl = control::MakeController(opt.controller, cp);
+  const auto init = ctrl->SetSetpoint(sc.initial);
+  if (!init.ok()) throw config::ConfigError(sc.file + ": [initial]: " + control::Describe(init));
+
+  // Pre-roll: the plant alone with the gates off.
+  const plant::PlantInputs off{{0.0, 0.0, 0.0}, false};
+  const long n_pre = std::lround(opt.preroll_s / pp.ts_s);
+  for (long k = 0; k < n_pre; ++k) plant.Step(off);
+
+  std::FILE* csv = nullptr;
+  if (!opt.timeseries_csv.empty()) {
+    csv = std::fopen(opt.timeseries_csv.c_str(), "w");
+    if (!csv) throw config::ConfigError(opt.timeseries_csv + ": cannot write the time series");
+    std::fputs("t_s,v_pcc_a,v_pcc_b,v_pcc_c,i_inv_a,i_inv_b,i_inv_c,v_grid_a,v_grid_b,v_grid_c,"
+               "p_a,p_b,p_c,q_a,q_b,q_c,irms_a,irms_b,irms_c,p_ref_a,p_ref_b,p_ref_c,freq_hz,"
+               "v_ref_a,v_ref_b,v_ref_c,limiting,faulty,estimator,gates\n",
+               csv);
+  }
+
+  MetricsAccumulator acc(sc, pp.ts_s, cp.f_n_hz);
+  std::size_t next_sp = 0, next_grid = 0;
+  std::array<double, 3> jumps{0, 0, 0};
+  control::ControllerInputs in;
+  control::ControllerOutputs out;
+  const std::uint64_t n = static_cast<std::uint64_t>(std::llround(sc.duration_s / pp.ts_s));
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * pp.ts_s;
+    while (next_sp < sc.setpoints.size() && sc.setpoints[next_sp].t_s <= t + 1e-12) {
+      const auto c = ctrl->SetSetpoint(sc.setpoints[next_sp].sp);
+      if (!c.ok()) res.messages.push_back("t=" + std::to_string(t) + " s: " + control::Describe(c));
+      ++next_sp;
+    }
+    while (next_grid < sc.grid.size() && sc.grid[next_grid].t_s <= t + 1e-12) {
+      ApplyGrid(sc.grid[next_grid], plant.grid(), jumps, t);
+      ++next_grid;
+    }
+    const plant::PlantMeasurements m = plant.Measure();
+    in.sample = k;
+    in.t_s = t;
+    in.v_pcc_v = m.v_pcc_v;
+    in.i_inv_a = m.i_inv_a;
+    in.v_grid_v = m.v_grid_v;
+    in.v_dc_v = m.v_dc_v;
+    ctrl->Step(in, &out);
+    const control::Telemetry& tel = ctrl->telemetry();
+    acc.Add(t, m.v_pcc_v, m.i_inv_a, tel.freq_hz, tel.setpoint_target.p_w);
+    if (csv && k % static_cast<std::uint64_t>(opt.csv_decimate) == 0) {
+      const auto& cm = acc.meter();
+      int lim = 0, flt = 0;
+      for (int x = 0; x < 3; ++x) {
+        lim |= tel.limiting[x] << x;
+        flt |= tel.faulty[x] << x;
+      }
+      std::fprintf(csv,
+                   "%.6f,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,"
+                   "%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.7g,%.5g,%.5g,%.5g,%d,%d,%d,%d\n",
+                   t, m.v_pcc_v[0], m.v_pcc_v[1], m.v_pcc_v[2], m.i_inv_a[0], m.i_inv_a[1],
+                   m.i_inv_a[2], m.v_grid_v[0], m.v_grid_v[1], m.v_grid_v[2], cm.p_w()[0],
+                   cm.p_w()[1], cm.p_w()[2], cm.q_var()[0], cm.q_var()[1], cm.q_var()[2],
+                   cm.i_rms_a()[0], cm.i_rms_a()[1], cm.i_rms_a()[2], tel.setpoint_target.p_w[0],
+                   tel.setpoint_target.p_w[1], tel.setpoint_target.p_w[2], tel.freq_hz,
+                   tel.v_ref[0].real(), tel.v_ref[1].real(), tel.v_ref[2].real(), lim, flt,
+                   static_cast<int>(tel.estimator), out.gates_enabled ? 1 : 0);
+    }
+    const plant::StepStatus st = plant.Step({out.v_inv_ref_v, out.gates_enabled});
+    if (st != plant::StepStatus::kOk) {
+      res.ok = false;
+      res.messages.push_back("t=" + std::to_string(t) + " s: plant step failed: " + plant::ToString(st));
+      break;
+    }
+    ++res.steps;
+  }
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.realtime_factor = res.wall_s > 0 ? static_cast<double>(res.steps) * pp.ts_s / res.wall_s : 0.0;
+  if (csv) std::fclose(csv);
+  res.rejected_setpoints = ctrl->telemetry().rejected_setpoints;
+  res.metrics = acc.Finish();
+  if (opt.keep_trace) res.trace = {acc.t_s(), acc.p_w(), acc.q_var(), acc.i_rms_a()};
+  return res;
+}
+
+void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOptions& opt,
+                      const RunResult& r) {
+  using nlohmann::json;
+  auto abc = [](const control::Abc& v) { return json{{"a", v[0]}, {"b", v[1]}, {"c", v[2]}}; };
+  json j;
+  j["scenario"] = sc.name;
+  j["file"] = sc.file;
+  j["controller"] = control::ControllerKindName(opt.controller);
+  j["solver"] = opt.solver == plant::PlantSolverKind::kArkode ? "arkode" : "exact";
+  j["duration_s"] = sc.duration_s;
+  j["steps"] = r.steps;
+  j["wall_s"] = r.wall_s;
+  j["realtime_factor"] = r.realtime_factor;
+  j["ok"] = r.ok;
+  j["messages"] = r.messages;
+  j["rejected_setpoints"] = r.rejected_setpoints;
+  json ws = json::array();
+  for (const auto& w : r.metrics.windows) {
+    ws.push_back({{"name", w.name}, {"t0_s", w.t0_s}, {"t1_s", w.t1_s}, {"p_mean_w", abc(w.p_mean_w)},
+                  {"q_mean_var", abc(w.q_mean_var)}, {"i_rms_max_a", abc(w.i_rms_max_a)},
+                  {"f_min_hz", w.f_min_hz}, {"f_max_hz", w.f_max_hz}});
+  }
+  j["windows"] = ws;
+  json es = json::array();
+  for (const auto& e : r.metrics.events) {
+    json rec;
+    for (int x = 0; x < 3; ++x) {
+      const char* k = x == 0 ? "a" : (x == 1 ? "b" : "c");
+      rec[k] = e.recovery_s[x] ? json(*e.recovery_s[x]) : json(nullptr);
+    }
+    es.push_back({{"t_s", e.t_s}, {"kind", e.kind}, {"label", e.label}, {"p_ref_w", abc(e.p_ref_w)},
+                  {"recovery_s", rec}});
+  }
+  j["events"] = es;
+  j["overall"] = {{"i_rms_max_a", abc(r.metrics.i_rms_max_a)},
+                  {"i_inst_max_a", r.metrics.i_inst_max_a},
+                  {"f_min_hz", r.metrics.f_min_hz},
+                  {"f_max_hz", r.metrics.f_max_hz}};
+  std::ofstream f(path);
+  if (!f) throw config::ConfigError(path + ": cannot write metrics");
+  f << j.dump(2) << "\n";
+}
+
+}  // namespace svoc::sim

@@ -1,0 +1,50 @@
+// In-process lock-step run of a scenario: controller and plant in one process on simulated time,
+// one controller Step per 50 us plant step. The wiring is the one every mode shares (measurement ->
+// controller -> command -> plant); only the transport differs in the HIL modes.
+// NOT real-time safe (it is the offline simulator).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "control/controller.hpp"
+#include "model/plant_types.hpp"
+#include "sim/metrics.hpp"
+#include "sim/scenario.hpp"
+
+namespace svoc::sim {
+
+struct RunOptions {
+  control::ControllerKind controller = control::ControllerKind::kSvoc;
+  plant::PlantSolverKind solver = plant::PlantSolverKind::kArkode;
+  std::string timeseries_csv;  // full-rate CSV path; empty = none
+  int csv_decimate = 1;        // write every N-th sample
+  bool keep_trace = false;     // keep the one-cycle series in RunResult::trace
+  double preroll_s = 0.3;      // plant alone (gates off) before t = 0, so the grid's LC transient has died
+};
+
+struct Trace {                // one-cycle values at every sample (see metrics.hpp)
+  std::vector<double> t_s;
+  std::vector<control::Abc> p_w, q_var, i_rms_a;
+};
+
+struct RunResult {
+  RunMetrics metrics;
+  std::uint64_t steps = 0;
+  double wall_s = 0.0;          // wall-clock time of the lock-step loop
+  double realtime_factor = 0.0; // simulated seconds per wall second
+  std::uint64_t rejected_setpoints = 0;
+  std::vector<std::string> messages;  // rejected setpoints, solver errors
+  bool ok = true;
+  Trace trace;                  // filled if RunOptions::keep_trace
+};
+
+// Throws config::ConfigError if the scenario asks for something the plant cannot do.
+RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
+                      const plant::PlantParams& pp, const RunOptions& opt);
+
+// Writes metrics.json (see README "Metrics").
+void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOptions& opt,
+                      const RunResult& r);
+
+}  // namespace svoc::sim
