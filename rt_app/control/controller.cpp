@@ -168,8 +168,9 @@ class SvocController final : public ControllerBase {
       const Complex u = UnitReference(v_ref[x]);                 // (24)
       const Complex e_dq = Complex{vm, 0.0} - ToSync(zv_[x], u);  // (23), (25)
       const Complex i_ff{0.0, w * p_.loop.c_ff_f * vm};
-      const VoltageRegulator::Result r = reg_[x].Step(e_dq, i_ff);
       const double e_inst = v_ref[x].real() - in.v_pcc_v[x];
+      const Complex e_fast = ToSync(Complex{e_inst, v_ref[x].imag() - zv_[x].imag()}, u);
+      const VoltageRegulator::Result r = reg_[x].Step(e_dq, i_ff, e_fast);
       (*i_ref)[x] = CurrentReference(r, reg_[x].kp(), e_inst, u, reg_[x].i_max_pk());
       tel_.i_ref_dq_pk_a[x] = std::abs(r.i_tot_dq);
       tel_.limiting[x] = r.limiting;

@@ -57,11 +57,14 @@ class VoltageRegulator {
         i_max_pk_(kSqrt2 * p.i_max_rms_a),
         ts_(ts_s) {}
 
-  // e_dq: voltage error in the sync frame (V peak); i_ff_dq: feed-forward (A peak).
-  Result Step(Complex e_dq, Complex i_ff_dq) noexcept {
+  // e_dq: voltage error in the sync frame (V peak, from the QSG); i_ff_dq: feed-forward (A peak);
+  // e_fast_dq: the same error with the INSTANTANEOUS measurement as its real part (what the
+  // proportional path actually sees); the limit holds for the larger of the two magnitudes.
+  Result Step(Complex e_dq, Complex i_ff_dq) noexcept { return Step(e_dq, i_ff_dq, e_dq); }
+  Result Step(Complex e_dq, Complex i_ff_dq, Complex e_fast_dq) noexcept {
     const Complex slow = x_ + i_ff_dq;
     const Complex tot = kp_ * e_dq + slow;
-    const double mag = std::abs(tot);
+    const double mag = std::max(std::abs(tot), std::abs(kp_ * e_fast_dq + slow));
     const double s = mag > i_max_pk_ ? i_max_pk_ / mag : 1.0;
     x_ += ts_ * (ki_rot_ * e_dq + k_aw_ * (s - 1.0) * tot);
     return {slow, s * tot, s, s < 1.0};

@@ -73,6 +73,7 @@ MetricsAccumulator::MetricsAccumulator(const Scenario& sc, double ts_s, double f
   q_.reserve(n);
   irms_.reserve(n);
   p_ref_.reserve(n);
+  i_abs_.reserve(n);
 }
 
 void MetricsAccumulator::Add(double t_s, const control::Abc& v, const control::Abc& i, double f_hz,
@@ -84,6 +85,7 @@ void MetricsAccumulator::Add(double t_s, const control::Abc& v, const control::A
   q_.push_back(meter_.q_var());
   irms_.push_back(meter_.i_rms_a());
   p_ref_.push_back(p_ref_w);
+  i_abs_.push_back({std::abs(i[0]), std::abs(i[1]), std::abs(i[2])});
   if (t_s >= kStartupS)
     for (int x = 0; x < 3; ++x) i_inst_max_ = std::max(i_inst_max_, std::abs(i[x]));
 }
@@ -107,6 +109,7 @@ RunMetrics MetricsAccumulator::Finish() const {
         wm.p_mean_w[x] += p_[k][x];
         wm.q_mean_var[x] += q_[k][x];
         wm.i_rms_max_a[x] = std::max(wm.i_rms_max_a[x], irms_[k][x]);
+        wm.i_peak_max_a[x] = std::max(wm.i_peak_max_a[x], i_abs_[k][x]);
       }
       wm.f_min_hz = std::min(wm.f_min_hz, f_[k]);
       wm.f_max_hz = std::max(wm.f_max_hz, f_[k]);

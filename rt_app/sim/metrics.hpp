@@ -4,7 +4,7 @@
 //     Q  = mean(v_pcc(t - T/4) * i_inv(t))            (var; > 0 = lagging current delivered)
 //     I  = sqrt(mean(i_inv^2))                        (A rms)
 // * per named window and phase: mean P, mean Q, max one-cycle I; the frequency range (min/max of
-//   the controller's oscillator frequency) over the window;
+//   the controller's oscillator frequency) over the window; the largest instantaneous |i_inv|;
 // * per event (setpoint or grid): for each phase, the recovery time of P to within +-5 % of its
 //   setpoint (floor 1 W), i.e. the time from the event after which P stays in the band until the
 //   next event or the end; null if it never does (or only in the last cycle before the next event).
@@ -25,6 +25,7 @@ struct WindowMetrics {
   std::string name;
   double t0_s = 0, t1_s = 0;
   control::Abc p_mean_w{}, q_mean_var{}, i_rms_max_a{};
+  control::Abc i_peak_max_a{};      // largest instantaneous |i_inv|
   double f_min_hz = 0, f_max_hz = 0;
 };
 
@@ -82,7 +83,7 @@ class MetricsAccumulator {
   double ts_;
   CycleMeter meter_;
   std::vector<double> t_, f_;
-  std::vector<control::Abc> p_, q_, irms_, p_ref_;
+  std::vector<control::Abc> p_, q_, irms_, p_ref_, i_abs_;
   double i_inst_max_ = 0.0;
 };
 

@@ -162,6 +162,7 @@ void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOpti
   for (const auto& w : r.metrics.windows) {
     ws.push_back({{"name", w.name}, {"t0_s", w.t0_s}, {"t1_s", w.t1_s}, {"p_mean_w", abc(w.p_mean_w)},
                   {"q_mean_var", abc(w.q_mean_var)}, {"i_rms_max_a", abc(w.i_rms_max_a)},
+                  {"i_peak_max_a", abc(w.i_peak_max_a)},
                   {"f_min_hz", w.f_min_hz}, {"f_max_hz", w.f_max_hz}});
   }
   j["windows"] = ws;

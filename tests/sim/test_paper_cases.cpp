@@ -180,7 +180,13 @@ TEST(PaperCases, AfterEachFaultClearsEveryPhaseRecoversWithin1sWithoutOvercurren
     for (int x = 0; x < 3; ++x) {
       ASSERT_TRUE(clear.recovery_s[x].has_value()) << name << " phase " << kPh[x] << " never recovered";
       EXPECT_LE(*clear.recovery_s[x], 1.0) << name << " phase " << kPh[x];
-      EXPECT_LE(W(r, "after_clear").i_rms_max_a[x], Cfg().cp.loop.i_max_rms_a) << name << " phase " << kPh[x];
+      // One-cycle rms from one cycle after the clearing (a window straddling the clearing mixes the
+      // fault current and the post-fault current at another phase angle: for a constant-amplitude
+      // sinusoid with a phase step its one-cycle rms can exceed amplitude/sqrt2 by up to ~15 %), and
+      // the instantaneous current from the clearing on, bounded by the peak of Imax.
+      const double i_max = Cfg().cp.loop.i_max_rms_a;
+      EXPECT_LE(W(r, "after_clear_1cyc").i_rms_max_a[x], i_max) << name << " phase " << kPh[x];
+      EXPECT_LE(W(r, "after_clear").i_peak_max_a[x], std::sqrt(2.0) * i_max) << name << " phase " << kPh[x];
     }
   }
 }
