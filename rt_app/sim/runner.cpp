@@ -9,65 +9,22 @@
 #include <nlohmann/json.hpp>
 
 #include "config/config_reader.hpp"
-#include "solver/plant.hpp"
+#include "sim/scenario_player.hpp"
 
 namespace svoc::sim {
-namespace {
-
-// Applies one grid event to the emulator. Phase jumps are accumulated so that `clear` can undo them.
-void ApplyGrid(const GridEvent& e, plant::GridEmulator& g, std::array<double, 3>& jumps, double t) {
-  for (int x = 0; x < 3; ++x) {
-    if (!e.phases[x]) continue;
-    plant::GridTarget tg;
-    tg.ramp_s = e.ramp_s;
-    if (e.clear) {
-      tg.amplitude_pu = 1.0;
-      tg.frequency_hz = g.nominal_hz();
-      if (jumps[x] != 0.0) tg.phase_jump_deg = -jumps[x];
-      jumps[x] = 0.0;
-    } else {
-      tg.amplitude_pu = e.residual_pu;
-      tg.frequency_hz = e.frequency_hz;
-      tg.phase_jump_deg = e.phase_jump_deg;
-      if (e.phase_jump_deg) jumps[x] += *e.phase_jump_deg;
-    }
-    g.Set(x, tg, t);
-  }
-}
-
-}  // namespace
-
 RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
                       const plant::PlantParams& pp_in, const RunOptions& opt) {
-  plant::PlantParams pp = pp_in;
-  if (sc.load.override_config) {
-    for (auto& l : pp.load) {
-      l.enabled = sc.load.enabled;
-      if (sc.load.enabled) {
-        l.r_ohm = sc.load.r_ohm;
-        l.l_h = sc.load.l_h;
-      }
-    }
-  }
+  const plant::PlantParams& pp = pp_in;
   if (std::abs(pp.ts_s - cp.ts_s) > 1e-12) {
     throw config::ConfigError("plant.ts_s and controller.ts_s differ: lock-step needs one sample time");
   }
-  plant::PlantSolverOptions so;
-  so.kind = opt.solver;
-  plant::Plant plant(pp, so);
-  const double t0 = -opt.preroll_s;
-  plant.grid().ResetToNominal(t0);
-  plant.Reset(plant::StateVector::Zero(), t0);
+  ScenarioPlant plant(sc, pp, opt.solver, opt.preroll_s);
+  SetpointPlayer setpoints(sc);
 
   RunResult res;
   auto ctrl = control::MakeController(opt.controller, cp);
   const auto init = ctrl->SetSetpoint(sc.initial);
   if (!init.ok()) throw config::ConfigError(sc.file + ": [initial]: " + control::Describe(init));
-
-  // Pre-roll: the plant alone with the gates off.
-  const plant::PlantInputs off{{0.0, 0.0, 0.0}, false};
-  const long n_pre = std::lround(opt.preroll_s / pp.ts_s);
-  for (long k = 0; k < n_pre; ++k) plant.Step(off);
 
   std::FILE* csv = nullptr;
   if (!opt.timeseries_csv.empty()) {
@@ -80,23 +37,13 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
   }
 
   MetricsAccumulator acc(sc, pp.ts_s, cp.f_n_hz);
-  std::size_t next_sp = 0, next_grid = 0;
-  std::array<double, 3> jumps{0, 0, 0};
   control::ControllerInputs in;
   control::ControllerOutputs out;
   const std::uint64_t n = static_cast<std::uint64_t>(std::llround(sc.duration_s / pp.ts_s));
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * pp.ts_s;
-    while (next_sp < sc.setpoints.size() && sc.setpoints[next_sp].t_s <= t + 1e-12) {
-      const auto c = ctrl->SetSetpoint(sc.setpoints[next_sp].sp);
-      if (!c.ok()) res.messages.push_back("t=" + std::to_string(t) + " s: " + control::Describe(c));
-      ++next_sp;
-    }
-    while (next_grid < sc.grid.size() && sc.grid[next_grid].t_s <= t + 1e-12) {
-      ApplyGrid(sc.grid[next_grid], plant.grid(), jumps, t);
-      ++next_grid;
-    }
+    setpoints.Apply(t, *ctrl, &res.messages);
     const plant::PlantMeasurements m = plant.Measure();
     in.sample = k;
     in.t_s = t;

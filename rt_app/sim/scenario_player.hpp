@@ -1,0 +1,66 @@
+// Plays a scenario sample by sample, so every wiring (in-process simulator, LCM HIL plant and
+// controller processes, vcan HIL) applies the same events at the same samples: sample k is at
+// t = k * Ts, and an event at t_e takes effect at the first sample with t >= t_e.
+// NOT real-time safe where noted (messages allocate).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "control/controller.hpp"
+#include "model/plant_types.hpp"
+#include "sim/scenario.hpp"
+#include "solver/plant.hpp"
+
+namespace svoc::sim {
+
+// Grid events -> the grid emulator. Phase jumps are accumulated so that `clear` undoes them.
+class GridEventPlayer {
+ public:
+  explicit GridEventPlayer(const Scenario& sc) : sc_(&sc) {}
+  // Applies every event due at time t. Returns the number applied.
+  int Apply(double t_s, plant::GridEmulator& grid) noexcept;
+
+ private:
+  const Scenario* sc_;
+  std::size_t next_ = 0;
+  std::array<double, 3> jumps_deg_{0, 0, 0};
+};
+
+// Setpoint events -> the controller. Rejections are described in `messages` (allocates).
+class SetpointPlayer {
+ public:
+  explicit SetpointPlayer(const Scenario& sc) : sc_(&sc) {}
+  int Apply(double t_s, control::Controller& c, std::vector<std::string>* messages);
+
+ private:
+  const Scenario* sc_;
+  std::size_t next_ = 0;
+};
+
+// The plant as a scenario sees it: the scenario's load, a gates-off pre-roll before t = 0 (so the
+// grid's LC transient has died out), then grid events applied as the samples come. Measurements
+// carry the scenario's sample counter and time (k, k * Ts).
+class ScenarioPlant {
+ public:
+  ScenarioPlant(const Scenario& sc, const plant::PlantParams& pp, plant::PlantSolverKind solver,
+                double preroll_s = 0.3);
+  // Applies the grid events due at the present sample, then returns its measurement.
+  plant::PlantMeasurements Measure() noexcept;
+  plant::StepStatus Step(const plant::PlantInputs& in) noexcept;
+  std::uint64_t sample() const noexcept { return k_; }
+  double ts_s() const noexcept { return ts_; }
+  plant::Plant& plant() noexcept { return *plant_; }
+
+ private:
+  std::unique_ptr<plant::Plant> plant_;
+  GridEventPlayer grid_;
+  double ts_;
+  std::uint64_t k_ = 0;
+};
+
+// The scenario's [plant] load overrides applied to a parameter set.
+plant::PlantParams WithScenarioLoad(const Scenario& sc, plant::PlantParams pp);
+
+}  // namespace svoc::sim
