@@ -5,6 +5,8 @@
 //   svoc-sim --scenario FILE --check            (validate the scenario and config, run nothing)
 // Exit codes: 0 ok, 1 run failed (plant/solver error), 2 bad arguments / config / scenario.
 #include <CLI/CLI.hpp>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -14,9 +16,25 @@
 #include "model/plant_config.hpp"
 #include "sim/runner.hpp"
 
+extern char** environ;
+
 namespace {
 
 using namespace svoc;
+
+// Draws the run's PNGs with scripts/plot_run.py (Debian's python3-matplotlib). Returns success.
+bool Plot(const std::string& dir, const std::string& title) {
+  const std::string script = std::string(SVOC_SOURCE_DIR) + "/scripts/plot_run.py";
+  std::vector<std::string> args{"/usr/bin/python3", script, dir, "--title", title};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return false;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
 
 int Main(int argc, char** argv) {
   CLI::App app{"svoc-sim: offline lock-step simulation of the S-VOC controller and the virtual plant"};
@@ -26,7 +44,7 @@ int Main(int argc, char** argv) {
   std::string solver;
   std::string out_dir;
   int decimate = 1;
-  bool no_timeseries = false, check = false, quiet = false;
+  bool no_timeseries = false, check = false, quiet = false, plots = false;
   app.add_option("-s,--scenario", scenarios, "scenario file(s) (TOML, see scenarios/README.md)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -39,6 +57,7 @@ int Main(int argc, char** argv) {
   app.add_option("--decimate", decimate, "write every N-th sample to timeseries.csv")
       ->check(CLI::Range(1, 1000));
   app.add_flag("--no-timeseries", no_timeseries, "do not write timeseries.csv");
+  app.add_flag("--plots", plots, "also draw currents.png, power.png, voltages.png (needs the time series)");
   app.add_flag("--check", check, "validate the config and scenario(s), then exit");
   app.add_flag("-q,--quiet", quiet, "print only the summary line");
   try {
@@ -62,6 +81,10 @@ int Main(int argc, char** argv) {
     for (const auto& s : scenarios) scs.push_back(sim::LoadScenario(s));
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-sim: " << e.what() << "\n";
+    return 2;
+  }
+  if (plots && (out_dir.empty() || no_timeseries)) {
+    std::cerr << "svoc-sim: --plots needs --out and the time series (drop --no-timeseries)\n";
     return 2;
   }
   if (check) {
@@ -91,6 +114,11 @@ int Main(int argc, char** argv) {
         std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time)%s%s\n", sc.name.c_str(),
                     controller.c_str(), double(r.steps) * cp.ts_s, r.wall_s, r.realtime_factor,
                     dir.empty() ? "" : " -> ", dir.c_str());
+      }
+      if (plots && !opt.timeseries_csv.empty() &&
+          !Plot(dir, sc.name + " (" + controller + ")")) {
+        std::fprintf(stderr, "svoc-sim: %s: plotting failed (scripts/plot_run.py)\n", sc.name.c_str());
+        rc = 1;
       }
       if (!r.ok) rc = 1;
     } catch (const config::ConfigError& e) {
