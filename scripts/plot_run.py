@@ -52,55 +52,37 @@ def main(argv):
     t = d["t_s"]
     title = a.title or os.path.basename(os.path.normpath(a.out_dir))
 
-    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-    for p in "abc":
-        ax[0].plot(t, d["i_inv_" + p], color=COLORS[p], lw=0.6, label="i_inv," + p)
-        ax[1].plot(t, d["irms_" + p], color=COLORS[p], lw=1.0, label="phase " + p)
-    ax[1].axhline(10.0, color="k", lw=0.8, ls=":", label="Imax = 10 A rms")
-    ax[0].set_ylabel("inverter current (A)")
-    ax[1].set_ylabel("one-cycle rms (A)")
-    ax[1].set_xlabel("time (s)")
-    for x in ax:
-        mark(x, evs)
-        x.grid(alpha=0.3)
-        x.legend(loc="upper right", fontsize=8, ncol=4)
-    fig.suptitle(title + ": individual phase currents")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out_dir, "currents.png"), dpi=110)
-    plt.close(fig)
+    def figure(name, heading, rows, hlines=()):
+        """One PNG with two stacked panels; rows = [(ylabel, [(column, label, style), ...]), ...]."""
+        fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+        for x, (ylabel, curves) in zip(ax, rows):
+            for col, label, p, style in curves:
+                x.plot(t, d[col], color=COLORS[p], label=label, **style)
+            x.set_ylabel(ylabel)
+            mark(x, evs)
+            x.grid(alpha=0.3)
+        for row, y, label in hlines:
+            ax[row].axhline(y, color="k", lw=0.8, ls=":", label=label)
+        for x in ax:
+            x.legend(loc="upper right", fontsize=8, ncol=4)
+        ax[1].set_xlabel("time (s)")
+        fig.suptitle(title + ": " + heading)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.out_dir, name), dpi=110)
+        plt.close(fig)
 
-    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-    for p in "abc":
-        ax[0].plot(t, d["p_" + p], color=COLORS[p], lw=1.0, label="P_" + p)
-        ax[0].plot(t, d["p_ref_" + p], color=COLORS[p], lw=0.8, ls=":")
-        ax[1].plot(t, d["q_" + p], color=COLORS[p], lw=1.0, label="Q_" + p)
-    ax[0].set_ylabel("active power (W)")
-    ax[1].set_ylabel("reactive power (var)")
-    ax[1].set_xlabel("time (s)")
-    for x in ax:
-        mark(x, evs)
-        x.grid(alpha=0.3)
-        x.legend(loc="upper right", fontsize=8, ncol=3)
-    fig.suptitle(title + ": per-phase power (one-cycle values; dotted: P*)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out_dir, "power.png"), dpi=110)
-    plt.close(fig)
-
-    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-    for p in "abc":
-        ax[0].plot(t, d["v_pcc_" + p], color=COLORS[p], lw=0.6, label="v_pcc," + p)
-        ax[1].plot(t, d["v_grid_" + p], color=COLORS[p], lw=0.6, label="v_grid," + p)
-    ax[0].set_ylabel("PCC voltage (V)")
-    ax[1].set_ylabel("grid-emulator voltage (V)")
-    ax[1].set_xlabel("time (s)")
-    for x in ax:
-        mark(x, evs)
-        x.grid(alpha=0.3)
-        x.legend(loc="upper right", fontsize=8, ncol=3)
-    fig.suptitle(title + ": voltages")
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out_dir, "voltages.png"), dpi=110)
-    plt.close(fig)
+    thin, mid = {"lw": 0.6}, {"lw": 1.0}
+    figure("currents.png", "individual phase currents",
+           [("inverter current (A)", [("i_inv_" + p, "i_inv," + p, p, thin) for p in "abc"]),
+            ("one-cycle rms (A)", [("irms_" + p, "phase " + p, p, mid) for p in "abc"])],
+           hlines=[(1, 10.0, "Imax = 10 A rms")])
+    figure("power.png", "per-phase power (one-cycle values; dotted: P*)",
+           [("active power (W)", [("p_" + p, "P_" + p, p, mid) for p in "abc"]
+             + [("p_ref_" + p, "P*_" + p, p, {"lw": 0.8, "ls": ":"}) for p in "abc"]),
+            ("reactive power (var)", [("q_" + p, "Q_" + p, p, mid) for p in "abc"])])
+    figure("voltages.png", "voltages",
+           [("PCC voltage (V)", [("v_pcc_" + p, "v_pcc," + p, p, thin) for p in "abc"]),
+            ("grid-emulator voltage (V)", [("v_grid_" + p, "v_grid," + p, p, thin) for p in "abc"])])
     return 0
 
 
