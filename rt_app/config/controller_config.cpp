@@ -3,6 +3,9 @@
 #include <cmath>
 
 namespace svoc::config {
+namespace {
+constexpr double kSqrt2Local = 1.4142135623730951;
+}
 
 control::ControllerParams LoadControllerParams(TableReader& t) {
   control::ControllerParams p;
@@ -46,6 +49,24 @@ control::ControllerParams LoadControllerParams(TableReader& t) {
                              " (hysteresis), got " + std::to_string(p.fault.release_pu));
   }
   f.Finish();
+
+  TableReader pr = t.Table("protection");
+  p.protection.oc_trip_a = pr.Number("oc_trip_a", 0.1, 1000.0, "A");
+  p.protection.vdc_min_v = pr.Number("vdc_min_v", 0.0, 2000.0, "V");
+  p.protection.vdc_max_v = pr.Number("vdc_max_v", 1.0, 2000.0, "V");
+  p.protection.v_pcc_max_pu = pr.Number("v_pcc_max_pu", 1.0, 3.0, "pu");
+  p.protection.v_pcc_max_s = pr.Number("v_pcc_max_s", 0.0, 10.0, "s");
+  p.protection.f_band_hz = pr.Number("f_band_hz", 0.01, 10.0, "Hz");
+  p.protection.f_band_s = pr.Number("f_band_s", 0.0, 60.0, "s");
+  p.protection.max_bad_samples = static_cast<int>(pr.Integer("max_bad_samples", 1, 1000));
+  if (p.protection.vdc_max_v <= p.protection.vdc_min_v) {
+    pr.Fail("vdc_max_v", "must be greater than vdc_min_v = " + std::to_string(p.protection.vdc_min_v));
+  }
+  if (p.protection.oc_trip_a <= kSqrt2Local * p.loop.i_max_rms_a) {
+    pr.Fail("oc_trip_a", "must be above the limiter's peak sqrt(2)*i_max_rms_a = " +
+                             std::to_string(kSqrt2Local * p.loop.i_max_rms_a) + " A");
+  }
+  pr.Finish();
 
   // Cross-checks that single keys cannot express.
   if (p.loop.k_aw * p.ts_s >= 1.0) {

@@ -8,7 +8,9 @@ namespace {
 
 bool Finite(const ControllerInputs& in) noexcept {
   bool ok = std::isfinite(in.v_dc_v) && std::isfinite(in.t_s);
-  for (int x = 0; x < 3; ++x) ok = ok && std::isfinite(in.v_pcc_v[x]) && std::isfinite(in.i_inv_a[x]);
+  for (int x = 0; x < 3; ++x) {
+    ok = ok && std::isfinite(in.v_pcc_v[x]) && std::isfinite(in.i_inv_a[x]) && std::isfinite(in.v_grid_v[x]);
+  }
   return ok;
 }
 
@@ -20,11 +22,14 @@ class ControllerBase : public Controller {
       : p_(p),
         omega_n_(2.0 * kPi * p.f_n_hz),
         ramp_(p.ramp_w_per_s, p.ts_s),
-        n_sync_(static_cast<std::uint64_t>(std::lround(p.sync_s / p.ts_s))) {
+        n_sync_(static_cast<std::uint64_t>(std::lround(p.sync_s / p.ts_s))),
+        n_pcc_ov_(static_cast<std::uint32_t>(std::lround(p.protection.v_pcc_max_s / p.ts_s))),
+        n_f_band_(static_cast<std::uint32_t>(std::lround(p.protection.f_band_s / p.ts_s))) {
     const double retune = 2.0 * kPi * p.qsg.retune_hz;
     for (int x = 0; x < 3; ++x) {
       qsg_v_[x] = Qsg(p.qsg.k, p.qsg.k_dc, p.ts_s, omega_n_, retune);
       qsg_i_[x] = Qsg(p.qsg.k, p.qsg.k_dc, p.ts_s, omega_n_, retune);
+      qsg_g_[x] = Qsg(p.qsg.k, p.qsg.k_dc, p.ts_s, omega_n_, retune);
     }
   }
 
@@ -40,20 +45,56 @@ class ControllerBase : public Controller {
   }
   const Telemetry& telemetry() const noexcept override { return tel_; }
 
+  bool ResetTrip() noexcept override {
+    if (!tel_.trip.tripped()) return false;
+    tel_.trip = {};
+    Reset();
+    return true;
+  }
+
   void Reset() noexcept override {
+    have_last_ = false;
+    consecutive_bad_ = 0;
+    pcc_ov_count_ = {0, 0, 0};
+    f_out_count_ = 0;
     for (int x = 0; x < 3; ++x) {
       qsg_v_[x].Reset();
       qsg_i_[x].Reset();
+      qsg_g_[x].Reset();
     }
+    zg_pos_prev_ = {};
+    f_grid_hz_ = p_.f_n_hz;
     samples_ = 0;
     ramp_.ResetApplied({});
-    tel_.mode = ControllerMode::kSynchronising;
+    tel_.mode = tel_.trip.tripped() ? ControllerMode::kTripped : ControllerMode::kSynchronising;
     ResetControl();
   }
 
   void Step(const ControllerInputs& in, ControllerOutputs* out) noexcept final {
-    if (!Finite(in) || !(in.v_dc_v > 0.1 * 2.0 * kSqrt2 * p_.v_n_rms)) {
+    if (tel_.trip.tripped()) {
+      SafeOutputs(out);
+      return;
+    }
+    // Sample sequencing and finiteness: a repeated / out-of-order sample holds the last outputs, a
+    // non-finite one gives the safe state; both count towards "stale measurements".
+    const bool out_of_order = have_last_ && in.sample <= last_sample_;
+    if (out_of_order || !Finite(in)) {
       ++tel_.bad_input_samples;
+      if (++consecutive_bad_ >= p_.protection.max_bad_samples) {
+        Trip(TripCause::kStaleMeasurements, -1, double(consecutive_bad_), double(p_.protection.max_bad_samples - 1), in.sample);
+        SafeOutputs(out);
+      } else if (out_of_order) {
+        *out = last_out_;
+      } else {
+        SafeOutputs(out);
+      }
+      return;
+    }
+    if (have_last_ && in.sample > last_sample_ + 1) tel_.lost_samples += in.sample - last_sample_ - 1;
+    consecutive_bad_ = 0;
+    last_sample_ = in.sample;
+    have_last_ = true;
+    if (CheckInstantaneous(in)) {
       SafeOutputs(out);
       return;
     }
@@ -61,6 +102,7 @@ class ControllerBase : public Controller {
     for (int x = 0; x < 3; ++x) {
       zv_[x] = qsg_v_[x].Step(in.v_pcc_v[x], omega);
       zi_[x] = qsg_i_[x].Step(in.i_inv_a[x], omega);
+      zg_[x] = qsg_g_[x].Step(in.v_grid_v[x], omega);
       const Complex s = 0.5 * zv_[x] * std::conj(zi_[x]);
       tel_.p_w[x] = s.real();
       tel_.q_var[x] = s.imag();
@@ -79,6 +121,10 @@ class ControllerBase : public Controller {
       ramp_.ResetApplied({});
       tel_.mode = ControllerMode::kRunning;
     }
+    if (CheckSlow(in.sample)) {
+      SafeOutputs(out);
+      return;
+    }
     ramp_.Step();
     tel_.setpoint_applied = ramp_.applied();
     Abc i_ref{};
@@ -92,6 +138,7 @@ class ControllerBase : public Controller {
     }
     out->gates_enabled = true;
     tel_.freq_hz = Omega() / (2.0 * kPi);
+    last_out_ = *out;
   }
 
  protected:
@@ -105,14 +152,86 @@ class ControllerBase : public Controller {
     out->v_inv_ref_v = {0.0, 0.0, 0.0};
     out->modulation = {0.0, 0.0, 0.0};
     out->gates_enabled = false;
+    last_out_ = *out;
+  }
+
+  void Trip(TripCause c, int phase, double value, double limit, std::uint64_t sample) noexcept {
+    tel_.trip = {c, phase, value, limit, sample};
+    tel_.mode = ControllerMode::kTripped;
+  }
+
+  // Overcurrent and dc link, on the raw sample. True if tripped.
+  bool CheckInstantaneous(const ControllerInputs& in) noexcept {
+    const ProtectionParams& pr = p_.protection;
+    for (int x = 0; x < 3; ++x) {
+      if (std::abs(in.i_inv_a[x]) > pr.oc_trip_a) {
+        Trip(TripCause::kOvercurrent, x, std::abs(in.i_inv_a[x]), pr.oc_trip_a, in.sample);
+        return true;
+      }
+    }
+    if (in.v_dc_v < pr.vdc_min_v) {
+      Trip(TripCause::kDcUndervoltage, -1, in.v_dc_v, pr.vdc_min_v, in.sample);
+      return true;
+    }
+    if (in.v_dc_v > pr.vdc_max_v) {
+      Trip(TripCause::kDcOvervoltage, -1, in.v_dc_v, pr.vdc_max_v, in.sample);
+      return true;
+    }
+    return false;
+  }
+
+  // PCC over-voltage and loss of synchronism, on the QSG amplitudes and the S-VOC frequency.
+  bool CheckSlow(std::uint64_t sample) noexcept {
+    const ProtectionParams& pr = p_.protection;
+    const double v_max = pr.v_pcc_max_pu * kSqrt2 * p_.v_n_rms;
+    for (int x = 0; x < 3; ++x) {
+      const double amp = std::abs(zv_[x]);
+      pcc_ov_count_[x] = amp > v_max ? pcc_ov_count_[x] + 1 : 0;
+      if (pcc_ov_count_[x] > n_pcc_ov_) {
+        Trip(TripCause::kPccOvervoltage, x, amp, v_max, sample);
+        return true;
+      }
+    }
+    // Grid frequency from the positive sequence of the measured grid voltage (low-pass 20 ms); only
+    // while that voltage is above 0.2 pu (a dead grid has no phase to follow).
+    const Complex zg_pos = SymmetricalComponents(zg_).pos;
+    const bool grid_present = std::abs(zg_pos) > 0.2 * kSqrt2 * p_.v_n_rms;
+    if (grid_present && std::abs(zg_pos_prev_) > 0.0) {
+      const double f_inst = std::arg(zg_pos * std::conj(zg_pos_prev_)) / (2.0 * kPi * p_.ts_s);
+      f_grid_hz_ += (p_.ts_s / 0.02) * (f_inst - f_grid_hz_);
+    }
+    zg_pos_prev_ = grid_present ? zg_pos : Complex{};
+    tel_.f_grid_hz = f_grid_hz_;
+    // Out of band: the oscillator far from nominal, or (pole slipping) far from the grid.
+    const double f_osc = Omega() / (2.0 * kPi);
+    const double df_n = std::abs(f_osc - p_.f_n_hz);
+    const double df_g = grid_present ? std::abs(f_grid_hz_ - f_osc) : 0.0;
+    f_out_count_ = (df_n > pr.f_band_hz || df_g > pr.f_band_hz) ? f_out_count_ + 1 : 0;
+    if (f_out_count_ > n_f_band_) {
+      const bool vs_grid = df_g >= df_n;
+      const double edge = vs_grid ? f_osc + std::copysign(pr.f_band_hz, f_grid_hz_ - f_osc)
+                                  : p_.f_n_hz + std::copysign(pr.f_band_hz, f_osc - p_.f_n_hz);
+      Trip(TripCause::kLossOfSync, -1, vs_grid ? f_grid_hz_ : f_osc, edge, sample);
+      return true;
+    }
+    return false;
   }
 
   ControllerParams p_;
   double omega_n_;
-  std::array<Qsg, 3> qsg_v_{}, qsg_i_{};
-  AbcZ zv_{}, zi_{};
+  std::array<Qsg, 3> qsg_v_{}, qsg_i_{}, qsg_g_{};
+  AbcZ zv_{}, zi_{}, zg_{};
+  Complex zg_pos_prev_{};
+  double f_grid_hz_ = 0.0;
   SetpointRamp ramp_;
   std::uint64_t n_sync_, samples_ = 0;
+  std::uint32_t n_pcc_ov_, n_f_band_;
+  std::array<std::uint32_t, 3> pcc_ov_count_{0, 0, 0};
+  std::uint32_t f_out_count_ = 0;
+  bool have_last_ = false;
+  std::uint64_t last_sample_ = 0;
+  int consecutive_bad_ = 0;
+  ControllerOutputs last_out_{};
   Telemetry tel_{};
 };
 

@@ -14,8 +14,11 @@
 // quadrature generators lock onto the PCC voltage; then the positive-sequence oscillator starts on
 // the PCC's positive-sequence phasor at nominal amplitude, the integrators start at zero, the applied
 // setpoint ramps from zero to the target, and the controller is RUNNING with gates on.
-// Non-finite measurements or a dc link below 10 % of nominal put the outputs in the safe state
-// (gates off, zero reference) for that sample and count it (`bad_input_samples`).
+// Protection (protection.hpp) runs first every sample; a trip latches the safe state (gates off,
+// zero reference) until ResetTrip(). A non-finite measurement gives the safe state for that sample;
+// a repeated or out-of-order sample (sample counter not increasing) holds the previous outputs
+// without stepping; both are counted (`bad_input_samples`), and max_bad_samples of them in a row
+// trip "stale measurements". A gap in the sample counter is counted (`lost_samples`).
 //
 // Real-time safety: Step(), SetSetpoint(), telemetry() are noexcept and allocation-free;
 // MakeController() (construction) is not.
@@ -27,6 +30,7 @@
 #include "control/feedback_estimator.hpp"
 #include "control/nested_loop.hpp"
 #include "control/params.hpp"
+#include "control/protection.hpp"
 #include "control/qsg.hpp"
 #include "control/setpoints.hpp"
 #include "control/svoc_reference.hpp"
@@ -34,7 +38,7 @@
 namespace svoc::control {
 
 enum class ControllerKind : std::uint8_t { kSvoc = 0, kSvocNoEstimator = 1, kBaseline = 2 };
-enum class ControllerMode : std::uint8_t { kSynchronising = 0, kRunning = 1 };
+enum class ControllerMode : std::uint8_t { kSynchronising = 0, kRunning = 1, kTripped = 2 };
 
 // "svoc", "svoc-noest", "baseline"; false if unknown.
 bool ParseControllerKind(std::string_view name, ControllerKind* out) noexcept;
@@ -58,6 +62,7 @@ struct ControllerOutputs {
 struct Telemetry {
   ControllerMode mode = ControllerMode::kSynchronising;
   double freq_hz = 0.0;                 // frequency of the positive-sequence oscillator
+  double f_grid_hz = 0.0;               // grid frequency from the measured grid voltage (20 ms low-pass)
   AbcZ v_ref{};                         // v*_x (analytic, V peak)
   Sequences v_seq{};                    // oscillator outputs (phase a of each sequence, V peak)
   Sequences i_fb_seq{};                 // feedback c+, c-, c0 (A peak)
@@ -70,7 +75,9 @@ struct Telemetry {
   EstimatorMode estimator = EstimatorMode::kOff;
   PowerSetpoint setpoint_target{}, setpoint_applied{};
   std::uint64_t bad_input_samples = 0;
+  std::uint64_t lost_samples = 0;       // sum of gaps in the sample counter
   std::uint64_t rejected_setpoints = 0;
+  TripInfo trip{};                      // the latched trip, if any
 };
 
 class Controller {
@@ -81,6 +88,9 @@ class Controller {
   virtual SetpointCheck SetSetpoint(const PowerSetpoint& sp) noexcept = 0;
   virtual const Telemetry& telemetry() const noexcept = 0;
   virtual void Reset() noexcept = 0;
+  // Operator reset of a latched trip: clears it and restarts from synchronisation. Returns false
+  // (and does nothing) if nothing was tripped.
+  virtual bool ResetTrip() noexcept = 0;
   virtual ControllerKind kind() const noexcept = 0;
 };
 

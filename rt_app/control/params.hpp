@@ -34,6 +34,17 @@ struct FaultDetectorParams {
   double release_s = 0.0;   // above release_pu for this long before releasing, s
 };
 
+struct ProtectionParams {
+  double oc_trip_a = 0.0;       // instantaneous overcurrent trip per phase, A (peak)
+  double vdc_min_v = 0.0;       // dc-link undervoltage trip, V (total)
+  double vdc_max_v = 0.0;       // dc-link overvoltage trip, V (total)
+  double v_pcc_max_pu = 0.0;    // PCC over-voltage trip level, pu of sqrt2*Vn (QSG amplitude)
+  double v_pcc_max_s = 0.0;     // ... for this long, s
+  double f_band_hz = 0.0;       // loss of synchronism: |f - f_n| above this, Hz
+  double f_band_s = 0.0;        // ... for this long, s
+  int max_bad_samples = 0;      // consecutive repeated / out-of-order / non-finite samples before a trip
+};
+
 struct ControllerParams {
   double v_n_rms = 0.0;      // Vn: nominal phase voltage, V rms (Table I: 50 V)
   double f_n_hz = 0.0;       // nominal frequency, Hz (Table I: 50 Hz)
@@ -45,6 +56,7 @@ struct ControllerParams {
   QsgParams qsg;
   LoopParams loop;
   FaultDetectorParams fault;
+  ProtectionParams protection;
 };
 
 }  // namespace svoc::control

@@ -30,6 +30,7 @@ std::vector<control::ControllerInputs> RecordInputs(control::ControllerKind kind
     for (int x = 0; x < 3; ++x) {
       in.v_pcc_v[x] = plant.v_c[x];
       in.i_inv_a[x] = plant.i_f[x];
+      in.v_grid_v[x] = plant.Grid(x, plant.t);
     }
     in.v_dc_v = 200.0;
     c->Step(in, &out);
@@ -45,12 +46,19 @@ void BM_Step(benchmark::State& state, control::ControllerKind kind, bool fault) 
   c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
   control::ControllerOutputs out;
   std::size_t k = 0;
-  for (int i = 0; i < 20000; ++i) c->Step(rec[k++], &out);  // past synchronisation, into the fault
+  std::uint64_t sample = 0;  // replayed inputs get a fresh, increasing sample counter
+  auto step = [&](std::size_t i) {
+    control::ControllerInputs in = rec[i];
+    in.sample = sample++;
+    c->Step(in, &out);
+  };
+  for (int i = 0; i < 20000; ++i) step(k++);  // past synchronisation, into the fault
   for (auto _ : state) {
-    c->Step(rec[k], &out);
+    step(k);
     benchmark::DoNotOptimize(out);
     if (++k == rec.size()) k = 20000;
   }
+  if (c->telemetry().trip.tripped()) state.SkipWithError("controller tripped: timing would be meaningless");
 }
 
 // Per-step latency distribution: times 10^5 single Steps with steady_clock (its own overhead, ~20 ns,
@@ -63,10 +71,17 @@ void BM_StepDistribution(benchmark::State& state) {
   std::vector<double> ns(100000);
   for (auto _ : state) {
     std::size_t k = 0;
-    for (int i = 0; i < 20000; ++i) c->Step(rec[k++], &out);
+    std::uint64_t sample = 0;
+    for (int i = 0; i < 20000; ++i) {
+      control::ControllerInputs in = rec[k++];
+      in.sample = sample++;
+      c->Step(in, &out);
+    }
     for (double& d : ns) {
+      control::ControllerInputs in = rec[k];
+      in.sample = sample++;
       const auto t0 = std::chrono::steady_clock::now();
-      c->Step(rec[k], &out);
+      c->Step(in, &out);
       const auto t1 = std::chrono::steady_clock::now();
       benchmark::DoNotOptimize(out);
       d = std::chrono::duration<double, std::nano>(t1 - t0).count();
@@ -79,6 +94,7 @@ void BM_StepDistribution(benchmark::State& state) {
   state.counters["p99_ns"] = pct(0.99);
   state.counters["p999_ns"] = pct(0.999);
   state.counters["max_ns"] = ns.back();
+  if (c->telemetry().trip.tripped()) state.SkipWithError("controller tripped: timing would be meaningless");
 }
 BENCHMARK(BM_StepDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 

@@ -14,9 +14,14 @@ struct ToyPlant {
   std::array<double, 3> i_f{}, v_c{}, i_g{};
   std::array<double, 3> grid_pu{1.0, 1.0, 1.0};
   double t = 0.0;
+  double f_hz = 50.0;
 
+  double theta = 0.0;  // grid angle of phase a, integrated so frequency changes keep it continuous
+
+  // Grid voltage of phase x at the present angle (`time` only selects the sub-step angle offset).
   double Grid(int x, double time) const {
-    return grid_pu[x] * std::sqrt(2.0) * 50.0 * std::cos(2 * M_PI * 50 * time - x * 2 * M_PI / 3);
+    const double th = theta + 2 * M_PI * f_hz * (time - t);
+    return grid_pu[x] * std::sqrt(2.0) * 50.0 * std::cos(th - x * 2 * M_PI / 3);
   }
   void Step(const std::array<double, 3>& u, bool enabled) {
     const int n = 10;
@@ -34,6 +39,7 @@ struct ToyPlant {
       }
     }
     t += ts;
+    theta += 2 * M_PI * f_hz * ts;
   }
 };
 

@@ -1,0 +1,43 @@
+#include "control/protection.hpp"
+
+#include <sstream>
+
+namespace svoc::control {
+
+const char* TripCauseName(TripCause c) noexcept {
+  switch (c) {
+    case TripCause::kNone: return "none";
+    case TripCause::kOvercurrent: return "overcurrent";
+    case TripCause::kDcUndervoltage: return "dc-link undervoltage";
+    case TripCause::kDcOvervoltage: return "dc-link overvoltage";
+    case TripCause::kPccOvervoltage: return "PCC overvoltage";
+    case TripCause::kLossOfSync: return "loss of synchronism";
+    case TripCause::kStaleMeasurements: return "stale measurements";
+  }
+  return "?";
+}
+
+std::string Describe(const TripInfo& t) {
+  if (!t.tripped()) return "not tripped";
+  std::ostringstream os;
+  os << TripCauseName(t.cause) << " trip";
+  const char* unit = "";
+  const char* what = "";
+  switch (t.cause) {
+    case TripCause::kOvercurrent: unit = " A"; what = "|i_inv|"; break;
+    case TripCause::kDcUndervoltage: unit = " V"; what = "v_dc"; break;
+    case TripCause::kDcOvervoltage: unit = " V"; what = "v_dc"; break;
+    case TripCause::kPccOvervoltage: unit = " V peak"; what = "PCC amplitude"; break;
+    case TripCause::kLossOfSync: unit = " Hz"; what = "frequency"; break;
+    case TripCause::kStaleMeasurements: unit = " samples"; what = "consecutive bad"; break;
+    case TripCause::kNone: break;
+  }
+  os << ": ";
+  if (t.phase >= 0) os << "phase " << static_cast<char>('a' + t.phase) << " ";
+  const bool below = t.value < t.limit;
+  os << what << " = " << t.value << unit << (below ? " < " : " > ") << t.limit << unit << " at sample "
+     << t.sample << "; gates disabled, operator reset required";
+  return os.str();
+}
+
+}  // namespace svoc::control

@@ -1,0 +1,45 @@
+// Protection of the inverter, checked every sample BEFORE the control law (Step of controller.hpp):
+//   * instantaneous overcurrent per phase: |i_inv,x| > oc_trip_a (above the limiter's sqrt2*Imax),
+//   * dc link under / over voltage: v_dc outside [vdc_min_v, vdc_max_v],
+//   * PCC over-voltage: QSG amplitude of a phase above v_pcc_max_pu * sqrt2*Vn for v_pcc_max_s,
+//   * loss of synchronism: for longer than f_band_s, the S-VOC frequency outside f_n +- f_band_hz, or
+//     (pole slipping: the oscillator cannot follow the grid) the grid frequency, measured from the
+//     positive sequence of the grid voltage, more than f_band_hz away from the S-VOC's,
+//   * stale measurements: max_bad_samples consecutive samples that were repeated, out of order or
+//     not finite.
+// A trip LATCHES: the gates stay off and the controller holds its safe state until an explicit
+// operator reset (Controller::ResetTrip). The first cause is recorded with the offending value.
+// Real-time safe: noexcept, allocation-free. Describe() allocates (not for the RT thread).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "control/params.hpp"
+
+namespace svoc::control {
+
+enum class TripCause : std::uint8_t {
+  kNone = 0,
+  kOvercurrent = 1,
+  kDcUndervoltage = 2,
+  kDcOvervoltage = 3,
+  kPccOvervoltage = 4,
+  kLossOfSync = 5,
+  kStaleMeasurements = 6,
+};
+
+struct TripInfo {
+  TripCause cause = TripCause::kNone;
+  int phase = -1;            // 0..2 where it applies
+  double value = 0.0;        // the offending value (A, V, Hz or number of samples)
+  double limit = 0.0;        // the limit it crossed
+  std::uint64_t sample = 0;  // measurement sample at the trip
+  bool tripped() const noexcept { return cause != TripCause::kNone; }
+};
+
+const char* TripCauseName(TripCause c) noexcept;
+// e.g. "overcurrent trip: phase b |i_inv| = 23.4 A > 21.2 A at sample 41230" (allocates).
+std::string Describe(const TripInfo& t);
+
+}  // namespace svoc::control
