@@ -1,1 +1,3 @@
-# io_drivers: front ends behind one interface (LCM, SocketCAN, serial) - issues 4 and 6.
+# io_drivers: front ends behind one interface (frontend.hpp): LCM, loopback; SocketCAN and serial (issue 6).
+add_subdirectory(lcm)
+add_subdirectory(loopback)

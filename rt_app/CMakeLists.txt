@@ -17,4 +17,11 @@ target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_plant_solver
                       PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)
 
+# Real-time machinery: process setup, SPSC queues, cyclic runner (issue 4).
+find_package(Threads REQUIRED)
+add_subdirectory(runtime)
+
+# svoc-fault's library: units, event plans, bench limits, SCPI profiles, targets, CLI (issue 5).
+add_subdirectory(fault)
+
 add_subdirectory(app)

@@ -17,6 +17,7 @@ PKGS=(
   liblcm-dev liblcm-bin libglib2.0-dev   # LCM transport (issue 4 onwards), lcm-gen
   python3 python3-numpy python3-matplotlib   # plots and report (Debian's /usr/bin/python3)
   iproute2 util-linux                # private network namespace for LCM (ip, unshare)
+  rt-tests                           # cyclictest (scripts/target_check.sh, scripts/rt_timing_report.sh)
 )
 
 SUDO=

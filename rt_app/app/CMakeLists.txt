@@ -3,3 +3,21 @@ add_executable(svoc-sim svoc_sim_main.cpp)
 target_link_libraries(svoc-sim PRIVATE svoc_sim svoc_controller_config svoc_plant_config CLI11::CLI11)
 target_compile_definitions(svoc-sim PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(svoc-sim)
+
+# svoc-rt: the real-time controller process (issue 4). The wiring is a library so tests can run it
+# in-process (zero-allocation test).
+add_library(svoc_rt_node STATIC rt_node.cpp hil_config.cpp)
+target_link_libraries(svoc_rt_node PUBLIC svoc_sim svoc_control svoc_config svoc_runtime svoc_lcm_types
+                      svoc_io_lcm)
+svoc_target_options(svoc_rt_node)
+add_executable(svoc-rt svoc_rt_main.cpp)
+target_link_libraries(svoc-rt PRIVATE svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback
+                      CLI11::CLI11)
+target_compile_definitions(svoc-rt PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+svoc_target_options(svoc-rt)
+
+# svoc-fault: grid-event injection, virtual (LCM) or real (SCPI) - docs/FAULT_TOOL.md.
+add_executable(svoc-fault svoc_fault_main.cpp)
+target_link_libraries(svoc-fault PRIVATE svoc_fault)
+target_compile_definitions(svoc-fault PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+svoc_target_options(svoc-fault)

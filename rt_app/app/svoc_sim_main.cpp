@@ -77,6 +77,9 @@ int Main(int argc, char** argv) {
     cp = config::LoadControllerParams(ct);
     config::TableReader pt = r.Table("plant");
     pc = plant::LoadPlantConfig(pt);
+    for (const char* other : {"rt", "hil"}) {  // svoc-rt's and svoc-plant's tables (issue 4)
+      if (r.Has(other)) r.Table(other);
+    }
     r.Finish();
     for (const auto& s : scenarios) scs.push_back(sim::LoadScenario(s));
   } catch (const config::ConfigError& e) {

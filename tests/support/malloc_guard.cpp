@@ -14,8 +14,11 @@ void __libc_free(void*);
 namespace {
 std::atomic<bool> g_armed{false};
 std::atomic<std::size_t> g_count{0};
+std::atomic<std::size_t> g_thread_count{0};
+thread_local bool t_armed = false;  // initial-exec TLS of the executable: no allocation on access
 inline void Note() {
   if (g_armed.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+  if (t_armed) g_thread_count.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
@@ -55,4 +58,8 @@ MallocGuard::MallocGuard() {
 }
 MallocGuard::~MallocGuard() { g_armed.store(false); }
 std::size_t MallocGuard::Count() const { return g_count.load(); }
+void ThreadMallocGuard::Reset() { g_thread_count.store(0); }
+void ThreadMallocGuard::ArmThisThread() { t_armed = true; }
+void ThreadMallocGuard::DisarmThisThread() { t_armed = false; }
+std::size_t ThreadMallocGuard::Count() { return g_thread_count.load(); }
 }  // namespace svoc::test

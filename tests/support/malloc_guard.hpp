@@ -19,4 +19,16 @@ class MallocGuard {
   std::size_t Count() const;  // allocation calls while armed
 };
 
+// Per-thread mode: counts only the heap calls made by threads that armed themselves (e.g. the RT
+// thread of an in-process HIL run, while LCM and telemetry threads allocate freely).
+//   ThreadMallocGuard::Reset();  // from any thread, before
+//   ThreadMallocGuard::ArmThisThread(); ... ThreadMallocGuard::DisarmThisThread();  // in the thread
+//   EXPECT_EQ(ThreadMallocGuard::Count(), 0u);
+struct ThreadMallocGuard {
+  static void Reset();
+  static void ArmThisThread();
+  static void DisarmThisThread();
+  static std::size_t Count();
+};
+
 }  // namespace svoc::test

@@ -1,0 +1,26 @@
+// LCM channel names and default URLs of the HIL (documented in docs/HIL.md).
+// Two multicast buses keep the 20 kHz loop away from the telemetry: every LCM instance on a udpm
+// group receives every packet of that group, so the plant and the controller's front end sit alone
+// on the CONTROL bus, and telemetry / status / setpoints go on the OPS bus (lcm-logger, lcm-spy).
+// ttl=0: multicast never leaves the host (see scripts/netns.sh and ../shared/PLATFORM.md).
+#pragma once
+
+namespace svoc::io::lcm_channels {
+
+inline constexpr const char* kDefaultControlUrl = "udpm://239.255.76.67:7667?ttl=0";
+inline constexpr const char* kDefaultOpsUrl = "udpm://239.255.76.67:7668?ttl=0";
+
+// control bus
+inline constexpr const char* kMeasurement = "SVOC_MEAS";          // measurement_t, plant -> svoc-rt
+inline constexpr const char* kCommand = "SVOC_CMD";               // command_t, svoc-rt -> plant
+inline constexpr const char* kGridEvent = "SVOC_GRID_EVENT";      // grid_event_t, tool -> plant
+inline constexpr const char* kGridEventAck = "SVOC_GRID_EVENT_ACK";  // grid_event_ack_t, plant -> tool
+// ops bus
+inline constexpr const char* kSetpoint = "SVOC_SETPOINT";         // setpoint_t, operator -> svoc-rt
+inline constexpr const char* kSetpointAck = "SVOC_SETPOINT_ACK";  // setpoint_ack_t, svoc-rt -> operator
+inline constexpr const char* kTelemetry = "SVOC_TELEM";           // telemetry_t, decimated (lcm-spy)
+inline constexpr const char* kTelemetryFull = "SVOC_TELEM_FULL";  // telemetry_batch_t: every sample, 20 per message (lcm-logger)
+inline constexpr const char* kStatusRt = "SVOC_STATUS_RT";        // status_t of svoc-rt
+inline constexpr const char* kStatusPlant = "SVOC_STATUS_PLANT";  // status_t of svoc-plant
+
+}  // namespace svoc::io::lcm_channels

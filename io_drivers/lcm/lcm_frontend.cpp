@@ -1,0 +1,152 @@
+#include "io_drivers/lcm/lcm_frontend.hpp"
+
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "io_drivers/lcm/lcm_codec.hpp"
+#include "runtime/cyclic_runner.hpp"
+#include "runtime/process_setup.hpp"
+
+namespace svoc::io {
+namespace {
+void Signal(int efd) noexcept {
+  const std::uint64_t one = 1;
+  [[maybe_unused]] const ssize_t n = ::write(efd, &one, sizeof(one));
+}
+void Drain(int efd) noexcept {
+  std::uint64_t v;
+  [[maybe_unused]] const ssize_t n = ::read(efd, &v, sizeof(v));
+}
+}  // namespace
+
+LcmFrontEnd::LcmFrontEnd(LcmFrontEndOptions o) : opt_(std::move(o)) {}
+LcmFrontEnd::~LcmFrontEnd() { Close(); }
+
+bool LcmFrontEnd::Open(std::string* error) {
+  lcm_ = std::make_unique<lcm::LCM>(opt_.url);
+  if (!lcm_->good()) {
+    if (error) *error = "LCM: cannot open " + opt_.url + " (no multicast route? run under scripts/netns.sh)";
+    lcm_.reset();
+    return false;
+  }
+  rx_efd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  tx_efd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (rx_efd_ < 0 || tx_efd_ < 0) {
+    if (error) *error = std::string("eventfd: ") + std::strerror(errno);
+    Close();
+    return false;
+  }
+  lcm_->subscribe(opt_.measurement_channel, &LcmFrontEnd::OnMeasurement, this);
+  stop_ = false;
+  io_ = std::thread([this] { IoLoop(); });
+  return true;
+}
+
+void LcmFrontEnd::Close() {
+  if (io_.joinable()) {
+    stop_ = true;
+    Signal(tx_efd_);
+    io_.join();
+  }
+  lcm_.reset();
+  if (rx_efd_ >= 0) ::close(rx_efd_);
+  if (tx_efd_ >= 0) ::close(tx_efd_);
+  rx_efd_ = tx_efd_ = -1;
+}
+
+void LcmFrontEnd::IoLoop() {
+  rt::RtSetupOptions so;
+  so.lock_memory = false;
+  so.fifo_priority = opt_.io_fifo_priority;
+  so.cpus = opt_.io_cpus;
+  io_degraded_ = rt::SetupThread(so, "svoc-rt lcm i/o thread").degraded;
+  pollfd fds[2] = {{lcm_->getFileno(), POLLIN, 0}, {tx_efd_, POLLIN, 0}};
+  while (!stop_.load()) {
+    const int n = ::poll(fds, 2, 100);
+    if (n < 0 && errno != EINTR) break;
+    if (n <= 0) continue;
+    if (fds[1].revents & POLLIN) {
+      Drain(tx_efd_);
+      PublishQueued();
+    }
+    if (fds[0].revents & POLLIN) lcm_->handle();
+  }
+  PublishQueued();  // whatever the RT thread queued last
+}
+
+void LcmFrontEnd::PublishQueued() {
+  TxItem it;
+  svoc_lcm::command_t msg;
+  while (tx_q_.TryPop(&it)) {
+    const double t_s = static_cast<std::int64_t>(it.c.sample) == last_rx_sample_ ? last_rx_t_s_ : -1.0;
+    ToLcm(it.c, t_s, tx_seq_++, &msg);
+    if (lcm_->publish(opt_.command_channel, &msg) == 0) {
+      tx_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      publish_errors_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+}
+
+void LcmFrontEnd::OnMeasurement(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  const std::int64_t now = rt::MonotonicNs();
+  svoc_lcm::measurement_t msg{};
+  Measurement m;
+  if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0 || !FromLcm(msg, &m)) {
+    decode_errors_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  rx_.fetch_add(1, std::memory_order_relaxed);
+  if (last_rx_sample_ >= 0 && msg.sample != last_rx_sample_ && msg.sample != last_rx_sample_ + 1) {
+    counter_gaps_.fetch_add(1, std::memory_order_relaxed);
+  }
+  last_rx_sample_ = msg.sample;
+  last_rx_t_s_ = msg.t_s;
+  m.rx_time_ns = now;
+  rx_q_.TryPush(m);  // a full queue drops and counts
+  Signal(rx_efd_);
+}
+
+bool LcmFrontEnd::Read(Measurement* m) noexcept {
+  if (!rx_q_.TryPop(m)) return false;
+  while (rx_q_.TryPop(m)) ++superseded_;  // keep the newest
+  return true;
+}
+
+bool LcmFrontEnd::Write(const Command& c) noexcept {
+  if (!tx_q_.TryPush(TxItem{c})) return false;
+  Signal(tx_efd_);
+  return true;
+}
+
+bool LcmFrontEnd::WaitReadable(std::int64_t timeout_ns) noexcept {
+  if (!rx_q_.empty()) return true;
+  const std::int64_t deadline = rt::MonotonicNs() + timeout_ns;
+  pollfd fd{rx_efd_, POLLIN, 0};
+  for (;;) {
+    const std::int64_t left = deadline - rt::MonotonicNs();
+    if (left <= 0) return !rx_q_.empty();
+    timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
+    const int n = ::ppoll(&fd, 1, &ts, nullptr);
+    if (n > 0) Drain(rx_efd_);
+    if (!rx_q_.empty()) return true;
+  }
+}
+
+const FrontEndStats& LcmFrontEnd::stats() const noexcept {
+  snapshot_.rx = rx_.load(std::memory_order_relaxed);
+  snapshot_.tx = tx_.load(std::memory_order_relaxed);
+  snapshot_.rx_dropped = rx_q_.dropped() + superseded_;
+  snapshot_.tx_dropped = tx_q_.dropped() + publish_errors_.load(std::memory_order_relaxed);
+  snapshot_.decode_errors = decode_errors_.load(std::memory_order_relaxed);
+  snapshot_.counter_gaps = counter_gaps_.load(std::memory_order_relaxed);
+  return snapshot_;
+}
+
+}  // namespace svoc::io

@@ -1,0 +1,273 @@
+#include "plant_node.hpp"
+
+#include <poll.h>
+#include <pthread.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include <lcm/lcm-cpp.hpp>
+#include <svoc_lcm/command_t.hpp>
+#include <svoc_lcm/grid_event_ack_t.hpp>
+#include <svoc_lcm/grid_event_t.hpp>
+#include <svoc_lcm/measurement_t.hpp>
+#include <svoc_lcm/status_t.hpp>
+
+#include "io_drivers/lcm/lcm_channels.hpp"
+#include "io_drivers/lcm/lcm_codec.hpp"
+#include "runtime/cyclic_runner.hpp"
+#include "runtime/process_setup.hpp"
+#include "sim/scenario_player.hpp"
+
+namespace svoc::plant_app {
+namespace ch = io::lcm_channels;
+
+namespace {
+
+// Receives commands and grid events (LCM thread = the plant's only thread).
+struct Handlers {
+  lcm::LCM* lcm = nullptr;
+  std::uint64_t waiting_for = 0;  // the sample whose command we wait for
+  bool have_cmd = false;          // lock-step: a command for waiting_for arrived
+  io::Command cmd{};              // newest command (wall clock: any sample)
+  bool any_cmd = false;
+  double ts_s = 50e-6;
+  sim::Scenario* lcm_events = nullptr;
+  std::uint64_t next_free_sample = 0;  // LCM events apply at >= this sample
+  PlantSummary* sum = nullptr;
+  bool quiet = false;
+
+  void OnCommand(const lcm::ReceiveBuffer* rb, const std::string&) {
+    svoc_lcm::command_t m{};
+    io::Command c;
+    if (m.decode(rb->data, 0, rb->data_size) < 0 || !io::FromLcm(m, &c)) {
+      ++sum->decode_errors;
+      return;
+    }
+    cmd = c;
+    any_cmd = true;
+    if (c.sample == waiting_for) {
+      have_cmd = true;
+    } else {
+      ++sum->stale_commands;  // answer to an older (retransmitted) measurement
+    }
+  }
+
+  void OnGridEvent(const lcm::ReceiveBuffer* rb, const std::string&) {
+    svoc_lcm::grid_event_t e{};
+    svoc_lcm::grid_event_ack_t ack{};
+    ack.utime = io::UtimeNow();
+    if (e.decode(rb->data, 0, rb->data_size) < 0) {
+      ++sum->decode_errors;
+      return;
+    }
+    ack.seq = e.seq;
+    sim::GridEvent g;
+    bool any = false;
+    for (int x = 0; x < 3; ++x) {
+      g.phases[x] = e.phases[x] != 0;
+      any |= g.phases[x];
+    }
+    auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+    std::int8_t err = 0;
+    if (!any) {
+      err = 1;
+    } else if ((e.has_residual && !in(e.residual_pu, 0.0, 1.2)) ||
+               (e.has_phase_jump && !in(e.phase_jump_deg, -180.0, 180.0)) ||
+               (e.has_frequency && !in(e.frequency_hz, 45.0, 55.0)) || !in(e.ramp_s, 0.0, 60.0) ||
+               (e.clear && (e.has_residual || e.has_phase_jump || e.has_frequency)) ||
+               (!e.clear && !e.has_residual && !e.has_phase_jump && !e.has_frequency)) {
+      err = 2;
+    }
+    if (err) {
+      ack.accepted = false;
+      ack.sample = -1;
+      ack.error = err;
+      ++sum->grid_events_rejected;
+    } else {
+      std::uint64_t at = e.at_sample < 0 ? next_free_sample : static_cast<std::uint64_t>(e.at_sample);
+      if (at < next_free_sample) at = next_free_sample;  // the past cannot be changed; keep time order
+      if (!lcm_events->grid.empty()) {
+        const auto last = static_cast<std::uint64_t>(std::llround(lcm_events->grid.back().t_s / ts_s));
+        if (at < last) at = last;
+      }
+      g.t_s = static_cast<double>(at) * ts_s;
+      g.clear = e.clear != 0;
+      if (e.has_residual) g.residual_pu = e.residual_pu;
+      if (e.has_phase_jump) g.phase_jump_deg = e.phase_jump_deg;
+      if (e.has_frequency) g.frequency_hz = e.frequency_hz;
+      g.ramp_s = e.ramp_s;
+      g.label = "lcm seq " + std::to_string(e.seq);
+      lcm_events->grid.push_back(g);
+      ack.accepted = true;
+      ack.sample = static_cast<std::int64_t>(at);
+      ack.t_s = g.t_s;
+      ++sum->grid_events_applied;
+      if (!quiet) std::fprintf(stderr, "svoc-plant: grid event seq %lld accepted for sample %llu\n",
+                               static_cast<long long>(e.seq), static_cast<unsigned long long>(at));
+    }
+    lcm->publish(ch::kGridEventAck, &ack);
+  }
+};
+
+}  // namespace
+
+PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o,
+                          const std::atomic<bool>* stop) {
+  PlantSummary sum;
+  rt::RtSetupOptions so;
+  so.lock_memory = o.fifo_priority > 0;
+  so.fifo_priority = o.fifo_priority;
+  so.cpus = o.cpus;
+  sum.degraded = rt::SetupProcess(so, "svoc-plant").degraded | rt::SetupThread(so, "svoc-plant").degraded;
+
+  sim::ScenarioPlant plant(sc, pp, o.solver, o.preroll_s);
+  sim::Scenario lcm_sc;  // grid events received over LCM
+  sim::GridEventPlayer lcm_player(lcm_sc);
+  const double ts = plant.ts_s();
+  const std::uint64_t n = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts));
+
+  lcm::LCM bus(o.control_url);
+  if (!bus.good()) {
+    sum.error = "LCM: cannot open " + o.control_url + " (no multicast route? run under scripts/netns.sh)";
+    return sum;
+  }
+  std::unique_ptr<lcm::LCM> ops;
+  if (!o.ops_url.empty()) {
+    ops = std::make_unique<lcm::LCM>(o.ops_url);
+    if (!ops->good()) {
+      sum.error = "LCM: cannot open the ops bus " + o.ops_url;
+      return sum;
+    }
+  }
+  Handlers h;
+  h.lcm = &bus;
+  h.ts_s = ts;
+  h.lcm_events = &lcm_sc;
+  h.sum = &sum;
+  h.quiet = o.quiet;
+  bus.subscribe(ch::kCommand, &Handlers::OnCommand, &h);
+  bus.subscribe(ch::kGridEvent, &Handlers::OnGridEvent, &h);
+
+  std::int64_t meas_seq = 0, status_seq = 0;
+  svoc_lcm::measurement_t mm{};
+  io::Measurement meas;
+  auto publish_meas = [&](const plant::PlantMeasurements& pm) {
+    meas.sample = pm.sample;
+    meas.t_s = pm.t_s;
+    meas.i_inv_a = pm.i_inv_a;
+    meas.v_pcc_v = pm.v_pcc_v;
+    meas.v_grid_v = pm.v_grid_v;
+    meas.v_dc_v = pm.v_dc_v;
+    io::ToLcm(meas, meas_seq++, &mm);
+    bus.publish(ch::kMeasurement, &mm);
+  };
+  auto status = [&](std::int8_t state) {
+    if (!ops) return;
+    svoc_lcm::status_t st{};
+    st.utime = io::UtimeNow();
+    st.seq = status_seq++;
+    st.role = 2;
+    st.state = state;
+    st.degraded = static_cast<std::int32_t>(sum.degraded);
+    st.clock = o.lockstep ? 0 : 1;
+    st.sample = static_cast<std::int64_t>(plant.sample());
+    st.t_s = static_cast<double>(plant.sample()) * ts;
+    st.cycles = static_cast<std::int64_t>(sum.steps);
+    st.rx = static_cast<std::int64_t>(sum.steps);
+    st.tx = meas_seq;
+    st.duplicates = static_cast<std::int64_t>(sum.retransmits);
+    st.decode_errors = static_cast<std::int64_t>(sum.decode_errors);
+    st.grid_events_applied = static_cast<std::int64_t>(sum.grid_events_applied);
+    st.grid_events_rejected = static_cast<std::int64_t>(sum.grid_events_rejected);
+    const rt::MemoryUse mu = rt::ReadMemoryUse();
+    st.rss_kb = mu.rss_kb;
+    st.rss_peak_kb = mu.rss_peak_kb;
+    ops->publish(ch::kStatusPlant, &st);
+  };
+  auto measure = [&]() {
+    const double t = static_cast<double>(plant.sample()) * ts;
+    lcm_player.Apply(t, plant.plant().grid());
+    return plant.Measure();
+  };
+  auto stopped = [&] { return stop && stop->load(); };
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::int64_t next_status_ns = rt::MonotonicNs();
+  status(1);
+  if (o.lockstep) {
+    const std::int64_t give_up_ns = static_cast<std::int64_t>(o.give_up_s * 1e9);
+    while (plant.sample() < n && !stopped()) {
+      const std::uint64_t k = plant.sample();
+      h.waiting_for = k;
+      h.have_cmd = false;
+      h.next_free_sample = k + 1;
+      publish_meas(measure());
+      std::int64_t waited_since = rt::MonotonicNs();
+      std::int64_t resend_at = waited_since + o.retransmit_ms * 1'000'000;
+      while (!h.have_cmd && !stopped()) {
+        const std::int64_t now = rt::MonotonicNs();
+        if (now >= resend_at) {
+          if (now - waited_since > give_up_ns) {
+            sum.error = "svoc-rt did not answer sample " + std::to_string(k) + " for " + std::to_string(o.give_up_s) + " s";
+            status(4);
+            return sum;
+          }
+          ++sum.retransmits;
+          publish_meas(measure());  // same sample again (no events are due twice)
+          resend_at = now + o.retransmit_ms * 1'000'000;
+        }
+        const int ms = static_cast<int>(std::max<std::int64_t>(1, (resend_at - now) / 1'000'000));
+        bus.handleTimeout(ms);
+      }
+      if (!h.have_cmd) break;
+      const plant::StepStatus st = plant.Step({h.cmd.v_inv_ref_v, h.cmd.gates_enabled});
+      if (st != plant::StepStatus::kOk) {
+        sum.error = "t=" + std::to_string(static_cast<double>(k) * ts) + " s: plant step failed: " + plant::ToString(st);
+        status(4);
+        return sum;
+      }
+      ++sum.steps;
+      if ((sum.steps & 255) == 0) {
+        const std::int64_t now = rt::MonotonicNs();
+        if (now >= next_status_ns) {
+          status(1);
+          next_status_ns = now + 100'000'000;
+        }
+      }
+    }
+  } else {
+    pollfd fd{bus.getFileno(), POLLIN, 0};
+    std::int64_t deadline = rt::MonotonicNs();
+    publish_meas(measure());
+    while (plant.sample() < n && !stopped()) {
+      deadline += o.period_ns;
+      timespec tsd{static_cast<time_t>(deadline / 1'000'000'000), static_cast<long>(deadline % 1'000'000'000)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &tsd, nullptr);
+      h.next_free_sample = plant.sample() + 1;
+      while (::poll(&fd, 1, 0) > 0) bus.handle();
+      const plant::PlantInputs in = h.any_cmd ? plant::PlantInputs{h.cmd.v_inv_ref_v, h.cmd.gates_enabled}
+                                              : plant::PlantInputs{{0.0, 0.0, 0.0}, false};
+      if (plant.Step(in) != plant::StepStatus::kOk) {
+        sum.error = "plant step failed";
+        status(4);
+        return sum;
+      }
+      ++sum.steps;
+      publish_meas(measure());
+      const std::int64_t now = rt::MonotonicNs();
+      if (now >= next_status_ns) {
+        status(1);
+        next_status_ns = now + 100'000'000;
+      }
+    }
+  }
+  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  sum.ok = plant.sample() >= n;
+  if (!sum.ok && sum.error.empty()) sum.error = "stopped at sample " + std::to_string(plant.sample());
+  for (int i = 0; i < 3; ++i) status(sum.ok ? 3 : 4);  // end of run (repeated: udp)
+  return sum;
+}
+
+}  // namespace svoc::plant_app

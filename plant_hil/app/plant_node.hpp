@@ -1,0 +1,51 @@
+// svoc-plant's wiring: the scenario's virtual plant (sim::ScenarioPlant: its load, pre-roll and
+// grid events applied by sample, exactly as in svoc-sim) as a process on the LCM control bus.
+//
+// Lock-step: publish measurement k on SVOC_MEAS; wait for the command answering k on SVOC_CMD;
+// take one 50 us step with it; k += 1. If no answer comes within retransmit_ms, measurement k is
+// published again (svoc-rt answers a repeat without stepping); after give_up_s it fails.
+// Wall clock: every period_ns, one step with the newest command (held), then publish.
+// Grid events also arrive over LCM (SVOC_GRID_EVENT, answered on SVOC_GRID_EVENT_ACK), applied at
+// the first sample >= their at_sample (before the scenario's own events of that sample).
+// Ends after `steps` samples with status_t state = finished on SVOC_STATUS_PLANT (ops bus).
+// Single-threaded; NOT real-time safe as a whole (LCM publishes allocate); the plant step is.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "model/plant_types.hpp"
+#include "sim/scenario.hpp"
+
+namespace svoc::plant_app {
+
+struct PlantNodeOptions {
+  std::string control_url, ops_url;     // ops_url empty: no status messages
+  bool lockstep = true;
+  std::int64_t period_ns = 50000;
+  plant::PlantSolverKind solver = plant::PlantSolverKind::kArkode;
+  std::uint64_t steps = 0;              // samples to run (0: the scenario's duration)
+  std::int64_t retransmit_ms = 100;
+  double give_up_s = 10.0;
+  double preroll_s = 0.3;
+  int fifo_priority = 0;
+  std::vector<int> cpus;
+  bool quiet = false;
+};
+
+struct PlantSummary {
+  std::uint64_t steps = 0, retransmits = 0, stale_commands = 0, decode_errors = 0;
+  std::uint64_t grid_events_applied = 0, grid_events_rejected = 0;
+  double wall_s = 0.0;
+  std::uint32_t degraded = 0;
+  bool ok = false;
+  std::string error;
+};
+
+// Runs to the end (or until *stop). Throws config::ConfigError for an impossible scenario.
+PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o,
+                          const std::atomic<bool>* stop = nullptr);
+
+}  // namespace svoc::plant_app

@@ -1,0 +1,104 @@
+// svoc-plant: the virtual plant as a process on LCM (lock-step or wall clock). See docs/HIL.md.
+//
+//   scripts/netns.sh svoc-plant --scenario scenarios/paper/fig11_fault_a_0p1.toml
+// Exit codes: 0 ran to the end, 1 failed (svoc-rt silent, solver error), 2 bad arguments / config.
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "app/hil_config.hpp"
+#include "config/config_reader.hpp"
+#include "model/plant_config.hpp"
+#include "plant_node.hpp"
+#include "runtime/process_setup.hpp"
+#include "sim/scenario.hpp"
+
+namespace {
+using namespace svoc;
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+int Main(int argc, char** argv) {
+  CLI::App cli{"svoc-plant: the virtual plant (LCL network, RL load, grid emulator) on LCM"};
+  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+  std::string scenario_path, clock, solver, cpus;
+  int priority = -1;
+  std::uint64_t steps = 0;
+  bool quiet = false;
+  cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
+  cli.add_option("-s,--scenario", scenario_path, "scenario (load, grid events, duration)")->required()->check(CLI::ExistingFile);
+  cli.add_option("--clock", clock, "default: [hil] plant_clock")->check(CLI::IsMember({"lockstep", "wallclock"}));
+  cli.add_option("--solver", solver, "default: [plant] solver")->check(CLI::IsMember({"arkode", "exact"}));
+  cli.add_option("--steps", steps, "run N samples instead of the scenario's duration");
+  cli.add_option("--priority", priority, "SCHED_FIFO priority (0 = none; default [hil] plant_fifo_priority)")->check(CLI::Range(0, 99));
+  cli.add_option("--cpus", cpus, "CPU list (default [hil] plant_cpus; \"none\" = no pinning)");
+  cli.add_flag("-q,--quiet", quiet, "print only the summary");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = cli.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  plant::PlantConfig pc;
+  app::HilConfig hil;
+  sim::Scenario sc;
+  double period_s = 50e-6;
+  try {
+    const toml::table root = config::ParseFile(config_path);
+    config::TableReader r(root, config_path);
+    config::TableReader pt = r.Table("plant");
+    pc = plant::LoadPlantConfig(pt);
+    config::TableReader ht = r.Table("hil");
+    hil = app::LoadHilConfig(ht);
+    for (const char* other : {"controller", "rt"}) {
+      if (r.Has(other)) r.Table(other);
+    }
+    r.Finish();
+    sc = sim::LoadScenario(scenario_path);
+    period_s = pc.params.ts_s;
+  } catch (const config::ConfigError& e) {
+    std::cerr << "svoc-plant: " << e.what() << "\n";
+    return 2;
+  }
+  plant_app::PlantNodeOptions o;
+  o.control_url = hil.control_url;
+  o.ops_url = hil.ops_url;
+  o.lockstep = (clock.empty() ? hil.plant_clock : clock) == "lockstep";
+  o.period_ns = std::llround(period_s * 1e9);
+  o.solver = solver.empty() ? pc.solver.kind : (solver == "exact" ? plant::PlantSolverKind::kExact : plant::PlantSolverKind::kArkode);
+  o.steps = steps;
+  o.retransmit_ms = hil.plant_retransmit_ms;
+  o.give_up_s = hil.plant_give_up_s;
+  o.fifo_priority = priority >= 0 ? priority : hil.plant_fifo_priority;
+  o.cpus = hil.plant_cpus;
+  if (!cpus.empty()) {
+    if (cpus == "none") {
+      o.cpus.clear();
+    } else if (!rt::ParseCpuList(cpus, &o.cpus)) {
+      std::cerr << "svoc-plant: bad CPU list\n";
+      return 2;
+    }
+  }
+  o.quiet = quiet;
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  try {
+    const plant_app::PlantSummary s = plant_app::RunPlantNode(sc, pc.params, o, &g_stop);
+    std::printf("svoc-plant: summary steps=%llu wall_s=%.3f steps_per_s=%.0f retransmits=%llu stale_commands=%llu "
+                "grid_events=%llu rejected=%llu solver=%s degraded=%s%s%s\n",
+                (unsigned long long)s.steps, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0,
+                (unsigned long long)s.retransmits, (unsigned long long)s.stale_commands,
+                (unsigned long long)s.grid_events_applied, (unsigned long long)s.grid_events_rejected,
+                o.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode", rt::DescribeDegraded(s.degraded).c_str(),
+                s.ok ? "" : " error=", s.error.c_str());
+    return s.ok ? 0 : 1;
+  } catch (const config::ConfigError& e) {
+    std::cerr << "svoc-plant: " << e.what() << "\n";
+    return 2;
+  }
+}
+}  // namespace
+
+int main(int argc, char** argv) { return Main(argc, argv); }

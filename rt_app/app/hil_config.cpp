@@ -1,0 +1,59 @@
+#include "app/hil_config.hpp"
+
+#include "runtime/process_setup.hpp"
+
+namespace svoc::app {
+namespace {
+std::vector<int> Cpus(config::TableReader& r, std::string_view key) {
+  const std::string s = r.String(key);
+  std::vector<int> v;
+  if (!rt::ParseCpuList(s, &v)) r.Fail(key, "not a CPU list (\"\", \"1\", \"0,1\" or \"0-1\"): \"" + s + "\"");
+  return v;
+}
+}  // namespace
+
+RtConfig LoadRtConfig(config::TableReader& r) {
+  RtConfig c;
+  c.clock = r.String("clock", {"lockstep", "wallclock"});
+  c.period_ns = r.Integer("period_ns", 10000, 10'000'000);
+  c.fifo_priority = static_cast<int>(r.Integer("fifo_priority", 0, 99));
+  c.cpus = Cpus(r, "cpus");
+  c.io_fifo_priority = static_cast<int>(r.Integer("io_fifo_priority", 0, 99));
+  c.io_cpus = Cpus(r, "io_cpus");
+  c.lockstep_fifo_priority = static_cast<int>(r.Integer("lockstep_fifo_priority", 0, 99));
+  c.lockstep_io_fifo_priority = static_cast<int>(r.Integer("lockstep_io_fifo_priority", 0, 99));
+  c.lock_memory = r.Bool("lock_memory");
+  c.prefault_heap_kb = r.Integer("prefault_heap_kb", 0, 4 * 1024 * 1024);
+  c.prefault_stack_kb = r.Integer("prefault_stack_kb", 0, 8 * 1024);
+  c.max_consecutive_overruns = static_cast<int>(r.Integer("max_consecutive_overruns", 1, 1'000'000));
+  c.lockstep_timeout_ms = r.Integer("lockstep_timeout_ms", 1, 60'000);
+  c.max_consecutive_stalls = static_cast<int>(r.Integer("max_consecutive_stalls", 0, 1'000'000));
+  c.telemetry_decimate = static_cast<int>(r.Integer("telemetry_decimate", 1, 100'000));
+  c.telemetry_full = r.Bool("telemetry_full");
+  c.status_hz = r.Number("status_hz", 0.1, 1000.0, "Hz");
+  c.accept_degraded = r.Bool("accept_degraded");
+  r.Finish();
+  return c;
+}
+
+HilConfig LoadHilConfig(config::TableReader& r) {
+  HilConfig c;
+  c.control_url = r.String("control_url");
+  c.ops_url = r.String("ops_url");
+  for (const auto* key : {"control_url", "ops_url"}) {
+    const std::string& u = std::string_view(key) == "control_url" ? c.control_url : c.ops_url;
+    if (u.rfind("udpm://", 0) == 0 && u.find("ttl=0") == std::string::npos) {
+      r.Fail(key, "a udpm URL must carry ttl=0 (test traffic never leaves the machine): \"" + u + "\"");
+    }
+  }
+  if (c.control_url == c.ops_url) r.Fail("ops_url", "must differ from control_url (keeps telemetry off the 20 kHz loop)");
+  c.plant_clock = r.String("plant_clock", {"lockstep", "wallclock"});
+  c.plant_fifo_priority = static_cast<int>(r.Integer("plant_fifo_priority", 0, 99));
+  c.plant_cpus = Cpus(r, "plant_cpus");
+  c.plant_retransmit_ms = r.Integer("plant_retransmit_ms", 1, 60'000);
+  c.plant_give_up_s = r.Number("plant_give_up_s", 0.1, 3600.0, "s");
+  r.Finish();
+  return c;
+}
+
+}  // namespace svoc::app

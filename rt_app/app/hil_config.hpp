@@ -1,0 +1,47 @@
+// The [rt] (svoc-rt process) and [hil] (LCM buses, svoc-plant process) tables of config/svoc.toml.
+// Every key is required and range-checked; unknown keys are rejected (config_reader.hpp).
+// NOT real-time safe (start-up only).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "config/config_reader.hpp"
+
+namespace svoc::app {
+
+struct RtConfig {
+  std::string clock = "lockstep";        // "lockstep" | "wallclock"
+  std::int64_t period_ns = 50000;        // wall-clock period
+  int fifo_priority = 80;                // SCHED_FIFO priority of the controller thread; 0 = none
+  std::vector<int> cpus;                 // controller thread affinity; empty = none
+  int io_fifo_priority = 0;              // LCM I/O thread
+  int lockstep_fifo_priority = 0;        // the same two in lock-step (simulated time)
+  int lockstep_io_fifo_priority = 0;
+  std::vector<int> io_cpus;
+  bool lock_memory = true;
+  std::int64_t prefault_heap_kb = 0;
+  std::int64_t prefault_stack_kb = 0;
+  int max_consecutive_overruns = 10;
+  std::int64_t lockstep_timeout_ms = 100;
+  int max_consecutive_stalls = 100;
+  int telemetry_decimate = 20;
+  bool telemetry_full = true;
+  double status_hz = 10.0;
+  bool accept_degraded = false;
+};
+
+struct HilConfig {
+  std::string control_url, ops_url;
+  std::string plant_clock = "lockstep";
+  int plant_fifo_priority = 0;
+  std::vector<int> plant_cpus;
+  std::int64_t plant_retransmit_ms = 100;
+  double plant_give_up_s = 10.0;
+};
+
+RtConfig LoadRtConfig(config::TableReader& rt);   // calls Finish()
+HilConfig LoadHilConfig(config::TableReader& hil);  // calls Finish()
+
+}  // namespace svoc::app

@@ -1,0 +1,85 @@
+// svoc-rt's wiring: the controller, the cyclic runner on its RT thread, a front end, and a non-RT
+// service thread that does all LCM on the OPS bus (telemetry, status/heartbeat, run-time setpoints).
+//
+//   front end --Read--> [RT thread: setpoint events, Controller::Step, safe-state override]
+//                            --Write--> front end
+//                            --SPSC--> telemetry queue --> service thread --> SVOC_TELEM(_FULL)
+//   SVOC_SETPOINT --> service thread --SPSC--> RT thread: Controller::SetSetpoint --SPSC--> ack
+//
+// The RT thread never calls LCM, never allocates, never blocks except in the clock's wait.
+// Lock-step protocol: each measurement k is answered by exactly one controller step and command k;
+// a retransmitted measurement (sample <= the last one stepped) is answered by re-sending the last
+// command WITHOUT stepping, so the run stays deterministic when a packet is lost.
+// Wall clock: one step per period on the newest measurement; a period without a fresh measurement
+// re-sends the last command and counts a stall.
+// NOT real-time safe: construction, Start(), Run() (which spawns/joins the RT thread).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "app/hil_config.hpp"
+#include "control/controller.hpp"
+#include "io_drivers/frontend.hpp"
+#include "runtime/cyclic_runner.hpp"
+#include "runtime/process_setup.hpp"
+#include "sim/scenario.hpp"
+
+namespace svoc::app {
+
+struct RtNodeOptions {
+  control::ControllerKind kind = control::ControllerKind::kSvoc;
+  control::ControllerParams cp;
+  RtConfig rt;
+  std::string ops_url;                 // empty: no ops bus (no telemetry, status or setpoints)
+  const sim::Scenario* scenario = nullptr;  // initial setpoint + setpoint events by sample
+  std::uint64_t stop_after_samples = 0;     // stop after this many samples (0: at the plant's end of run / signal)
+  std::string log_path;                // non-empty: also write SVOC_TELEM_FULL batches and status to
+                                       // this LCM log file (lossless: no UDP; lcm-logplayer replays it)
+  bool hardware = false;               // the front end drives real hardware (refuse if degraded)
+  bool quiet = false;
+  // Test hooks, called on the RT thread right before / after the cyclic loop.
+  std::function<void()> on_rt_start, on_rt_end;
+};
+
+struct RtSummary {
+  std::uint64_t cycles = 0, samples = 0, duplicates = 0, stalls = 0, overruns = 0;
+  std::uint64_t telemetry_dropped = 0, setpoints_accepted = 0, setpoints_rejected = 0;
+  io::FrontEndStats fe;
+  double wall_s = 0.0, steps_per_s = 0.0, realtime_factor = 0.0;
+  std::uint32_t degraded = 0;
+  bool tripped = false;
+  rt::RunExit exit = rt::RunExit::kStopped;
+};
+
+class RtNode {
+ public:
+  RtNode(RtNodeOptions o, io::FrontEnd& fe);
+  ~RtNode();
+  // Process setup (mlockall, heap pre-fault), controller, ops bus and service thread. False + error
+  // if something essential failed (front end must already be open).
+  bool Start(std::string* error);
+  // Runs the RT thread to the end, then drains telemetry and publishes the final status.
+  // Returns 0 ok, 1 failed (stalled / tripped / hardware refused).
+  int Run();
+  void RequestStop() noexcept { stop_.store(true); }
+  const rt::CyclicRunner& runner() const { return *runner_; }
+  const RtSummary& summary() const { return summary_; }
+  std::uint32_t degraded() const { return degraded_.load(); }
+
+ private:
+  struct Impl;
+  RtNodeOptions opt_;
+  io::FrontEnd* fe_;
+  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<rt::CycleClock> clock_;
+  std::unique_ptr<rt::CyclicRunner> runner_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint32_t> degraded_{0};
+  RtSummary summary_;
+};
+
+}  // namespace svoc::app

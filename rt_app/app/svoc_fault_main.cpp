@@ -1,0 +1,19 @@
+// svoc-fault: grid-event injection from the command line (docs/FAULT_TOOL.md).
+#include <csignal>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "fault/cli.hpp"
+#include "fault/target.hpp"
+
+namespace {
+extern "C" void OnSigint(int) { svoc::fault::InterruptFlag().store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, OnSigint);   // a running plan stops and the SCPI target restores nominal
+  std::signal(SIGPIPE, SIG_IGN);   // a dropped connection is an error, not a kill
+  std::vector<std::string> args(argv + 1, argv + argc);
+  return svoc::fault::RunCli(args, std::cout, std::cerr, SVOC_SOURCE_DIR);
+}

@@ -1,0 +1,181 @@
+// svoc-rt: the real-time controller process. Runs the controller at 20 kHz against a front end
+// (the virtual plant over LCM), on the lock-step clock (one step per measurement, HIL on simulated
+// time) or the wall clock (absolute deadlines, 50 us). Telemetry, status and run-time setpoints on
+// the LCM ops bus. See docs/HIL.md.
+//
+//   scripts/netns.sh svoc-rt --scenario scenarios/paper/fig11_fault_a_0p1.toml --clock lockstep
+// Exit codes: 0 ok, 1 run failed (stalled, refused, plant failed), 2 bad arguments / config.
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "app/hil_config.hpp"
+#include "app/rt_node.hpp"
+#include "config/controller_config.hpp"
+#include "io_drivers/lcm/lcm_frontend.hpp"
+#include "io_drivers/loopback/loopback_frontend.hpp"
+#include "model/plant_config.hpp"
+#include "runtime/process_setup.hpp"
+#include "sim/scenario.hpp"
+
+namespace {
+
+using namespace svoc;
+std::atomic<app::RtNode*> g_node{nullptr};
+void OnSignal(int) {
+  if (auto* n = g_node.load()) n->RequestStop();
+}
+
+int Main(int argc, char** argv) {
+  CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM)"};
+  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+  std::string frontend = "lcm", clock, controller = "svoc", scenario_path, histogram_path;
+  std::string cpus, io_cpus, o_log;
+  int priority = -1, io_priority = -1, decimate = 0;
+  std::uint64_t steps = 0;
+  std::int64_t period_ns = 0;
+  bool no_full = false, quiet = false, no_mlock = false;
+  cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
+  cli.add_option("--frontend", frontend, "front end")->check(CLI::IsMember({"lcm", "loopback"}));
+  cli.add_option("--clock", clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
+  cli.add_option("--controller", controller, "controller")->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
+  cli.add_option("-s,--scenario", scenario_path, "scenario: initial setpoint and setpoint events by sample; stops at its end")
+      ->check(CLI::ExistingFile);
+  cli.add_option("--period-ns", period_ns, "wall-clock period (default [rt] period_ns)")->check(CLI::Range(10000, 10000000));
+  cli.add_option("--steps", steps, "stop after N samples (overrides the scenario's length)");
+  cli.add_option("--priority", priority, "SCHED_FIFO priority of the loop (0 = none; default [rt] fifo_priority, lock-step: lockstep_fifo_priority)")
+      ->check(CLI::Range(0, 99));
+  cli.add_option("--cpus", cpus, "CPU list of the loop thread (default [rt] cpus; \"none\" = no pinning)");
+  cli.add_option("--io-priority", io_priority, "SCHED_FIFO priority of the LCM I/O thread")->check(CLI::Range(0, 99));
+  cli.add_option("--io-cpus", io_cpus, "CPU list of the LCM I/O thread (\"none\" = no pinning)");
+  cli.add_option("--telemetry-decimate", decimate, "publish SVOC_TELEM every N-th sample")->check(CLI::Range(1, 100000));
+  cli.add_flag("--no-full-telemetry", no_full, "do not publish SVOC_TELEM_FULL");
+  cli.add_flag("--no-mlock", no_mlock, "skip mlockall");
+  cli.add_option("--log", o_log, "write full-rate telemetry + status to this LCM log (lossless; lcm-logplayer replays it)");
+  cli.add_option("--histogram", histogram_path, "write the wake-up latency histogram (cyclictest -h format)");
+  cli.add_flag("-q,--quiet", quiet, "print only the summary");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = cli.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  app::RtNodeOptions o;
+  app::HilConfig hil;
+  plant::PlantConfig pc;
+  sim::Scenario sc;
+  try {
+    const toml::table root = config::ParseFile(config_path);
+    config::TableReader r(root, config_path);
+    config::TableReader ct = r.Table("controller");
+    o.cp = config::LoadControllerParams(ct);
+    config::TableReader rt = r.Table("rt");
+    o.rt = app::LoadRtConfig(rt);
+    config::TableReader ht = r.Table("hil");
+    hil = app::LoadHilConfig(ht);
+    config::TableReader pt = r.Table("plant");
+    pc = plant::LoadPlantConfig(pt);  // loopback front end
+    r.Finish();
+    if (!scenario_path.empty()) sc = sim::LoadScenario(scenario_path);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "svoc-rt: " << e.what() << "\n";
+    return 2;
+  }
+  auto cpu_opt = [](const std::string& s, std::vector<int>* v) {
+    if (s.empty()) return true;
+    if (s == "none") {
+      v->clear();
+      return true;
+    }
+    return rt::ParseCpuList(s, v);
+  };
+  if (!cpu_opt(cpus, &o.rt.cpus) || !cpu_opt(io_cpus, &o.rt.io_cpus)) {
+    std::cerr << "svoc-rt: bad CPU list\n";
+    return 2;
+  }
+  if (!clock.empty()) o.rt.clock = clock;
+  if (period_ns > 0) o.rt.period_ns = period_ns;
+  if (o.rt.clock == "lockstep") {  // simulated time: the lock-step placement (docs/HIL.md)
+    o.rt.fifo_priority = o.rt.lockstep_fifo_priority;
+    o.rt.io_fifo_priority = o.rt.lockstep_io_fifo_priority;
+  }
+  if (priority >= 0) o.rt.fifo_priority = priority;
+  if (io_priority >= 0) o.rt.io_fifo_priority = io_priority;
+  if (decimate > 0) o.rt.telemetry_decimate = decimate;
+  if (no_full) o.rt.telemetry_full = false;
+  if (no_mlock) o.rt.lock_memory = false;
+  control::ParseControllerKind(controller, &o.kind);
+  o.ops_url = frontend == "lcm" ? hil.ops_url : "";
+  o.quiet = quiet;
+  o.log_path = o_log;
+  if (!scenario_path.empty()) {
+    o.scenario = &sc;
+    o.stop_after_samples = static_cast<std::uint64_t>(std::llround(sc.duration_s / o.cp.ts_s));
+  }
+  if (steps) o.stop_after_samples = steps;
+
+  std::unique_ptr<io::FrontEnd> fe;
+  if (frontend == "lcm") {
+    io::LcmFrontEndOptions lo;
+    lo.url = hil.control_url;
+    lo.io_fifo_priority = o.rt.io_fifo_priority;
+    lo.io_cpus = o.rt.io_cpus;
+    fe = std::make_unique<io::LcmFrontEnd>(lo);
+  } else {
+    fe = std::make_unique<io::LoopbackFrontEnd>(pc.params, o.cp.ts_s);
+  }
+  std::string err;
+  if (!fe->Open(&err)) {
+    std::cerr << "svoc-rt: front end " << fe->name() << ": " << err << "\n";
+    return 1;
+  }
+  app::RtNode node(o, *fe);
+  if (!node.Start(&err)) {
+    std::cerr << "svoc-rt: " << err << "\n";
+    return 1;
+  }
+  g_node = &node;
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  if (!quiet) {
+    std::fprintf(stderr, "svoc-rt: %s controller, %s clock, front end %s, FIFO %d cpus [%s], degraded: %s\n",
+                 controller.c_str(), o.rt.clock.c_str(), fe->name(), o.rt.fifo_priority, cpus.c_str(),
+                 rt::DescribeDegraded(node.degraded()).c_str());
+  }
+  const int rc = node.Run();
+  g_node = nullptr;
+  fe->Close();
+
+  const app::RtSummary& s = node.summary();
+  const auto& lat = node.runner().latency();
+  const auto& cmp = node.runner().compute();
+  const rt::MemoryUse mu = rt::ReadMemoryUse();
+  auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
+  std::printf(
+      "svoc-rt: summary samples=%llu cycles=%llu wall_s=%.3f steps_per_s=%.0f realtime_factor=%.3f "
+      "latency_us p50=%.0f p99=%.0f p999=%.0f max=%.1f compute_us p50=%.0f p99=%.0f max=%.1f "
+      "overruns=%llu tripped=%d stalls=%llu duplicates=%llu rx=%llu tx=%llu rx_dropped=%llu tx_dropped=%llu "
+      "gaps=%llu telemetry_dropped=%llu setpoints_rejected=%llu rss_kb=%lld degraded=%s\n",
+      (unsigned long long)s.samples, (unsigned long long)s.cycles, s.wall_s, s.steps_per_s, s.realtime_factor,
+      us(lat.PercentileNs(0.5)), us(lat.PercentileNs(0.99)), us(lat.PercentileNs(0.999)), us(lat.max_ns()),
+      us(cmp.PercentileNs(0.5)), us(cmp.PercentileNs(0.99)), us(cmp.max_ns()),
+      (unsigned long long)s.overruns, s.tripped ? 1 : 0, (unsigned long long)s.stalls,
+      (unsigned long long)s.duplicates, (unsigned long long)s.fe.rx, (unsigned long long)s.fe.tx,
+      (unsigned long long)s.fe.rx_dropped, (unsigned long long)s.fe.tx_dropped, (unsigned long long)s.fe.counter_gaps,
+      (unsigned long long)s.telemetry_dropped, (unsigned long long)s.setpoints_rejected, (long long)mu.rss_kb,
+      rt::DescribeDegraded(s.degraded).c_str());
+  if (!histogram_path.empty()) {
+    if (std::FILE* f = std::fopen(histogram_path.c_str(), "w")) {
+      lat.WriteCyclictest(f);
+      std::fclose(f);
+    }
+  }
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return Main(argc, argv); }

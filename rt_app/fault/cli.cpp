@@ -1,0 +1,553 @@
+#include "fault/cli.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "config/config_reader.hpp"
+#include "control/setpoints.hpp"
+#include "fault/bench.hpp"
+#include "fault/errors.hpp"
+#include "fault/plan.hpp"
+#include "fault/scpi_profile.hpp"
+#include "fault/target.hpp"
+#include "fault/units.hpp"
+#include "io_drivers/lcm/lcm_channels.hpp"
+#include "sim/scenario.hpp"
+
+namespace svoc::fault {
+namespace fs = std::filesystem;
+namespace io_channels = io::lcm_channels;
+namespace {
+
+constexpr const char* kExitCodes =
+    "\nExit codes: 0 ok; 1 target or communication error; 2 bad input, malformed scenario or bench\n"
+    "limit violation (nothing sent). Real targets need --arm; --dry-run prints exactly what would be sent.\n"
+    "Target options (--target, --host, --port, --device, --profile, --bench, --arm, --dry-run): svoc-fault --help\n";
+
+struct Options {
+  std::string target = "virtual";
+  std::string host, device, profile, bench, config, scenarios, timeout = "2s";
+  int port = 0, baud = 0;
+  bool arm = false, dry_run = false, no_follow = false;
+  // sag
+  std::string phases, residual, for_, ramp = "0ms", jump, freq, at = "now";
+  // clear
+  std::string clear_phases = "abc";
+  // run / show
+  std::string scenario, name;
+  // setpoint
+  std::string p_total, q_total, p_phase, q_phase;
+};
+
+struct Nominal {
+  double v_rms = 50.0, hz = 50.0;
+};
+
+std::array<bool, 3> Phases(const std::string& arg, const std::string& s) {
+  std::array<bool, 3> p{};
+  if (!sim::ParsePhases(s, &p)) {
+    throw InputError("argument " + arg + ": \"" + s + "\" is not a phase set (allowed: a, b, c, ab, bc, ca, abc)");
+  }
+  return p;
+}
+
+// [plant] grid_v_rms / grid_hz and [controller] s_rated_va of the parameter table.
+struct PlantTable {
+  Nominal nominal;
+  double s_rated_va = 1000.0;
+  double ts_s = 50e-6;
+  std::string control_url = "udpm://239.255.76.67:7667?ttl=0", ops_url = "udpm://239.255.76.67:7668?ttl=0";
+};
+PlantTable ReadSvocToml(const std::string& path) {
+  try {
+    const toml::table root = config::ParseFile(path);
+    PlantTable t;
+    const toml::table* plant = root["plant"].as_table();
+    const toml::table* ctl = root["controller"].as_table();
+    if (!plant || !ctl) throw InputError(path + ": needs tables [plant] and [controller]");
+    config::TableReader pr(*plant, path, "plant");
+    t.nominal.v_rms = pr.Number("grid_v_rms", 1.0, 1000.0, "V rms");
+    t.nominal.hz = pr.Number("grid_hz", 45.0, 65.0, "Hz");
+    config::TableReader cr(*ctl, path, "controller");
+    t.s_rated_va = cr.Number("s_rated_va", 1.0, 1e6, "VA");
+    t.ts_s = pr.Number("ts_s", 1e-6, 1e-2, "s");
+    if (const toml::table* hil = root["hil"].as_table()) {  // optional: the LCM buses
+      config::TableReader hr(*hil, path, "hil");
+      t.control_url = hr.StringOr("control_url", t.control_url);
+      t.ops_url = hr.StringOr("ops_url", t.ops_url);
+    }
+    return t;
+  } catch (const config::ConfigError& e) {
+    throw InputError(e.what());
+  }
+}
+
+std::string ProfilePath(const std::string& source_dir, const std::string& profile) {
+  if (profile.find('/') != std::string::npos || profile.ends_with(".toml")) return profile;
+  return source_dir + "/config/scpi/" + profile + ".toml";
+}
+
+std::vector<fs::path> ScenarioDirs(const Options& o) {
+  return {fs::path(o.scenarios) / "paper", fs::path(o.scenarios) / "presets"};
+}
+
+std::vector<fs::path> ListPresets(const Options& o) {
+  std::vector<fs::path> files;
+  for (const auto& d : ScenarioDirs(o)) {
+    if (!fs::is_directory(d)) continue;
+    std::vector<fs::path> here;
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.path().extension() == ".toml") here.push_back(e.path());
+    std::sort(here.begin(), here.end());
+    files.insert(files.end(), here.begin(), here.end());
+  }
+  return files;
+}
+
+sim::Scenario LoadNamedScenario(const Options& o, const std::string& name) {
+  fs::path file;
+  if (name.find('/') != std::string::npos || name.ends_with(".toml")) {
+    file = name;
+  } else {
+    for (const auto& d : ScenarioDirs(o))
+      if (fs::exists(d / (name + ".toml"))) file = d / (name + ".toml");
+    if (file.empty()) {
+      throw InputError("argument SCENARIO: \"" + name + "\" is neither a scenario file nor a preset (`svoc-fault list` shows the presets)");
+    }
+  }
+  try {
+    return sim::LoadScenario(file.string());
+  } catch (const config::ConfigError& e) {
+    throw InputError(std::string("malformed scenario: ") + e.what());
+  }
+}
+
+class Runner {
+ public:
+  Runner(Options o, std::ostream& out, std::ostream& err, std::string source_dir)
+      : o_(std::move(o)), out_(out), err_(err), src_(std::move(source_dir)) {}
+
+  bool Real() const { return o_.target != "virtual"; }
+
+  // Loads what the target needs: the nominal values (for V and cycles), bench limits and profile.
+  void Prepare() {
+    if (Real()) {
+      try {
+        bench_ = LoadBench(o_.bench);
+      } catch (const config::ConfigError& e) {
+        throw InputError(std::string("bench config: ") + e.what());
+      }
+      nominal_ = {bench_->target.nominal_v_rms, bench_->target.nominal_hz};
+      const std::string prof = o_.profile.empty() ? bench_->target.profile : o_.profile;
+      try {
+        profile_ = LoadProfile(ProfilePath(src_, prof));
+      } catch (const config::ConfigError& e) {
+        throw InputError(std::string("SCPI profile: ") + e.what());
+      }
+      timeout_s_ = o_.timeout == "2s" ? bench_->target.timeout_s : ParseDurationS("--timeout", o_.timeout, nominal_.hz);
+      if (timeout_s_ <= 0) throw InputError("argument --timeout: must be > 0");
+    } else {
+      table_ = ReadSvocToml(o_.config);
+      nominal_ = table_->nominal;
+      timeout_s_ = ParseDurationS("--timeout", o_.timeout, nominal_.hz);
+      if (timeout_s_ <= 0) throw InputError("argument --timeout: must be > 0");
+    }
+  }
+
+  int Events(const Plan& plan) {
+    if (Real()) {
+      CheckLimits(plan, bench_->limits, nominal_.hz);
+      const auto steps = CompileScpi(*profile_, plan, nominal_.v_rms, nominal_.hz);  // may throw InputError
+      if (o_.dry_run) {
+        PrintScpiDryRun(plan, steps);
+        return kExitOk;
+      }
+      if (!o_.arm) return NotArmed();
+      CheckAndRecordRate(plan, bench_->limits,
+                         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+      auto t = MakeScpi();
+      const std::string who = t->Identify();
+      out_ << "target: " << who << "\n";
+      t->SendEvents(plan, out_);
+      return kExitOk;
+    }
+    if (o_.dry_run) {
+      PrintVirtualDryRun(plan);
+      return kExitOk;
+    }
+    auto v = MakeVirtual();
+    const std::string who = v->Identify();
+    out_ << "target: " << who << "\n";
+    v->SendEvents(plan, out_);
+    return kExitOk;
+  }
+
+  int Status() {
+    if (!Real()) {
+      auto v = MakeVirtual();
+      out_ << v->Status();
+      return kExitOk;
+    }
+    if (o_.dry_run) {
+      out_ << "dry run: nothing is sent. " << Where() << "\nconnect, then:\n  > " << profile_->identify << "\n";
+      for (const auto& l : profile_->status.before) out_ << "  > " << l << "\n";
+      for (int x = 0; x < 3; ++x)
+        for (const auto& l : profile_->status.per_phase)
+          out_ << "  > " << Render(l, {{"phase", profile_->phase_ids[x]}}, "status") << "\n";
+      for (const auto& l : profile_->status.after) out_ << "  > " << l << "\n";
+      return kExitOk;
+    }
+    if (!o_.arm) return NotArmed();
+    auto t = MakeScpi();
+    const std::string who = t->Identify();
+    const std::string st = t->Status();
+    out_ << "target: " << who << "\n" << st;
+    return kExitOk;
+  }
+
+  int Setpoint(const control::PowerSetpoint& sp) {
+    if (Real()) {
+      throw InputError("setpoint: P*, Q* go to the running controller, which only the virtual target (LCM) "
+                       "reaches; an AC source has no controller");
+    }
+    const control::SetpointCheck c = control::ValidateSetpoint(sp, table_->s_rated_va);
+    if (!c.ok()) throw InputError("setpoint: " + control::Describe(c) + " (" + o_.config + ": controller.s_rated_va)");
+    Plan plan = MakeSetpointPlan(sp, At());
+    if (o_.dry_run) {
+      PrintVirtualDryRun(plan);
+      return kExitOk;
+    }
+    auto v = MakeVirtual();
+    v->SendEvents(plan, out_);
+    return kExitOk;
+  }
+
+  double At() const { return ParseOffsetS("--at", o_.at, nominal_.hz); }
+  const Nominal& nominal() const { return nominal_; }
+  const Options& opt() const { return o_; }
+
+ private:
+  std::string Where() const {
+    std::ostringstream os;
+    os << "target " << o_.target << " ";
+    if (o_.target == "scpi-tcp") {
+      os << (o_.host.empty() ? bench_->target.host : o_.host) << ":" << (o_.port ? o_.port : bench_->target.port);
+    } else {
+      os << (o_.device.empty() ? bench_->target.device : o_.device) << " @" << (o_.baud ? o_.baud : bench_->target.baud);
+    }
+    const std::string term = profile_->terminator == "\n" ? "LF" : profile_->terminator == "\r\n" ? "CRLF" : "CR";
+    os << ", profile " << profile_->name << " (" << profile_->file << "), every line ends with " << term;
+    return os.str();
+  }
+
+  int NotArmed() {
+    err_ << "svoc-fault: not armed: nothing sent to the real target (" << o_.target
+         << "). Add --arm to send, or --dry-run to see exactly what would be sent.\n";
+    return kExitInput;
+  }
+
+  std::unique_ptr<VirtualTarget> MakeVirtual() {
+    VirtualOptions v;
+    v.control_url = table_->control_url;
+    v.ops_url = table_->ops_url;
+    v.ts_s = table_->ts_s;
+    v.timeout_s = timeout_s_;
+    v.follow = !o_.no_follow;
+    return std::make_unique<VirtualTarget>(v);
+  }
+
+  std::unique_ptr<ScpiTarget> MakeScpi() {
+    LinkFactory f;
+    if (o_.target == "scpi-tcp") {
+      const std::string host = o_.host.empty() ? bench_->target.host : o_.host;
+      const int port = o_.port ? o_.port : bench_->target.port;
+      const double to = timeout_s_;
+      f = [host, port, to] { return OpenTcp(host, port, to); };
+    } else {
+      const std::string dev = o_.device.empty() ? bench_->target.device : o_.device;
+      const int baud = o_.baud ? o_.baud : bench_->target.baud;
+      f = [dev, baud] { return OpenSerial(dev, baud); };
+    }
+    return std::make_unique<ScpiTarget>(*profile_, f, nominal_.v_rms, nominal_.hz, timeout_s_);
+  }
+
+  void PrintEvents(const Plan& plan) {
+    char start[32];
+    std::snprintf(start, sizeof start, "+%.3f s", plan.start_delay_s);
+    out_ << "plan " << plan.name << ": start " << (plan.start_delay_s > 0 ? start : "now") << ", " << plan.grid.size()
+         << " grid event(s)\n";
+    for (const auto& e : plan.grid) out_ << "  " << DescribeEvent(e) << "\n";
+    if (plan.initial) out_ << "  initial setpoint " << DescribeSetpoint(*plan.initial) << "\n";
+    for (const auto& s : plan.setpoints) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "+%.3f s", s.t_s);
+      out_ << "  " << buf << "  setpoint " << DescribeSetpoint(s.sp) << "\n";
+    }
+  }
+
+  void PrintScpiDryRun(const Plan& plan, const std::vector<ScpiStep>& steps) {
+    out_ << "dry run: nothing is sent. " << Where() << "\n";
+    PrintEvents(plan);
+    out_ << "bench limits (" << bench_->limits.file << "): ok\n";
+    out_ << "would connect, then send:\n";
+    out_ << "  > " << profile_->identify << "    (reply must match /" << profile_->idn_pattern
+         << "/, else nothing else is sent)\n";
+    for (const auto& st : steps) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "at +%.3f s: ", plan.start_delay_s + st.t_s);
+      out_ << buf << st.label << "\n";
+      for (const auto& l : st.lines) out_ << "  > " << l << "\n";
+      if (!profile_->sync_query.empty())
+        out_ << "  > " << profile_->sync_query << "    (reply must be " << profile_->sync_reply << ")\n";
+    }
+    if (!plan.setpoints.empty()) out_ << "note: the plan's controller setpoints are not sent to an AC source\n";
+  }
+
+  void PrintVirtualDryRun(const Plan& plan) {
+    out_ << "dry run: nothing is sent. target virtual: LCM " << table_->control_url << " (grid events) and "
+         << table_->ops_url << " (setpoints); nominal " << nominal_.v_rms << " V, " << nominal_.hz << " Hz, Ts "
+         << table_->ts_s << " s (" << o_.config << ")\n";
+    PrintEvents(plan);
+    out_ << "would read the plant's sample S from " << io_channels::kStatusPlant << ", then publish:\n";
+    for (const auto& e : plan.grid) {
+      char buf[512];
+      std::snprintf(buf, sizeof buf,
+                    "  %s grid_event_t{at_sample = S + %lld, phases = [%d, %d, %d], clear = %d, has_residual = %d, "
+                    "residual_pu = %g, has_phase_jump = %d, phase_jump_deg = %g, has_frequency = %d, frequency_hz = %g, "
+                    "ramp_s = %g}\n",
+                    io_channels::kGridEvent, static_cast<long long>(std::llround((plan.start_delay_s + e.t_s) / table_->ts_s)),
+                    e.phases[0], e.phases[1], e.phases[2], e.clear, e.residual_pu.has_value(), e.residual_pu.value_or(0.0),
+                    e.phase_jump_deg.has_value(), e.phase_jump_deg.value_or(0.0), e.frequency_hz.has_value(),
+                    e.frequency_hz.value_or(0.0), e.ramp_s);
+      out_ << buf;
+    }
+    std::vector<std::pair<double, control::PowerSetpoint>> sps;
+    if (plan.name == "setpoint" && plan.initial) sps.emplace_back(plan.start_delay_s, *plan.initial);
+    for (const auto& sp : plan.setpoints) sps.emplace_back(plan.start_delay_s + sp.t_s, sp.sp);
+    for (const auto& [t, sp] : sps) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "  at +%.3f s: %s setpoint_t{p_w = [%g, %g, %g], q_var = [%g, %g, %g]}\n", t,
+                    io_channels::kSetpoint, sp.p_w[0], sp.p_w[1], sp.p_w[2], sp.q_var[0], sp.q_var[1], sp.q_var[2]);
+      out_ << buf;
+    }
+  }
+
+  Options o_;
+  std::ostream& out_;
+  std::ostream& err_;
+  std::string src_;
+  std::optional<Bench> bench_;
+  std::optional<ScpiProfile> profile_;
+  std::optional<PlantTable> table_;
+  Nominal nominal_;
+  double timeout_s_ = 2.0;
+};
+
+int CmdList(const Options& o, std::ostream& out, std::ostream& err) {
+  int rc = kExitOk;
+  std::string group;
+  for (const auto& f : ListPresets(o)) {
+    const std::string g = f.parent_path().filename().string();
+    if (g != group) {
+      out << (g == "paper" ? "paper cases (scenarios/paper):\n" : "presets (scenarios/presets):\n");
+      group = g;
+    }
+    try {
+      const sim::Scenario sc = sim::LoadScenario(f.string());
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "  %-28s ", sc.name.c_str());
+      out << buf << sc.description << "\n";
+    } catch (const config::ConfigError& e) {
+      err << "svoc-fault: malformed scenario: " << e.what() << "\n";
+      rc = kExitInput;
+    }
+  }
+  return rc;
+}
+
+int CmdShow(const Options& o, std::ostream& out) {
+  const sim::Scenario sc = LoadNamedScenario(o, o.name);
+  out << sc.name << " (" << sc.file << ")\n  " << sc.description << "\n  duration " << sc.duration_s << " s\n";
+  out << "  initial setpoint " << DescribeSetpoint(sc.initial) << "\n";
+  for (const auto& s : sc.setpoints) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "+%.3f s", s.t_s);
+    out << "  " << buf << "  setpoint " << DescribeSetpoint(s.sp) << "\n";
+  }
+  for (const auto& e : sc.grid) out << "  " << DescribeEvent(e) << (e.label.empty() ? "" : "   (" + e.label + ")") << "\n";
+  return kExitOk;
+}
+
+std::array<double, 3> PerPhase(const std::string& arg, const std::string& s, bool reactive) {
+  std::array<double, 3> v{};
+  std::stringstream ss(s);
+  std::string item;
+  int n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n >= 3) break;
+    v[n++] = reactive ? ParseReactiveVar(arg, item) : ParsePowerW(arg, item);
+  }
+  if (n != 3 || std::count(s.begin(), s.end(), ',') != 2) {
+    throw InputError("argument " + arg + ": \"" + s + "\": expected three comma-separated values for phases a,b,c (e.g. " +
+                     (reactive ? "100var,0var,0var" : "200W,200W,200W") + ")");
+  }
+  return v;
+}
+
+}  // namespace
+
+int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const std::string& source_dir) {
+  Options o;
+  o.bench = source_dir + "/config/bench.toml";
+  o.config = source_dir + "/config/svoc.toml";
+  o.scenarios = source_dir + "/scenarios";
+
+  CLI::App app{"svoc-fault: inject grid events (sags, faults, phase jumps, frequency changes) into the virtual grid\n"
+               "emulator (svoc-plant over LCM) or a real programmable AC source (SCPI over TCP or serial).",
+               "svoc-fault"};
+  app.footer(kExitCodes);
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.add_option("--target", o.target, "virtual (LCM to svoc-plant), scpi-tcp or scpi-serial")
+      ->check(CLI::IsMember({"virtual", "scpi-tcp", "scpi-serial"}))
+      ->capture_default_str();
+  app.add_option("--host", o.host, "SCPI host (default: config/bench.toml [target] host)");
+  app.add_option("--port", o.port, "SCPI TCP port (default: bench.toml, usually 5025)")->check(CLI::Range(1, 65535));
+  app.add_option("--device", o.device, "serial device (default: bench.toml [target] device)");
+  app.add_option("--baud", o.baud, "serial baud rate (default: bench.toml)")->check(CLI::Range(1200, 921600));
+  app.add_option("--profile", o.profile, "SCPI vendor profile: a name in config/scpi/ (chroma_61800, pacific_power, "
+                                         "ametek_ci) or a .toml path (default: bench.toml)");
+  app.add_option("--bench", o.bench, "bench limits and target (config/bench.toml)")->capture_default_str();
+  app.add_option("--config", o.config, "parameter table, for the virtual target's nominal V, f and rating")->capture_default_str();
+  app.add_option("--scenarios", o.scenarios, "scenario directory with paper/ and presets/")->capture_default_str();
+  app.add_option("--timeout", o.timeout, "reply / acknowledgement timeout (ms, s; SCPI default: bench.toml timeout_s)")->capture_default_str();
+  app.add_flag("--arm", o.arm, "really send to a real (SCPI) target; without it nothing is sent");
+  app.add_flag("--dry-run", o.dry_run, "print exactly what would be sent, send nothing");
+  app.add_flag("--no-follow", o.no_follow, "virtual: return after the acknowledgements, do not follow the plant "
+                                          "until every event is applied");
+
+  auto* sag = app.add_subcommand("sag", "sag or fault on a phase set: residual voltage, for a duration or until cleared");
+  sag->alias("fault");
+  sag->footer(kExitCodes);
+  sag->add_option("PHASES", o.phases, "a, b, c, ab, bc, ca or abc")->required();
+  sag->add_option("RESIDUAL", o.residual, "residual voltage: 0.1pu, 5V (rms) or 10% of nominal, in [0, 1.2] pu");
+  sag->add_option("--for", o.for_, "duration (ms, s, cycles) from the onset to the clear; absent: until `clear`");
+  sag->add_option("--ramp", o.ramp, "linear ramp of the onset (and of the clear) (ms, s, cycles)")->capture_default_str();
+  sag->add_option("--jump", o.jump, "relative phase jump, deg in [-180, 180] (e.g. 30deg)");
+  sag->add_option("--freq", o.freq, "new frequency, Hz in [45, 55] (e.g. 49.5Hz)");
+  sag->add_option("--at", o.at, "start: now, or an offset +2s / +500ms / +10cycles")->capture_default_str();
+
+  auto* clear = app.add_subcommand("clear", "back to nominal amplitude and frequency");
+  clear->footer(kExitCodes);
+  clear->add_option("PHASES", o.clear_phases, "a, b, c, ab, bc, ca or abc")->capture_default_str();
+  clear->add_option("--ramp", o.ramp, "linear ramp back to nominal (ms, s, cycles)")->capture_default_str();
+  clear->add_option("--at", o.at, "start: now, or an offset +2s")->capture_default_str();
+
+  auto* run = app.add_subcommand("run", "play a scenario file or preset (the offline simulator's format), with progress");
+  run->footer(kExitCodes);
+  run->add_option("SCENARIO", o.scenario, "a scenario .toml file, or a preset name (see `list`)")->required();
+  run->add_option("--at", o.at, "start: now, or an offset +2s")->capture_default_str();
+
+  auto* list = app.add_subcommand("list", "list the presets: the paper cases, IEC 61000-4-34 class 3 dips, LVRT matrix");
+  list->footer(kExitCodes);
+  auto* show = app.add_subcommand("show", "show one preset's events");
+  show->footer(kExitCodes);
+  show->add_option("NAME", o.name, "preset name (see `list`) or scenario file")->required();
+
+  auto* status = app.add_subcommand("status", "what the grid emulator / AC source is doing now");
+  status->footer(kExitCodes);
+
+  auto* setp = app.add_subcommand("setpoint", "change P*, Q* of the running controller (total or per phase)");
+  setp->footer(kExitCodes);
+  setp->add_option("--p", o.p_total, "total P*, split equally (W, kW), e.g. 600W");
+  setp->add_option("--q", o.q_total, "total Q*, split equally (var, kvar)");
+  setp->add_option("--p-phase", o.p_phase, "P* per phase a,b,c, e.g. 200W,100W,300W");
+  setp->add_option("--q-phase", o.q_phase, "Q* per phase a,b,c, e.g. 0var,50var,0var");
+  setp->add_option("--at", o.at, "start: now, or an offset +2s")->capture_default_str();
+
+  std::vector<std::string> argv_s{"svoc-fault"};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<const char*> argv;
+  for (const auto& s : argv_s) argv.push_back(s.c_str());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::CallForHelp& e) {  // --help (per subcommand too): exit 0
+    (void)app.exit(e, out, err);
+    return kExitOk;
+  } catch (const CLI::CallForAllHelp& e) {
+    (void)app.exit(e, out, err);
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {  // malformed command line: exit 2, nothing sent
+    (void)app.exit(e, out, err);
+    return kExitInput;
+  }
+
+  try {
+    if (*list) return CmdList(o, out, err);
+    if (*show) return CmdShow(o, out);
+
+    Runner r(o, out, err, source_dir);
+    r.Prepare();
+    const double hz = r.nominal().hz;
+    if (*sag) {
+      SagArgs a;
+      a.phases = Phases("PHASES", o.phases);
+      if (!o.residual.empty()) a.residual_pu = ParseResidualPu("RESIDUAL", o.residual, r.nominal().v_rms);
+      if (!o.for_.empty()) a.for_s = ParseDurationS("--for", o.for_, hz);
+      a.ramp_s = ParseDurationS("--ramp", o.ramp, hz);
+      if (!o.jump.empty()) a.jump_deg = ParseAngleDeg("--jump", o.jump);
+      if (!o.freq.empty()) a.frequency_hz = ParseFrequencyHz("--freq", o.freq);
+      a.at_s = r.At();
+      return r.Events(MakeSagPlan(a));
+    }
+    if (*clear) {
+      return r.Events(MakeClearPlan(Phases("PHASES", o.clear_phases), ParseDurationS("--ramp", o.ramp, hz), r.At()));
+    }
+    if (*run) {
+      const sim::Scenario sc = LoadNamedScenario(o, o.scenario);
+      out << "scenario " << sc.name << " (" << sc.file << "): " << sc.description << "\n";
+      return r.Events(PlanFromScenario(sc, r.At()));
+    }
+    if (*status) return r.Status();
+    if (*setp) {
+      const bool total = !o.p_total.empty() || !o.q_total.empty();
+      const bool per = !o.p_phase.empty() || !o.q_phase.empty();
+      if (total && per) throw InputError("setpoint: give --p/--q (totals) or --p-phase/--q-phase, not both");
+      if (!total && !per) throw InputError("setpoint: give --p/--q (totals, e.g. --p 600W) or --p-phase/--q-phase");
+      control::PowerSetpoint sp;
+      if (total) {
+        sp = control::PowerSetpoint::Total(o.p_total.empty() ? 0.0 : ParsePowerW("--p", o.p_total),
+                                           o.q_total.empty() ? 0.0 : ParseReactiveVar("--q", o.q_total));
+      } else {
+        if (!o.p_phase.empty()) {
+          const auto v = PerPhase("--p-phase", o.p_phase, false);
+          sp.p_w = {v[0], v[1], v[2]};
+        }
+        if (!o.q_phase.empty()) {
+          const auto v = PerPhase("--q-phase", o.q_phase, true);
+          sp.q_var = {v[0], v[1], v[2]};
+        }
+      }
+      return r.Setpoint(sp);
+    }
+    return kExitInput;
+  } catch (const FaultError& e) {
+    err << "svoc-fault: " << e.what() << "\n";
+    return e.exit_code();
+  } catch (const config::ConfigError& e) {
+    err << "svoc-fault: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const std::exception& e) {
+    err << "svoc-fault: " << e.what() << "\n";
+    return kExitTarget;
+  }
+}
+
+}  // namespace svoc::fault

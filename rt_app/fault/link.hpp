@@ -1,0 +1,22 @@
+// Byte transports for SCPI: TCP (raw socket, port 5025 by default) and serial (termios raw 8N1).
+// Every failure throws TargetError (exit code 1).
+#pragma once
+
+#include <memory>
+#include <string>
+
+namespace svoc::fault {
+
+class Link {
+ public:
+  virtual ~Link() = default;
+  virtual void Write(const std::string& bytes) = 0;
+  // One reply line without its terminator (LF; a trailing CR is dropped). Throws on timeout / EOF.
+  virtual std::string ReadLine(double timeout_s) = 0;
+  virtual std::string Describe() const = 0;
+};
+
+std::unique_ptr<Link> OpenTcp(const std::string& host, int port, double timeout_s);
+std::unique_ptr<Link> OpenSerial(const std::string& device, int baud);
+
+}  // namespace svoc::fault

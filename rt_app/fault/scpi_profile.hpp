@@ -1,0 +1,59 @@
+// SCPI vendor profiles (config/scpi/*.toml): command templates per operation, the expected *IDN?
+// pattern and the line terminator; and the compiler that turns a Plan into the exact lines sent.
+//
+// Each operation [ops.<name>] has `manual` (the manual section the template follows) and up to three
+// arrays of line templates: `before` (once), `per_phase` (for each phase concerned, {phase} = the
+// profile's phase id) and `after` (once). Placeholders are {name}; the profile is rejected at load if
+// a template uses a placeholder that does not exist in its scope. See docs/FAULT_TOOL.md.
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fault/plan.hpp"
+
+namespace svoc::fault {
+
+struct ScpiOp {
+  bool present = false;
+  std::string manual;
+  std::vector<std::string> before, per_phase, after;
+};
+
+struct ScpiProfile {
+  std::string file, name, vendor, manual;
+  std::string idn_pattern;           // ECMAScript regex, searched case-insensitively in the *IDN? reply
+  std::string terminator = "\n";
+  std::array<std::string, 3> phase_ids{"1", "2", "3"};
+  std::string identify = "*IDN?";
+  std::string sync_query;            // e.g. "*OPC?" after every step (empty: none)
+  std::string sync_reply = "1";
+  double min_dwell_s = 0.001;        // shortest list point / segment
+  int program = 1;                   // program/list number, {program}
+  bool pulse_all_phases = false;     // the LIST covers all three phases (healthy ones at nominal)
+  std::string pulse_segment;         // per point, joined into {segments}
+  std::string pulse_segment_join = ",";
+  ScpiOp status, step, pulse, frequency, phase_jump, abort, restore;
+};
+
+// Throws config::ConfigError naming the file, line and key.
+ScpiProfile LoadProfile(const std::string& path);
+
+struct ScpiStep {
+  double t_s = 0.0;              // when to send, relative to the plan's start
+  std::string label;
+  std::vector<std::string> lines;  // without terminator
+  double busy_s = 0.0;           // the source runs a transient for this long after the step
+};
+
+// Throws InputError (exit 2) for what the profile cannot do (phase jump, per-phase frequency, ramps).
+std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double v_nom, double f_nom);
+// abort + restore nominal on all phases (the recovery after an error mid-sequence).
+std::vector<std::string> RestoreLines(const ScpiProfile& p, double v_nom, double f_nom);
+
+// {key} substitution; throws InputError naming `where` if a key is not in `ctx`.
+std::string Render(const std::string& tmpl, const std::map<std::string, std::string>& ctx, const std::string& where);
+
+}  // namespace svoc::fault

@@ -1,0 +1,88 @@
+// Targets of svoc-fault: where a Plan's events go.
+//   virtual      grid-event messages over LCM to svoc-plant, acknowledged by the plant
+//   scpi-tcp     a programmable AC source over raw TCP (port 5025 by default)
+//   scpi-serial  the same over a serial line (termios raw 8N1)
+// Every method throws TargetError (exit 1) for target / communication errors.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fault/link.hpp"
+#include "fault/plan.hpp"
+#include "fault/scpi_profile.hpp"
+
+namespace svoc::fault {
+
+class Target {
+ public:
+  virtual ~Target() = default;
+  // Who is there; for SCPI the *IDN? reply, checked against the profile (nothing else is sent before).
+  virtual std::string Identify() = 0;
+  // Plays the plan in real time (start delay, then each event at its time), with progress on `progress`.
+  virtual void SendEvents(const Plan& plan, std::ostream& progress) = 0;
+  // What the grid emulator / source is doing now.
+  virtual std::string Status() = 0;
+};
+
+// Set from a SIGINT handler: a running plan stops, and the SCPI target restores nominal.
+std::atomic<bool>& InterruptFlag();
+
+using LinkFactory = std::function<std::unique_ptr<Link>()>;
+
+class ScpiTarget : public Target {
+ public:
+  ScpiTarget(ScpiProfile profile, LinkFactory connect, double v_nom, double f_nom, double timeout_s);
+  std::string Identify() override;
+  void SendEvents(const Plan& plan, std::ostream& progress) override;
+  std::string Status() override;
+
+ private:
+  void Connect();
+  // Sends one line; reads and returns the reply of a query ("" for a command).
+  std::string Send(const std::string& line);
+  void Sync();
+  std::string Recover() noexcept;  // abort + restore nominal, reconnecting if needed; returns a report
+
+  ScpiProfile p_;
+  LinkFactory connect_;
+  std::unique_ptr<Link> link_;
+  double v_nom_, f_nom_, timeout_s_;
+  bool identified_ = false;
+};
+
+struct VirtualOptions {
+  std::string control_url = "udpm://239.255.76.67:7667?ttl=0";  // [hil] control_url
+  std::string ops_url = "udpm://239.255.76.67:7668?ttl=0";      // [hil] ops_url
+  double ts_s = 50e-6;       // the plant's sample time, [plant] ts_s
+  double timeout_s = 2.0;    // heartbeat / acknowledgement timeout
+  bool follow = true;        // after the acks, follow the plant's heartbeat until every event is applied
+};
+
+// grid_event_t over LCM to svoc-plant (acknowledged), setpoint_t to svoc-rt (acknowledged), status
+// from the plant's heartbeat. See virtual_target.cpp.
+class VirtualTarget : public Target {
+ public:
+  explicit VirtualTarget(VirtualOptions o);
+  ~VirtualTarget() override;
+  std::string Identify() override;
+  void SendEvents(const Plan& plan, std::ostream& progress) override;
+  std::string Status() override;
+
+ private:
+  struct Bus;
+  Bus& bus();
+  void SendEventsImpl(const Plan& plan, std::ostream& progress,
+                      std::vector<std::pair<std::int64_t, std::int64_t>>* sent);
+  VirtualOptions o_;
+  std::unique_ptr<Bus> bus_;
+};
+
+bool IsQuery(const std::string& line);
+
+}  // namespace svoc::fault

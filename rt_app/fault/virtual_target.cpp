@@ -1,0 +1,297 @@
+// The virtual target: grid_event_t over LCM to svoc-plant (control bus), acknowledged by
+// grid_event_ack_t; setpoints as setpoint_t to svoc-rt (ops bus), acknowledged by setpoint_ack_t;
+// status from the plant's status_t heartbeat (ops bus). Channel names: io_drivers/lcm/lcm_channels.hpp.
+//
+// Grid events are scheduled in PLANT time: the tool reads the plant's current sample from its
+// heartbeat and sends every event with at_sample = that sample + (start delay + t) / Ts, so a plan
+// plays with the plant's timing (exact in lock-step, whatever the wall-clock speed of the HIL).
+// Setpoints carry no sample: they are sent at their wall-clock time.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <ostream>
+#include <sstream>
+#include <thread>
+
+#include <lcm/lcm-cpp.hpp>
+#include <svoc_lcm/grid_event_ack_t.hpp>
+#include <svoc_lcm/grid_event_t.hpp>
+#include <svoc_lcm/setpoint_ack_t.hpp>
+#include <svoc_lcm/setpoint_t.hpp>
+#include <svoc_lcm/status_t.hpp>
+
+#include "fault/errors.hpp"
+#include "fault/target.hpp"
+#include "io_drivers/lcm/lcm_channels.hpp"
+
+namespace svoc::fault {
+namespace ch = io::lcm_channels;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::int64_t UtimeNow() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+const char* StateName(int s) {
+  switch (s) {
+    case 0: return "starting";
+    case 1: return "running";
+    case 2: return "SAFE (tripped / gates off)";
+    case 3: return "finished";
+    case 4: return "FAILED";
+    default: return "unknown";
+  }
+}
+
+const char* GridError(int e) {
+  switch (e) {
+    case 1: return "no phase selected";
+    case 2: return "value out of range / not finite";
+    case 3: return "queue full";
+    default: return "unknown error";
+  }
+}
+
+}  // namespace
+
+struct VirtualTarget::Bus {
+  explicit Bus(const VirtualOptions& o) : control(o.control_url), ops_own(o.ops_url != o.control_url) {
+    if (!control.good()) throw TargetError("virtual: cannot open the LCM control bus " + o.control_url);
+    if (ops_own) {
+      ops = std::make_unique<lcm::LCM>(o.ops_url);
+      if (!ops->good()) throw TargetError("virtual: cannot open the LCM ops bus " + o.ops_url);
+    }
+    control.subscribe(ch::kGridEventAck, &Bus::OnGridAck, this);
+    Ops().subscribe(ch::kStatusPlant, &Bus::OnStatus, this);
+    Ops().subscribe(ch::kSetpointAck, &Bus::OnSetpointAck, this);
+  }
+  lcm::LCM& Ops() { return ops_own ? *ops : control; }
+
+  void OnGridAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::grid_event_ack_t* m) {
+    grid_acks[m->seq] = *m;
+  }
+  void OnSetpointAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::setpoint_ack_t* m) {
+    sp_acks[m->seq] = *m;
+  }
+  void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::status_t* m) {
+    status = *m;
+    have_status = true;
+    ++status_count;
+  }
+  // Handles messages for up to `ms` milliseconds.
+  void Pump(int ms) {
+    if (ops_own) {
+      control.handleTimeout(std::max(1, ms / 2));
+      ops->handleTimeout(std::max(1, ms / 2));
+    } else {
+      control.handleTimeout(ms);
+    }
+  }
+  // Waits for a fresh status_t (one received after the call).
+  const svoc_lcm::status_t& FreshStatus(double timeout_s) {
+    const long n0 = status_count;
+    const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (status_count == n0) {
+      if (Clock::now() > end) {
+        throw TargetError("virtual: no heartbeat from svoc-plant (" + std::string(ch::kStatusPlant) + ") within " +
+                          std::to_string(timeout_s).substr(0, 4) + " s: is svoc-plant running on this LCM bus?");
+      }
+      if (InterruptFlag().load()) throw TargetError("interrupted");
+      Pump(20);
+    }
+    return status;
+  }
+
+  lcm::LCM control;
+  bool ops_own;
+  std::unique_ptr<lcm::LCM> ops;
+  std::map<std::int64_t, svoc_lcm::grid_event_ack_t> grid_acks;
+  std::map<std::int64_t, svoc_lcm::setpoint_ack_t> sp_acks;
+  svoc_lcm::status_t status{};
+  bool have_status = false;
+  long status_count = 0;
+};
+
+VirtualTarget::VirtualTarget(VirtualOptions o) : o_(std::move(o)) {}
+VirtualTarget::~VirtualTarget() = default;
+
+VirtualTarget::Bus& VirtualTarget::bus() {
+  if (!bus_) bus_ = std::make_unique<Bus>(o_);
+  return *bus_;
+}
+
+std::string VirtualTarget::Identify() {
+  const auto& s = bus().FreshStatus(o_.timeout_s);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "svoc-plant on %s: %s, %s, sample %lld (t = %.3f s)", o_.control_url.c_str(),
+                StateName(s.state), s.clock == 0 ? "lock-step" : "wall clock", static_cast<long long>(s.sample), s.t_s);
+  return buf;
+}
+
+std::string VirtualTarget::Status() {
+  const auto& s = bus().FreshStatus(o_.timeout_s);
+  std::ostringstream os;
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "svoc-plant: %s, %s, sample %lld (t = %.3f s), grid events applied %lld, rejected %lld, overruns %lld%s\n",
+                StateName(s.state), s.clock == 0 ? "lock-step" : "wall clock", static_cast<long long>(s.sample), s.t_s,
+                static_cast<long long>(s.grid_events_applied), static_cast<long long>(s.grid_events_rejected),
+                static_cast<long long>(s.overruns), s.tripped ? ", TRIPPED" : "");
+  os << buf;
+  return os.str();
+}
+
+void VirtualTarget::SendEvents(const Plan& plan, std::ostream& progress) {
+  std::vector<std::pair<std::int64_t, std::int64_t>> sent;  // (seq, requested sample)
+  try {
+    SendEventsImpl(plan, progress, &sent);
+  } catch (const TargetError& e) {
+    if (sent.empty()) throw TargetError(std::string(e.what()) + "; nothing had been sent");
+    // Restore nominal: a clear of all phases at the next sample.
+    std::string report;
+    try {
+      svoc_lcm::grid_event_t m{};
+      m.utime = UtimeNow();
+      m.seq = UtimeNow();
+      m.at_sample = -1;
+      m.phases[0] = m.phases[1] = m.phases[2] = 1;
+      m.clear = 1;
+      Bus& b = bus();
+      if (b.control.publish(ch::kGridEvent, &m) != 0) throw TargetError("LCM publish failed");
+      const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
+      while (!b.grid_acks.count(m.seq)) {
+        if (Clock::now() > end) throw TargetError("no acknowledgement");
+        b.Pump(10);
+      }
+      report = b.grid_acks[m.seq].accepted ? "restored nominal: clear abc acknowledged by svoc-plant"
+                                           : "COULD NOT restore nominal: svoc-plant rejected the clear";
+    } catch (const std::exception& r) {
+      report = std::string("COULD NOT restore nominal (") + r.what() + "): run `svoc-fault clear abc`";
+    }
+    throw TargetError(std::string(e.what()) + "; " + report);
+  }
+}
+
+void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
+                                   std::vector<std::pair<std::int64_t, std::int64_t>>* sent_out) {
+  Bus& b = bus();
+  const std::int64_t seq0 = UtimeNow();  // unique enough across invocations
+  std::int64_t seq = seq0;
+  auto& sent = *sent_out;
+
+  if (!plan.grid.empty()) {
+    const svoc_lcm::status_t s = b.FreshStatus(o_.timeout_s);
+    if (s.state >= 2) throw TargetError(std::string("virtual: svoc-plant is ") + StateName(s.state) + "; nothing sent");
+    const std::int64_t base = s.sample + static_cast<std::int64_t>(std::llround(plan.start_delay_s / o_.ts_s));
+    for (const sim::GridEvent& e : plan.grid) {
+      svoc_lcm::grid_event_t m{};
+      m.utime = UtimeNow();
+      m.seq = ++seq;
+      m.at_sample = base + static_cast<std::int64_t>(std::llround(e.t_s / o_.ts_s));
+      for (int x = 0; x < 3; ++x) m.phases[x] = e.phases[x];
+      m.clear = e.clear;
+      m.has_residual = e.residual_pu.has_value();
+      m.residual_pu = e.residual_pu.value_or(0.0);
+      m.has_phase_jump = e.phase_jump_deg.has_value();
+      m.phase_jump_deg = e.phase_jump_deg.value_or(0.0);
+      m.has_frequency = e.frequency_hz.has_value();
+      m.frequency_hz = e.frequency_hz.value_or(0.0);
+      m.ramp_s = e.ramp_s;
+      if (b.control.publish(ch::kGridEvent, &m) != 0) throw TargetError("virtual: LCM publish failed");
+      sent.emplace_back(m.seq, m.at_sample);
+    }
+    // Acknowledgements.
+    const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
+    for (std::size_t k = 0; k < sent.size(); ++k) {
+      while (!b.grid_acks.count(sent[k].first)) {
+        if (Clock::now() > end) {
+          throw TargetError("virtual: no acknowledgement from svoc-plant for event " + std::to_string(k + 1) + " (" +
+                            DescribeEvent(plan.grid[k]) + ") within " + std::to_string(o_.timeout_s).substr(0, 4) +
+                            " s (" + std::to_string(k) + " of " + std::to_string(sent.size()) + " acknowledged)");
+        }
+        b.Pump(10);
+      }
+      const auto& a = b.grid_acks[sent[k].first];
+      char buf[200];
+      if (!a.accepted) {
+        std::snprintf(buf, sizeof buf, "virtual: svoc-plant REJECTED event %zu (%s): error %d, %s", k + 1,
+                      DescribeEvent(plan.grid[k]).c_str(), a.error, GridError(a.error));
+        throw TargetError(buf);
+      }
+      std::snprintf(buf, sizeof buf, "event %zu/%zu acknowledged: %s -> plant sample %lld (t = %.4f s)\n", k + 1,
+                    sent.size(), DescribeEvent(plan.grid[k]).c_str(), static_cast<long long>(a.sample), a.t_s);
+      progress << buf << std::flush;
+      sent[k].second = a.sample;
+    }
+  }
+
+  // Setpoints at their wall-clock times; grid-event progress from the heartbeat meanwhile.
+  struct Sp { double t; control::PowerSetpoint sp; };
+  std::vector<Sp> sps;
+  if (plan.name == "setpoint" && plan.initial) sps.push_back({0.0, *plan.initial});
+  for (const auto& s : plan.setpoints) sps.push_back({s.t_s, s.sp});
+  const auto t0 = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(plan.start_delay_s));
+  for (const Sp& s : sps) {
+    while (Clock::now() < t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s.t))) {
+      if (InterruptFlag().load()) throw TargetError("interrupted");
+      b.Pump(10);
+    }
+    svoc_lcm::setpoint_t m{};
+    m.utime = UtimeNow();
+    m.seq = ++seq;
+    for (int x = 0; x < 3; ++x) {
+      m.p_w[x] = s.sp.p_w[x];
+      m.q_var[x] = s.sp.q_var[x];
+    }
+    if (b.Ops().publish(ch::kSetpoint, &m) != 0) throw TargetError("virtual: LCM publish failed");
+    const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
+    while (!b.sp_acks.count(m.seq)) {
+      if (Clock::now() > end) throw TargetError("virtual: no acknowledgement from svoc-rt for the setpoint " + DescribeSetpoint(s.sp));
+      b.Pump(10);
+    }
+    const auto& a = b.sp_acks[m.seq];
+    char buf[256];
+    if (!a.accepted) {
+      std::snprintf(buf, sizeof buf, "virtual: svoc-rt REJECTED the setpoint %s: error %d (phase %d, value %g, limit %g VA)",
+                    DescribeSetpoint(s.sp).c_str(), a.error, a.phase, a.value, a.limit_va);
+      throw TargetError(buf);
+    }
+    std::snprintf(buf, sizeof buf, "setpoint acknowledged by svoc-rt at sample %lld: %s\n", static_cast<long long>(a.sample),
+                  DescribeSetpoint(s.sp).c_str());
+    progress << buf << std::flush;
+  }
+
+  // Progress: wait until the plant has passed every event's sample.
+  if (!sent.empty() && o_.follow) {
+    std::size_t next = 0;
+    auto last_progress = Clock::now();
+    std::int64_t last_sample = -1;
+    while (next < sent.size()) {
+      const auto& s = b.FreshStatus(o_.timeout_s);
+      if (s.sample != last_sample) {
+        last_sample = s.sample;
+        last_progress = Clock::now();
+      }
+      while (next < sent.size() && s.sample >= sent[next].second) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "[plant t = %.3f s] %zu/%zu applied: %s\n", static_cast<double>(sent[next].second) * o_.ts_s,
+                      next + 1, sent.size(), DescribeEvent(plan.grid[next]).c_str());
+        progress << buf << std::flush;
+        ++next;
+      }
+      if (next < sent.size() && s.state >= 3) {
+        throw TargetError(std::string("virtual: svoc-plant ") + StateName(s.state) + " before event " +
+                          std::to_string(next + 1) + " was applied");
+      }
+      if (Clock::now() - last_progress > std::chrono::duration<double>(o_.timeout_s)) {
+        throw TargetError("virtual: svoc-plant is not advancing (stalled?)");
+      }
+    }
+  }
+}
+
+}  // namespace svoc::fault

@@ -1,0 +1,148 @@
+#include "runtime/process_setup.hpp"
+
+#include <malloc.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace svoc::rt {
+namespace {
+
+void Refuse(RtSetupReport* r, std::uint32_t flag, const char* who, bool loud, const std::string& what) {
+  r->degraded |= flag;
+  std::string msg = std::string(who) + ": DEGRADED: " + what;
+  if (loud) std::fprintf(stderr, "%s\n", msg.c_str());
+  r->messages.push_back(std::move(msg));
+}
+
+__attribute__((noinline)) void TouchStack(std::size_t bytes) {
+  // Touch each page of a VLA-free buffer in chunks so the stack below us is faulted in.
+  constexpr std::size_t kChunk = 16 * 1024;
+  volatile unsigned char buf[kChunk];
+  for (std::size_t i = 0; i < kChunk; i += 4096) buf[i] = 0;
+  if (bytes > kChunk) TouchStack(bytes - kChunk);
+  buf[0] = buf[kChunk - 1];
+}
+
+}  // namespace
+
+RtSetupReport SetupProcess(const RtSetupOptions& o, const char* who, bool loud) {
+  RtSetupReport r;
+  if (o.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      Refuse(&r, kDegradedMlock, who, loud,
+             std::string("mlockall(MCL_CURRENT|MCL_FUTURE) refused: ") + std::strerror(errno) +
+                 " (raise RLIMIT_MEMLOCK, e.g. LimitMEMLOCK=infinity, or grant CAP_IPC_LOCK): page faults may stall the loop");
+    }
+  }
+  if (o.prefault_heap_bytes > 0) {
+    // Keep freed memory in the heap (no trim, no mmap for big blocks), then touch it once.
+    const bool ok = mallopt(M_TRIM_THRESHOLD, -1) == 1 && mallopt(M_MMAP_MAX, 0) == 1;
+    auto* p = static_cast<volatile unsigned char*>(std::malloc(o.prefault_heap_bytes));
+    if (!ok || !p) {
+      Refuse(&r, kDegradedPrefault, who, loud, "heap pre-fault failed (mallopt or malloc)");
+    } else {
+      const long page = sysconf(_SC_PAGESIZE);
+      for (std::size_t i = 0; i < o.prefault_heap_bytes; i += static_cast<std::size_t>(page)) p[i] = 0;
+      std::free(const_cast<unsigned char*>(p));
+    }
+  }
+  return r;
+}
+
+RtSetupReport SetupThread(const RtSetupOptions& o, const char* who, bool loud) {
+  RtSetupReport r;
+  if (o.prefault_stack_bytes > 0) TouchStack(o.prefault_stack_bytes);
+  if (o.fifo_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = o.fifo_priority;
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (rc != 0) {
+      Refuse(&r, kDegradedFifo, who, loud,
+             "SCHED_FIFO priority " + std::to_string(o.fifo_priority) + " refused: " + std::strerror(rc) +
+                 " (raise RLIMIT_RTPRIO, e.g. LimitRTPRIO=" + std::to_string(o.fifo_priority) +
+                 ", or grant CAP_SYS_NICE): the loop runs under SCHED_OTHER");
+    } else {
+      int pol = 0;
+      sched_param got{};
+      if (pthread_getschedparam(pthread_self(), &pol, &got) != 0 || pol != SCHED_FIFO ||
+          got.sched_priority != o.fifo_priority) {
+        Refuse(&r, kDegradedFifo, who, loud, "SCHED_FIFO accepted but not in effect");
+      }
+    }
+  }
+  if (!o.cpus.empty()) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    for (int c : o.cpus) {
+      if (c >= 0 && c < CPU_SETSIZE) CPU_SET(c, &set);
+    }
+    const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    if (rc != 0) {
+      std::string list;
+      for (int c : o.cpus) list += (list.empty() ? "" : ",") + std::to_string(c);
+      Refuse(&r, kDegradedAffinity, who, loud,
+             "CPU affinity {" + list + "} refused: " + std::strerror(rc) + " (CPU offline or outside the cpuset)");
+    }
+  }
+  return r;
+}
+
+bool ParseCpuList(const std::string& s, std::vector<int>* out) {
+  out->clear();
+  if (s.empty()) return true;
+  std::stringstream ss(s);
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    const auto dash = tok.find('-');
+    try {
+      std::size_t pos = 0;
+      if (dash == std::string::npos) {
+        const int c = std::stoi(tok, &pos);
+        if (pos != tok.size() || c < 0) return false;
+        out->push_back(c);
+      } else {
+        const int a = std::stoi(tok.substr(0, dash), &pos);
+        const int b = std::stoi(tok.substr(dash + 1));
+        if (a < 0 || b < a) return false;
+        for (int c = a; c <= b; ++c) out->push_back(c);
+      }
+    } catch (...) {
+      return false;
+    }
+  }
+  return !out->empty();
+}
+
+std::string DescribeDegraded(std::uint32_t f) {
+  if (f == 0) return "none";
+  std::string s;
+  auto add = [&](std::uint32_t bit, const char* n) {
+    if (f & bit) s += (s.empty() ? "" : ",") + std::string(n);
+  };
+  add(kDegradedMlock, "mlock");
+  add(kDegradedFifo, "fifo");
+  add(kDegradedAffinity, "affinity");
+  add(kDegradedPrefault, "prefault");
+  return s;
+}
+
+MemoryUse ReadMemoryUse() {
+  MemoryUse m;
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) m.rss_kb = std::atoll(line.c_str() + 6);
+    if (line.rfind("VmHWM:", 0) == 0) m.rss_peak_kb = std::atoll(line.c_str() + 6);
+  }
+  return m;
+}
+
+}  // namespace svoc::rt

@@ -1,0 +1,31 @@
+# Two-process HIL over real LCM udpm (label integration): run under scripts/netns.sh, a private
+# network namespace with multicast on lo only (nothing leaves the machine).
+find_program(LCM_LOGGER lcm-logger REQUIRED)
+add_executable(test_hil_lcm test_hil_lcm.cpp)
+target_link_libraries(test_hil_lcm PRIVATE svoc_sim svoc_controller_config svoc_plant_config svoc_lcm_types
+                      GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_hil_lcm PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_LCM_LOGGER="${LCM_LOGGER}")
+add_dependencies(test_hil_lcm svoc-rt svoc-plant)
+svoc_target_options(test_hil_lcm)
+# The network namespace is the launcher: one ctest per gtest case, each in its own namespace.
+foreach(case LockStepRunOfAPaperScenarioEqualsTheInProcessSimulatorBitForBit
+             RuntimeSetpointsAreValidatedAndGridEventsAcknowledged)
+  add_test(NAME HilLcm.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_lcm> --gtest_filter=HilLcm.${case})
+  set_tests_properties(HilLcm.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
+
+# Zero heap calls on the RT thread (in-process RtNode + LCM front end + plant node thread).
+add_executable(test_rt_alloc test_rt_alloc.cpp)
+target_link_libraries(test_rt_alloc PRIVATE svoc_rt_node svoc_plant_node svoc_controller_config svoc_plant_config
+                      svoc_malloc_guard GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_rt_alloc PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+svoc_target_options(test_rt_alloc)
+add_test(NAME RtThreadAllocation.NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_rt_alloc>)
+set_tests_properties(RtThreadAllocation.NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn
+                     PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Codec round trips of every LCM type (no sockets).
+svoc_add_test(test_lcm_codec LABELS unit SOURCES test_lcm_codec.cpp LIBS svoc_io_lcm)
