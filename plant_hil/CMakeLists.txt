@@ -2,3 +2,4 @@
 add_subdirectory(model)
 add_subdirectory(solver)
 add_subdirectory(app)  # svoc-plant (issue 4)
+add_subdirectory(board_emulator)  # gate-driver board emulator on vcan (issue 6)

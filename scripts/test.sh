@@ -9,3 +9,33 @@ scripts/setup.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|benchmark'
+
+# =====================================================================================================
+# SocketCAN (label vcan): the host kernel has no CAN, so these run inside a PREEMPT_RT VM with vcan0/
+# vcan1 (scripts/vmrun.sh), all in ONE boot. Serially: one test takes vcan0 down and up again.
+# The candump interoperability test decodes with cantools (PyPI only) from a venv in build/venv.
+# =====================================================================================================
+echo "== vcan tests inside the VM (scripts/vmrun.sh) =="
+if [[ $(dpkg-query -W -f='${db:Status-Abbrev}' python3-venv 2>/dev/null) != ii* ]]; then
+  SUDO=; ((EUID == 0)) || SUDO=sudo
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get -qq install -y --no-install-recommends python3-venv
+fi
+if [[ ! -x build/venv/bin/python ]] || ! build/venv/bin/python -c 'import cantools' 2>/dev/null; then
+  /usr/bin/python3 -m venv build/venv
+  build/venv/bin/pip install -q cantools
+fi
+vm_rc=0
+scripts/vmrun.sh --timeout 1800 -- ctest --test-dir build -L vcan --output-on-failure || vm_rc=$?
+if ((vm_rc == 125)); then
+  echo "test.sh: ************************************************************************" >&2
+  echo "test.sh: *** THE VM FAILED (scripts/vmrun.sh exit 125): vcan tests were NOT run ***" >&2
+  echo "test.sh: ************************************************************************" >&2
+  exit 125
+elif ((vm_rc == 124)); then
+  echo "test.sh: *** the vcan tests did not finish within the VM timeout ***" >&2
+  exit 124
+elif ((vm_rc != 0)); then
+  echo "test.sh: vcan tests failed inside the VM (exit $vm_rc)" >&2
+  exit "$vm_rc"
+fi
+echo "== vcan tests passed =="

@@ -16,6 +16,7 @@ add_subdirectory(support)
 add_subdirectory(rt_app)
 add_subdirectory(plant_hil)
 add_subdirectory(sim)
+add_subdirectory(io_drivers)
 add_subdirectory(runtime)  # issue 4: RT machinery
 add_subdirectory(hil)      # issue 4: LCM HIL (two processes in a network namespace)
 add_subdirectory(fault)    # issue 5: svoc-fault

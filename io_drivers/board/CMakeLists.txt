@@ -1,0 +1,10 @@
+# The board protocol (docs/BOARD_PROTOCOL.md): pure codecs shared by the front ends and the board
+# emulator, and the bus budget.
+add_library(svoc_board_codec STATIC can_codec.cpp serial_codec.cpp bus_budget.cpp)
+target_include_directories(svoc_board_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+svoc_target_options(svoc_board_codec)
+
+# svoc_bus_budget: prints / checks the bus budget of a link configuration.
+add_executable(svoc_bus_budget bus_budget_main.cpp)
+target_link_libraries(svoc_bus_budget PRIVATE svoc_board_codec CLI11::CLI11)
+svoc_target_options(svoc_bus_budget)
