@@ -12,7 +12,8 @@ target_link_libraries(svoc_controller_config PUBLIC svoc_config svoc_control)
 svoc_target_options(svoc_controller_config)
 
 # The in-process lock-step runner, scenarios and metrics (offline simulator; not real-time).
-add_library(svoc_sim STATIC sim/scenario.cpp sim/scenario_player.cpp sim/metrics.cpp sim/runner.cpp)
+add_library(svoc_sim STATIC sim/scenario.cpp sim/scenario_player.cpp sim/metrics.cpp sim/runner.cpp
+                             sim/timeseries.cpp)
 target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_plant_solver
                       PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)

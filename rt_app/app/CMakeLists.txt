@@ -21,3 +21,9 @@ add_executable(svoc-fault svoc_fault_main.cpp)
 target_link_libraries(svoc-fault PRIVATE svoc_fault)
 target_compile_definitions(svoc-fault PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(svoc-fault)
+
+# svoc-log-report: timeseries.csv + metrics.json from a HIL run's LCM log (same format as svoc-sim).
+add_executable(svoc-log-report svoc_log_report_main.cpp)
+target_link_libraries(svoc-log-report PRIVATE svoc_sim svoc_controller_config svoc_lcm_types CLI11::CLI11)
+target_compile_definitions(svoc-log-report PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+svoc_target_options(svoc-log-report)

@@ -10,6 +10,7 @@
 
 #include "config/config_reader.hpp"
 #include "sim/scenario_player.hpp"
+#include "sim/timeseries.hpp"
 
 namespace svoc::sim {
 RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
@@ -26,15 +27,8 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
   const auto init = ctrl->SetSetpoint(sc.initial);
   if (!init.ok()) throw config::ConfigError(sc.file + ": [initial]: " + control::Describe(init));
 
-  std::FILE* csv = nullptr;
-  if (!opt.timeseries_csv.empty()) {
-    csv = std::fopen(opt.timeseries_csv.c_str(), "w");
-    if (!csv) throw config::ConfigError(opt.timeseries_csv + ": cannot write the time series");
-    std::fputs("t_s,v_pcc_a,v_pcc_b,v_pcc_c,i_inv_a,i_inv_b,i_inv_c,v_grid_a,v_grid_b,v_grid_c,"
-               "p_a,p_b,p_c,q_a,q_b,q_c,irms_a,irms_b,irms_c,p_ref_a,p_ref_b,p_ref_c,freq_hz,"
-               "v_ref_a,v_ref_b,v_ref_c,limiting,faulty,estimator,gates\n",
-               csv);
-  }
+  std::unique_ptr<TimeseriesWriter> csv;
+  if (!opt.timeseries_csv.empty()) csv = std::make_unique<TimeseriesWriter>(opt.timeseries_csv);
 
   MetricsAccumulator acc(sc, pp.ts_s, cp.f_n_hz);
   control::ControllerInputs in;
@@ -56,21 +50,15 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
     acc.Add(t, m.v_pcc_v, m.i_inv_a, tel.freq_hz, tel.setpoint_target.p_w);
     if (csv && k % static_cast<std::uint64_t>(opt.csv_decimate) == 0) {
       const auto& cm = acc.meter();
-      int lim = 0, flt = 0;
+      TimeseriesRow row{t, m.v_pcc_v, m.i_inv_a, m.v_grid_v, cm.p_w(), cm.q_var(), cm.i_rms_a(),
+                        tel.setpoint_target.p_w, tel.freq_hz, {}, 0, 0,
+                        static_cast<int>(tel.estimator), out.gates_enabled};
       for (int x = 0; x < 3; ++x) {
-        lim |= tel.limiting[x] << x;
-        flt |= tel.faulty[x] << x;
+        row.v_ref_v[x] = tel.v_ref[x].real();
+        row.limiting |= tel.limiting[x] << x;
+        row.faulty |= tel.faulty[x] << x;
       }
-      std::fprintf(csv,
-                   "%.6f,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,"
-                   "%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.7g,%.5g,%.5g,%.5g,%d,%d,%d,%d\n",
-                   t, m.v_pcc_v[0], m.v_pcc_v[1], m.v_pcc_v[2], m.i_inv_a[0], m.i_inv_a[1],
-                   m.i_inv_a[2], m.v_grid_v[0], m.v_grid_v[1], m.v_grid_v[2], cm.p_w()[0],
-                   cm.p_w()[1], cm.p_w()[2], cm.q_var()[0], cm.q_var()[1], cm.q_var()[2],
-                   cm.i_rms_a()[0], cm.i_rms_a()[1], cm.i_rms_a()[2], tel.setpoint_target.p_w[0],
-                   tel.setpoint_target.p_w[1], tel.setpoint_target.p_w[2], tel.freq_hz,
-                   tel.v_ref[0].real(), tel.v_ref[1].real(), tel.v_ref[2].real(), lim, flt,
-                   static_cast<int>(tel.estimator), out.gates_enabled ? 1 : 0);
+      csv->Write(row);
     }
     const plant::StepStatus st = plant.Step({out.v_inv_ref_v, out.gates_enabled});
     if (st != plant::StepStatus::kOk) {
@@ -82,7 +70,7 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
   }
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.realtime_factor = res.wall_s > 0 ? static_cast<double>(res.steps) * pp.ts_s / res.wall_s : 0.0;
-  if (csv) std::fclose(csv);
+  csv.reset();
   res.rejected_setpoints = ctrl->telemetry().rejected_setpoints;
   res.metrics = acc.Finish();
   if (opt.keep_trace) res.trace = {acc.t_s(), acc.p_w(), acc.q_var(), acc.i_rms_a()};
@@ -97,7 +85,7 @@ void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOpti
   j["scenario"] = sc.name;
   j["file"] = sc.file;
   j["controller"] = control::ControllerKindName(opt.controller);
-  j["solver"] = opt.solver == plant::PlantSolverKind::kArkode ? "arkode" : "exact";
+  j["solver"] = !opt.label.empty() ? opt.label : (opt.solver == plant::PlantSolverKind::kArkode ? "arkode" : "exact");
   j["duration_s"] = sc.duration_s;
   j["steps"] = r.steps;
   j["wall_s"] = r.wall_s;

@@ -19,6 +19,7 @@ struct RunOptions {
   plant::PlantSolverKind solver = plant::PlantSolverKind::kArkode;
   std::string timeseries_csv;  // full-rate CSV path; empty = none
   int csv_decimate = 1;        // write every N-th sample
+  std::string label;           // metrics.json "solver" field override (e.g. "hil-lcm, arkode")
   bool keep_trace = false;     // keep the one-cycle series in RunResult::trace
   double preroll_s = 0.3;      // plant alone (gates off) before t = 0, so the grid's LC transient has died
 };

@@ -1,0 +1,130 @@
+// svoc-log-report: turns the full-rate telemetry of a HIL run (an LCM log of SVOC_TELEM_FULL, written
+// by `svoc-rt --log` or by lcm-logger) into the same timeseries.csv and metrics.json as svoc-sim, so
+// the plots and reports read HIL and offline runs alike. The sequence counters prove whether any
+// sample was lost; lost samples are reported (and make the exit code 1).
+//
+//   svoc-log-report --log rt.lcmlog --scenario scenarios/paper/fig11_fault_a_0p1.toml -o out/hil/fig11
+// Exit codes: 0 ok, 1 samples missing from the log, 2 bad arguments / unreadable files.
+#include <CLI/CLI.hpp>
+#include <lcm/eventlog.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <svoc_lcm/telemetry_batch_t.hpp>
+
+#include "config/controller_config.hpp"
+#include "sim/metrics.hpp"
+#include "sim/runner.hpp"
+#include "sim/timeseries.hpp"
+
+namespace {
+
+using namespace svoc;
+
+int Main(int argc, char** argv) {
+  CLI::App app{"svoc-log-report: timeseries.csv and metrics.json from a HIL run's LCM log"};
+  std::string log_path, scenario_path, out_dir, controller = "svoc", label = "hil-lcm";
+  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+  app.add_option("--log", log_path, "LCM log with the SVOC_TELEM_FULL channel")->required()->check(CLI::ExistingFile);
+  app.add_option("-s,--scenario", scenario_path, "the scenario that was run (windows, events)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("-o,--out", out_dir, "output folder")->required();
+  app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
+  app.add_option("--controller", controller, "controller that ran (for metrics.json)")
+      ->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
+  app.add_option("--label", label, "run label for metrics.json");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  control::ControllerParams cp;
+  sim::Scenario sc;
+  try {
+    cp = config::LoadControllerParamsFromFile(config_path);
+    sc = sim::LoadScenario(scenario_path);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "svoc-log-report: " << e.what() << "\n";
+    return 2;
+  }
+  lcm_eventlog_t* log = lcm_eventlog_create(log_path.c_str(), "r");
+  if (!log) {
+    std::cerr << "svoc-log-report: " << log_path << ": cannot open as an LCM log\n";
+    return 2;
+  }
+  std::filesystem::create_directories(out_dir);
+  sim::RunResult res;
+  sim::MetricsAccumulator acc(sc, cp.ts_s, cp.f_n_hz);
+  std::unique_ptr<sim::TimeseriesWriter> csv;
+  try {
+    csv = std::make_unique<sim::TimeseriesWriter>(out_dir + "/timeseries.csv");
+  } catch (const config::ConfigError& e) {
+    std::cerr << "svoc-log-report: " << e.what() << "\n";
+    lcm_eventlog_destroy(log);
+    return 2;
+  }
+  std::int64_t last_seq = -1, lost = 0, decode_errors = 0;
+  auto batch = std::make_unique<svoc_lcm::telemetry_batch_t>();
+  while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
+    const std::string ch(e->channel, static_cast<std::size_t>(e->channellen));
+    if (ch == "SVOC_TELEM_FULL") {
+      if (batch->decode(e->data, 0, static_cast<int>(e->datalen)) < 0) {
+        ++decode_errors;
+      } else {
+        for (int i = 0; i < batch->count; ++i) {
+          const svoc_lcm::telemetry_t& t = batch->samples[i];
+          if (last_seq >= 0 && t.seq != last_seq + 1) lost += t.seq - last_seq - 1;
+          last_seq = t.seq;
+          const control::Abc v{t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]};
+          const control::Abc iv{t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]};
+          const control::Abc pref{t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]};
+          acc.Add(t.t_s, v, iv, t.freq_hz, pref);
+          const auto& cm = acc.meter();
+          sim::TimeseriesRow row{t.t_s, v, iv, {t.v_grid_v[0], t.v_grid_v[1], t.v_grid_v[2]}, cm.p_w(),
+                                 cm.q_var(), cm.i_rms_a(), pref, t.freq_hz,
+                                 {t.v_ref_re_v[0], t.v_ref_re_v[1], t.v_ref_re_v[2]}, 0, 0, t.estimator,
+                                 t.gates_enabled != 0};
+          for (int x = 0; x < 3; ++x) {
+            row.limiting |= int(t.limiting[x]) << x;
+            row.faulty |= int(t.faulty[x]) << x;
+          }
+          csv->Write(row);
+          ++res.steps;
+        }
+      }
+    }
+    lcm_eventlog_free_event(e);
+  }
+  lcm_eventlog_destroy(log);
+  csv.reset();
+  const auto expected = static_cast<std::uint64_t>(std::llround(sc.duration_s / cp.ts_s));
+  if (lost > 0) res.messages.push_back(std::to_string(lost) + " samples missing (sequence-counter gaps)");
+  if (res.steps < expected) {
+    res.messages.push_back("log holds " + std::to_string(res.steps) + " of " + std::to_string(expected) +
+                           " samples of the scenario");
+  }
+  if (decode_errors > 0) res.messages.push_back(std::to_string(decode_errors) + " undecodable messages");
+  res.ok = res.messages.empty();
+  res.metrics = acc.Finish();
+  sim::RunOptions opt;
+  control::ParseControllerKind(controller, &opt.controller);
+  opt.label = label;
+  try {
+    sim::WriteMetricsJson(out_dir + "/metrics.json", sc, opt, res);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "svoc-log-report: " << e.what() << "\n";
+    return 2;
+  }
+  std::printf("svoc-log-report: %s: %llu samples, %lld lost -> %s\n", sc.name.c_str(),
+              static_cast<unsigned long long>(res.steps), static_cast<long long>(lost), out_dir.c_str());
+  for (const auto& m : res.messages) std::fprintf(stderr, "svoc-log-report: %s\n", m.c_str());
+  return res.ok ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return Main(argc, argv); }
