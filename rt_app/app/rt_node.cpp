@@ -14,6 +14,7 @@
 #include <svoc_lcm/setpoint_ack_t.hpp>
 #include <svoc_lcm/setpoint_t.hpp>
 #include <svoc_lcm/status_t.hpp>
+#include <ctime>
 #include <svoc_lcm/telemetry_batch_t.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
@@ -34,6 +35,9 @@ struct TelemetrySample {  // one cycle, RT -> service thread
   std::int32_t wake_latency_ns = 0, compute_ns = 0;
   std::uint64_t overruns = 0;
   bool full = false, live = false;  // publish on SVOC_TELEM_FULL / SVOC_TELEM
+  // Sequence numbers assigned on the RT thread for every sample meant for a channel, so a sample
+  // dropped at the queue shows as a gap in the receiver's sequence.
+  std::int64_t full_seq = -1, live_seq = -1;
 };
 
 struct SetpointRequest {
@@ -120,7 +124,7 @@ struct RtNode::Impl {
   bool have_last = false;
   io::Command last_cmd{};
   std::uint64_t samples = 0;
-  std::int64_t status_seq = 0, telem_seq = 0, telem_full_seq = 0;
+  std::int64_t status_seq = 0;
   lcm_eventlog_t* log = nullptr;
   std::int64_t log_events = 0;
   std::vector<std::uint8_t> log_buf;
@@ -296,11 +300,11 @@ int RtNode::Run() {
         while (im.telem_q->TryPop(&s)) {
           const auto dropped = static_cast<std::int64_t>(im.telem_q->dropped());
           if (s.full) {
-            FillTelemetry(s, im.telem_full_seq++, dropped, &batch->samples[batch->count++]);
+            FillTelemetry(s, s.full_seq, dropped, &batch->samples[batch->count++]);
             if (batch->count == 20) flush();
           }
           if (s.live) {
-            FillTelemetry(s, im.telem_seq++, dropped, &tm);
+            FillTelemetry(s, s.live_seq, dropped, &tm);
             im.ops->publish(ch::kTelemetry, &tm);
           }
         }
@@ -365,6 +369,7 @@ int RtNode::Run() {
     control::ControllerInputs in;
     control::ControllerOutputs out;
     TelemetrySample ts_sample;
+    std::int64_t full_seq = 0, live_seq = 0;
     const auto& rstats = runner_->stats();
     if (opt_.on_rt_start) opt_.on_rt_start();
     exit = runner_->Run([&](rt::CycleContext& ctx) noexcept {
@@ -423,6 +428,17 @@ int RtNode::Run() {
         ts_sample.overruns = rstats.overruns.load(std::memory_order_relaxed);
         ts_sample.full = full;
         ts_sample.live = want_live;
+        ts_sample.full_seq = full ? full_seq++ : -1;
+        ts_sample.live_seq = want_live ? live_seq++ : -1;
+        // Lock-step runs on simulated time: rather than lose a sample when the service thread is
+        // starved, wait (at most 1 s) for room; the plant simply waits for this command. The
+        // wall-clock loop never waits: a full queue drops and counts.
+        if (lockstep) {
+          for (int i = 0; i < 50000 && im.telem_q->size() + 1 >= im.telem_q->capacity(); ++i) {
+            const timespec pause{0, 20000};
+            nanosleep(&pause, nullptr);
+          }
+        }
         im.telem_q->TryPush(ts_sample);
       }
       const io::FrontEndStats& fs = fe_->stats();
