@@ -40,8 +40,8 @@ stats() {
                if (p[j] < 0) p[j] = mx }
              printf "%d %d %d %d %d\n", n, p[1], p[2], p[3], mx }' "$1"
 }
-read -r cn c50 c99 c999 cmax < <(stats "$OUT/cyclictest.hist")
-read -r sn s50 s99 s999 smax < <(stats "$OUT/svoc.hist")
+read -r cn c50 c99 c999 cmax <<< "$(stats "$OUT/cyclictest.hist")"  # no /dev/fd in the VM guest
+read -r sn s50 s99 s999 smax <<< "$(stats "$OUT/svoc.hist")"
 printf "\n%-22s %12s %12s\n" "wake-up latency (us)" cyclictest svoc-rt
 printf "%-22s %12s %12s\n" samples "$cn" "$sn" p50 "$c50" "$s50" p99 "$c99" "$s99" p99.9 "$c999" "$s999" max "$cmax" "$smax"
 awk -v a="$c99" -v b="$s99" -v c="$c999" -v d="$s999" 'BEGIN {
