@@ -47,6 +47,7 @@ void CanBoardEmulator::Poll() noexcept {
 }
 
 plant::StepStatus CanBoardEmulator::RunSample() noexcept {
+  if (cfg_.before_sample) cfg_.before_sample(cfg_.before_sample_ctx, sample_);
   meas_ = plant_.Measure();
   MeasPayload m;
   m.sample = static_cast<std::uint32_t>(sample_);
@@ -83,6 +84,7 @@ plant::StepStatus CanBoardEmulator::RunSample() noexcept {
     sock_.WaitReadable(left);
   }
   const BoardOutput out = logic_.EndSample();
+  out_ = out;
   plant::PlantInputs in;
   in.u_inv_v = out.u_leg_v;
   in.gates_enabled = out.gates_enabled;

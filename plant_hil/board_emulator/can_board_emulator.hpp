@@ -21,6 +21,10 @@ struct CanBoardEmulatorConfig {
   std::int64_t command_wait_ns = 1000000000;  // lock-step wait for the command of a sample
   double heartbeat_period_s = kHeartbeatPeriodS;
   BoardLogicConfig logic{};                   // logic.sample_period_s must be the plant's Ts
+  // Called at the start of every sample, before the plant is measured (e.g. to apply a scenario's
+  // grid events at that sample). Must be real-time safe. nullptr: none.
+  void (*before_sample)(void* ctx, std::uint64_t sample) noexcept = nullptr;
+  void* before_sample_ctx = nullptr;
 };
 
 struct CanBoardEmulatorStats {
@@ -41,6 +45,7 @@ class CanBoardEmulator {
   const CanDecodeStats& decode_stats() const noexcept { return dec_.stats(); }
   std::uint64_t sample() const noexcept { return sample_; }
   const plant::PlantMeasurements& last_measurement() const noexcept { return meas_; }
+  const BoardOutput& last_output() const noexcept { return out_; }  // applied over the last sample
 
  private:
   void Send(const CanFrame& f) noexcept;
@@ -53,6 +58,7 @@ class CanBoardEmulator {
   CanDecoder dec_;
   CanBoardEmulatorStats stats_;
   plant::PlantMeasurements meas_{};
+  BoardOutput out_{};
   std::uint64_t sample_ = 0;
   double next_hb_s_ = 0.0;
 };

@@ -60,7 +60,9 @@ void SerialBoardEmulator::Poll() noexcept {
 }
 
 plant::StepStatus SerialBoardEmulator::RunSample() noexcept {
+  if (cfg_.before_sample) cfg_.before_sample(cfg_.before_sample_ctx, sample_);
   const plant::PlantMeasurements pm = plant_.Measure();
+  meas_ = pm;
   MeasPayload m;
   m.sample = static_cast<std::uint32_t>(sample_);
   m.i_inv_a = pm.i_inv_a;
@@ -92,6 +94,7 @@ plant::StepStatus SerialBoardEmulator::RunSample() noexcept {
     port_.WaitReadable(left);
   }
   const BoardOutput out = logic_.EndSample();
+  out_ = out;
   plant::PlantInputs in;
   in.u_inv_v = out.u_leg_v;
   in.gates_enabled = out.gates_enabled;

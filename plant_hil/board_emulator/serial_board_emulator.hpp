@@ -20,6 +20,9 @@ struct SerialBoardEmulatorConfig {
   std::int64_t command_wait_ns = 1000000000;  // lock-step wait for the command of a sample
   double heartbeat_period_s = kHeartbeatPeriodS;
   BoardLogicConfig logic{};
+  // Called at the start of every sample, before the plant is measured (see CanBoardEmulatorConfig).
+  void (*before_sample)(void* ctx, std::uint64_t sample) noexcept = nullptr;
+  void* before_sample_ctx = nullptr;
 };
 
 struct SerialBoardEmulatorStats {
@@ -35,6 +38,9 @@ class SerialBoardEmulator {
   const BoardLogic& logic() const noexcept { return logic_; }
   const SerialBoardEmulatorStats& stats() const noexcept { return stats_; }
   const SerialDecodeStats& decode_stats() const noexcept { return dec_.stats(); }
+  std::uint64_t sample() const noexcept { return sample_; }
+  const plant::PlantMeasurements& last_measurement() const noexcept { return meas_; }
+  const BoardOutput& last_output() const noexcept { return out_; }  // applied over the last sample
 
  private:
   void Send(const std::uint8_t* p, std::size_t n) noexcept;
@@ -48,6 +54,8 @@ class SerialBoardEmulator {
   SerialBoardEmulatorStats stats_;
   std::uint64_t sample_ = 0;
   double next_hb_s_ = 0.0;
+  plant::PlantMeasurements meas_{};
+  BoardOutput out_{};
 };
 
 }  // namespace svoc::board

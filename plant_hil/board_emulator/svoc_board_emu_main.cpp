@@ -2,10 +2,21 @@
 // plant of config/svoc.toml [plant], lock-step with the controller (docs/BOARD_PROTOCOL.md).
 //   svoc-board-emu --can vcan0 --variant fd --samples 20000
 //   svoc-board-emu --serial /dev/ttyUSB1 --baud 5000000
+//   svoc-board-emu --can vcan0 --scenario scenarios/paper/fig11_fault_a_0p1.toml --record board.csv
+// With --scenario the plant is the scenario's (its load, the gates-off pre-roll, its grid events by
+// sample: sim::ScenarioPlant's wiring) and the run lasts the scenario's samples, so a lock-step run
+// against `svoc-rt --frontend can|serial -s SAME` reproduces the in-process simulator up to the
+// protocol's quantisation (docs/HIL.md "Board link").
+// Exit codes: 0 ok, 1 open / plant failure, 2 bad arguments / configuration.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
+
+#include "sim/scenario.hpp"
+#include "sim/scenario_player.hpp"
 
 #include "can_board_emulator.hpp"
 #include "config/config_reader.hpp"
@@ -19,16 +30,25 @@ int main(int argc, char** argv) {
   std::uint32_t baud = 5000000;
   long long samples = 0;
   double wait_ms = 1000.0;
+  std::string scenario_path, record_path, solver;
+  int serial_fd = -1;
   cli.add_option("--config", config_path, "parameter table ([plant] is used)");
   auto* o_can = cli.add_option("--can", can_if, "SocketCAN interface, e.g. vcan0");
-  cli.add_option("--serial", serial_dev, "serial device")->excludes(o_can);
+  auto* o_ser = cli.add_option("--serial", serial_dev, "serial device")->excludes(o_can);
+  cli.add_option("--serial-fd", serial_fd, "serial: use this inherited open tty fd (e.g. a pty master)")
+      ->excludes(o_can)->excludes(o_ser);
+  cli.add_option("-s,--scenario", scenario_path, "scenario: load, pre-roll, grid events by sample; --samples defaults to its length")
+      ->check(CLI::ExistingFile);
+  cli.add_option("--solver", solver, "plant solver (default: [plant] solver)")->check(CLI::IsMember({"arkode", "exact"}));
+  cli.add_option("--record", record_path, "write a CSV per sample: measurement sent, status, reference and gates applied");
   cli.add_option("--variant", variant, "CAN variant: classic | fd")->check(CLI::IsMember({"classic", "fd"}));
   cli.add_option("--baud", baud, "serial baud rate (non-standard rates via BOTHER)");
   cli.add_option("--samples", samples, "samples to run (0 = until interrupted)");
   cli.add_option("--wait-ms", wait_ms, "lock-step wait for each command, ms");
   CLI11_PARSE(cli, argc, argv);
+  if (serial_fd >= 0) serial_dev = "fd:" + std::to_string(serial_fd);
   if (can_if.empty() == serial_dev.empty()) {
-    std::fprintf(stderr, "svoc-board-emu: give exactly one of --can or --serial\n");
+    std::fprintf(stderr, "svoc-board-emu: give exactly one of --can, --serial or --serial-fd\n");
     return 2;
   }
   plant::PlantConfig pc;
@@ -41,7 +61,46 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "svoc-board-emu: %s\n", e.what());
     return 2;
   }
-  plant::Plant plant(pc.params, pc.solver);
+  if (!solver.empty()) pc.solver.kind = solver == "exact" ? plant::PlantSolverKind::kExact : plant::PlantSolverKind::kArkode;
+  // The plant: the configured one, or the scenario's (sim::ScenarioPlant: load, pre-roll, grid events).
+  sim::Scenario sc;
+  std::unique_ptr<sim::ScenarioPlant> splant;
+  std::unique_ptr<plant::Plant> bare;
+  struct GridHook {
+    std::optional<sim::GridEventPlayer> player;
+    plant::Plant* plant = nullptr;
+    double ts_s = 0.0;
+  } hook;
+  if (!scenario_path.empty()) {
+    try {
+      sc = sim::LoadScenario(scenario_path);
+      splant = std::make_unique<sim::ScenarioPlant>(sc, pc.params, pc.solver.kind);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "svoc-board-emu: %s\n", e.what());
+      return 2;
+    }
+    hook.player.emplace(sc);
+    hook.plant = &splant->plant();
+    hook.ts_s = pc.params.ts_s;
+    if (samples == 0) samples = std::llround(sc.duration_s / pc.params.ts_s);
+  } else {
+    bare = std::make_unique<plant::Plant>(pc.params, pc.solver);
+  }
+  plant::Plant& plant = splant ? splant->plant() : *bare;
+  auto before = [](void* ctx, std::uint64_t k) noexcept {
+    auto* h = static_cast<GridHook*>(ctx);
+    h->player->Apply(static_cast<double>(k) * h->ts_s, h->plant->grid());
+  };
+  std::FILE* rec = nullptr;
+  if (!record_path.empty()) {
+    rec = std::fopen(record_path.c_str(), "w");
+    if (!rec) {
+      std::fprintf(stderr, "svoc-board-emu: cannot write %s\n", record_path.c_str());
+      return 2;
+    }
+    std::fprintf(rec, "sample,i_a,i_b,i_c,v_pcc_a,v_pcc_b,v_pcc_c,v_grid_a,v_grid_b,v_grid_c,v_dc,status,latched,"
+                      "u_a,u_b,u_c,gates\n");
+  }
   board::BoardLogicConfig lc;
   lc.sample_period_s = pc.params.ts_s;
   const auto wait_ns = static_cast<std::int64_t>(wait_ms * 1e6);
@@ -51,7 +110,19 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "svoc-board-emu: %s\n", err.c_str());
       return 1;
     }
-    for (long long k = 0; samples == 0 || k < samples; ++k) emu.RunSample();
+    int rc = 0;
+    for (long long k = 0; samples == 0 || k < samples; ++k) {
+      if (emu.RunSample() != plant::StepStatus::kOk) rc = 1;
+      if (rec) {
+        const auto& m = emu.last_measurement();
+        const auto& o = emu.last_output();
+        std::fprintf(rec, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u,%d,%.17g,%.17g,%.17g,%d\n", k,
+                     m.i_inv_a[0], m.i_inv_a[1], m.i_inv_a[2], m.v_pcc_v[0], m.v_pcc_v[1], m.v_pcc_v[2], m.v_grid_v[0],
+                     m.v_grid_v[1], m.v_grid_v[2], m.v_dc_v, static_cast<unsigned>(emu.logic().status()),
+                     emu.logic().latched() ? 1 : 0, o.u_leg_v[0], o.u_leg_v[1], o.u_leg_v[2], o.gates_enabled ? 1 : 0);
+      }
+    }
+    if (rec) std::fclose(rec);
     const auto& s = emu.logic().stats();
     std::printf("svoc-board-emu: %llu samples, %llu commands ok, %llu late, %llu missed, %llu rejected frames, "
                 "%llu trips, latched %d\n",
@@ -59,7 +130,7 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(s.commands_late), static_cast<unsigned long long>(s.missed),
                 static_cast<unsigned long long>(s.frames_rejected), static_cast<unsigned long long>(s.trips),
                 emu.logic().latched() ? 1 : 0);
-    return 0;
+    return rc;
   };
   if (!can_if.empty()) {
     board::CanBoardEmulatorConfig c;
@@ -67,12 +138,21 @@ int main(int argc, char** argv) {
     c.variant = variant == "fd" ? board::Variant::kFd : board::Variant::kClassic;
     c.command_wait_ns = wait_ns;
     c.logic = lc;
+    if (splant) {
+      c.before_sample = before;
+      c.before_sample_ctx = &hook;
+    }
     board::CanBoardEmulator emu(plant, c);
     return run(emu);
   }
   board::SerialBoardEmulatorConfig c;
   c.device = serial_dev;
+  c.adopt_fd = serial_fd;
   c.baud = baud;
+  if (splant) {
+    c.before_sample = before;
+    c.before_sample_ctx = &hook;
+  }
   c.command_wait_ns = wait_ns;
   c.logic = lc;
   board::SerialBoardEmulator emu(plant, c);

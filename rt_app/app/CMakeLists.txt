@@ -12,6 +12,7 @@ target_link_libraries(svoc_rt_node PUBLIC svoc_sim svoc_control svoc_config svoc
 svoc_target_options(svoc_rt_node)
 add_executable(svoc-rt svoc_rt_main.cpp)
 target_link_libraries(svoc-rt PRIVATE svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback
+                      svoc_io_can svoc_io_serial
                       CLI11::CLI11)
 target_compile_definitions(svoc-rt PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(svoc-rt)

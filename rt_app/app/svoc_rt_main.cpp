@@ -1,7 +1,8 @@
 // svoc-rt: the real-time controller process. Runs the controller at 20 kHz against a front end
 // (the virtual plant over LCM), on the lock-step clock (one step per measurement, HIL on simulated
 // time) or the wall clock (absolute deadlines, 50 us). Telemetry, status and run-time setpoints on
-// the LCM ops bus. See docs/HIL.md.
+// the LCM ops bus. See docs/HIL.md. With --frontend can | serial it drives the gate-driver board (or
+// svoc-board-emu) over SocketCAN or a serial line (docs/HIL.md "Board link").
 //
 //   scripts/netns.sh svoc-rt --scenario scenarios/paper/fig11_fault_a_0p1.toml --clock lockstep
 // Exit codes: 0 ok, 1 run failed (stalled, refused, plant failed), 2 bad arguments / config.
@@ -14,7 +15,10 @@
 #include "app/hil_config.hpp"
 #include "app/rt_node.hpp"
 #include "config/controller_config.hpp"
+#include "bus_budget.hpp"
+#include "can_frontend.hpp"
 #include "io_drivers/lcm/lcm_frontend.hpp"
+#include "serial_frontend.hpp"
 #include "io_drivers/loopback/loopback_frontend.hpp"
 #include "model/plant_config.hpp"
 #include "runtime/process_setup.hpp"
@@ -29,7 +33,7 @@ void OnSignal(int) {
 }
 
 int Main(int argc, char** argv) {
-  CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM)"};
+  CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM; the board over SocketCAN or serial)"};
   std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
   std::string frontend = "lcm", clock, controller = "svoc", scenario_path, histogram_path;
   std::string cpus, io_cpus, o_log;
@@ -37,8 +41,27 @@ int Main(int argc, char** argv) {
   std::uint64_t steps = 0;
   std::int64_t period_ns = 0;
   bool no_full = false, quiet = false, no_mlock = false;
+  // Board link (--frontend can | serial), docs/HIL.md "Board link".
+  std::string can_if = "vcan0", can_variant = "fd", serial_dev;
+  double can_bitrate = 0.0, can_dbitrate = 5e6, link_max_load = -1.0;
+  std::uint32_t baud = 5000000;
+  bool no_budget = false;
+  std::string ops_url;
   cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
-  cli.add_option("--frontend", frontend, "front end")->check(CLI::IsMember({"lcm", "loopback"}));
+  cli.add_option("--frontend", frontend, "front end")->check(CLI::IsMember({"lcm", "loopback", "can", "serial"}));
+  cli.add_option("--can-if", can_if, "can: SocketCAN interface (default vcan0)");
+  cli.add_option("--can-variant", can_variant, "can: protocol variant classic | fd (default fd)")
+      ->check(CLI::IsMember({"classic", "fd"}));
+  cli.add_option("--can-bitrate", can_bitrate, "can: nominal bit rate of the physical bus, bit/s, for the bus budget (0 = vcan: no budget)")
+      ->check(CLI::Range(0.0, 1e7));
+  cli.add_option("--can-dbitrate", can_dbitrate, "can: CAN FD data-phase bit rate, bit/s (default 5e6)")->check(CLI::Range(1e4, 2e7));
+  cli.add_option("--link-max-load", link_max_load, "can/serial: refuse a bus load above this (default 0.8 CAN, 0.95 serial)")
+      ->check(CLI::Range(0.01, 1.0));
+  cli.add_option("--serial-dev", serial_dev, "serial: tty device (a pty slave, /dev/ttyUSB0, ...)");
+  cli.add_option("--baud", baud, "serial: baud rate (default 5000000; non-standard rates via BOTHER)")->check(CLI::Range(1200u, 50000000u));
+  cli.add_option("--ops-url", ops_url, "LCM URL of the ops bus (telemetry, status, setpoints; default [hil] ops_url, "
+                 "loopback: none; memq:// = in-process, nothing on the network, --log still written)");
+  cli.add_flag("--no-budget", no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
   cli.add_option("--clock", clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
   cli.add_option("--controller", controller, "controller")->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
   cli.add_option("-s,--scenario", scenario_path, "scenario: initial setpoint and setpoint events by sample; stops at its end")
@@ -108,7 +131,8 @@ int Main(int argc, char** argv) {
   if (no_full) o.rt.telemetry_full = false;
   if (no_mlock) o.rt.lock_memory = false;
   control::ParseControllerKind(controller, &o.kind);
-  o.ops_url = frontend == "lcm" ? hil.ops_url : "";
+  o.ops_url = frontend == "loopback" ? "" : hil.ops_url;  // the board links keep the operator's ops bus
+  if (!ops_url.empty()) o.ops_url = ops_url;
   o.quiet = quiet;
   o.log_path = o_log;
   if (!scenario_path.empty()) {
@@ -118,7 +142,46 @@ int Main(int argc, char** argv) {
   if (steps) o.stop_after_samples = steps;
 
   std::unique_ptr<io::FrontEnd> fe;
-  if (frontend == "lcm") {
+  if (frontend == "can") {
+    io::CanFrontEndConfig cc;
+    cc.ifname = can_if;
+    cc.variant = can_variant == "fd" ? board::Variant::kFd : board::Variant::kClassic;
+    cc.exchange_rate_hz = 1.0 / o.cp.ts_s;  // one exchange per controller step
+    cc.bus.kind = can_bitrate <= 0.0 ? board::LinkKind::kVcan
+                                     : (cc.variant == board::Variant::kFd ? board::LinkKind::kFd : board::LinkKind::kClassic);
+    cc.bus.nominal_bps = can_bitrate > 0.0 ? can_bitrate : 1e6;
+    cc.bus.data_bps = can_dbitrate;
+    if (link_max_load > 0.0) cc.bus.max_load = link_max_load;
+    // The bus budget is a configuration check: refused -> exit 2 before anything is opened.
+    const board::BudgetReport b = board::ComputeBudget(cc.bus, cc.exchange_rate_hz);
+    if (!b.ok) {
+      std::cerr << "svoc-rt: --frontend can: bus budget refused: " << b.message << "\n";
+      return 2;
+    }
+    o.hardware = can_if.rfind("vcan", 0) != 0;  // a real CAN interface drives hardware
+    fe = std::make_unique<io::CanFrontEnd>(cc);
+  } else if (frontend == "serial") {
+    if (serial_dev.empty()) {
+      std::cerr << "svoc-rt: --frontend serial needs --serial-dev\n";
+      return 2;
+    }
+    io::SerialFrontEndConfig sc2;
+    sc2.device = serial_dev;
+    sc2.baud = baud;
+    sc2.sample_period_s = o.cp.ts_s;
+    sc2.enforce_budget = !no_budget;
+    if (link_max_load > 0.0) sc2.max_load = link_max_load;
+    if (sc2.enforce_budget) {
+      const board::BusConfig bus{board::LinkKind::kSerial, static_cast<double>(baud), 0.0, sc2.max_load, 10};
+      const board::BudgetReport b = board::ComputeBudget(bus, 1.0 / sc2.sample_period_s);
+      if (!b.ok) {
+        std::cerr << "svoc-rt: --frontend serial: bus budget refused: " << b.message << "\n";
+        return 2;
+      }
+    }
+    o.hardware = serial_dev.rfind("/dev/pts/", 0) != 0;  // a pty is the emulator, anything else hardware
+    fe = std::make_unique<io::SerialFrontEnd>(sc2);
+  } else if (frontend == "lcm") {
     io::LcmFrontEndOptions lo;
     lo.url = hil.control_url;
     lo.io_fifo_priority = o.rt.io_fifo_priority;

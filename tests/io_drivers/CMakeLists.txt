@@ -46,3 +46,37 @@ svoc_add_test(test_board_emulator_vcan LABELS vcan
 svoc_add_test(test_board_emulator_serial LABELS unit
   SOURCES test_board_emulator_serial.cpp
   LIBS svoc_board_emulator_serial)
+
+# The full HIL loop as processes: svoc-rt --frontend can|serial <-> vcan0 / pty pair <-> svoc-board-emu
+# -s SCENARIO, compared with the in-process simulator (bit for bit with the link's quantisation inserted,
+# within the scaling-derived bound without it); svoc-rt killed -> the board disables the gates.
+# CAN cases: label vcan (VM). The pty case: label integration (host).
+add_executable(test_board_hil test_board_hil.cpp)
+target_include_directories(test_board_hil PRIVATE ${PROJECT_SOURCE_DIR}/tests/hil)
+target_link_libraries(test_board_hil PRIVATE svoc_sim svoc_controller_config svoc_plant_config svoc_lcm_types
+                      svoc_board_codec GTest::gtest GTest::gtest_main)
+# The vcan cases run a shortened copy of fig11 (TCG emulation in the VM is slow, see docs/HIL.md).
+target_compile_definitions(test_board_hil PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_BOARD_EMU_BIN="$<TARGET_FILE:svoc-board-emu>"
+  SVOC_BOARD_HIL_VCAN_SCENARIO="scenarios/hil/fig11_fault_a_0p1_short.toml")
+add_dependencies(test_board_hil svoc-rt svoc-board-emu)
+svoc_target_options(test_board_hil)
+foreach(case CanFdLockStepMatchesTheInProcessSimulator CanClassicLockStepMatchesTheInProcessSimulator
+             BoardDisablesTheGatesWhenSvocRtIsKilled)
+  add_test(NAME BoardHil.${case} COMMAND test_board_hil --gtest_filter=BoardHil.${case})
+  set_tests_properties(BoardHil.${case} PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
+endforeach()
+add_test(NAME BoardHil.SerialPtyLockStepMatchesTheInProcessSimulator
+         COMMAND test_board_hil --gtest_filter=BoardHil.SerialPtyLockStepMatchesTheInProcessSimulator)
+set_tests_properties(BoardHil.SerialPtyLockStepMatchesTheInProcessSimulator PROPERTIES LABELS integration TIMEOUT 300)
+
+# svoc-rt refuses a board link over its bus budget before opening anything: exit 2, with the highest
+# exchange rate that fits (classic CAN at 1 Mbit/s: 1145 Hz; serial at 1 Mbaud: 4078 Hz).
+add_test(NAME SvocRt.BoardLinkOverTheBusBudgetIsRefusedWithExit2
+  COMMAND bash -c [=[
+    out=$("$0" --frontend can --can-variant classic --can-bitrate 1000000 --steps 1 2>&1); rc=$?
+    echo "$out"; [[ $rc -eq 2 && $out == *"bus budget"*"highest exchange rate that fits is 1145 Hz"* ]] || exit 1
+    out=$("$0" --frontend serial --serial-dev /dev/null --baud 1000000 --steps 1 2>&1); rc=$?
+    echo "$out"; [[ $rc -eq 2 && $out == *"bus budget"*"4078 Hz"* ]] || exit 1
+  ]=] $<TARGET_FILE:svoc-rt>)
+set_tests_properties(SvocRt.BoardLinkOverTheBusBudgetIsRefusedWithExit2 PROPERTIES LABELS unit TIMEOUT 30)
