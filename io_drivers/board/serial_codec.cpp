@@ -84,11 +84,13 @@ std::size_t SerialEncoder::EncodeMeasurement(const MeasPayload& m, std::uint8_t*
   }
   PutU16(&raw[13], m.status);
   PutU16(&raw[15], static_cast<std::uint16_t>(m.sample));
+  // Round-robin slot: sample % 4 == 0 carries the dc-link voltage (so the very first measurement has
+  // it: the controller's dc-link protection needs it from sample 0), 1..3 the grid voltages a, b, c.
   const unsigned slot = m.sample % 4;
-  if (slot < 3) {
-    PutI16(&raw[17], ToInt16(m.v_grid_v[slot], scale::kVoltageV, 32767, sat));
-  } else {
+  if (slot == 0) {
     PutU16(&raw[17], ToUint16(m.v_dc_v, scale::kVdcV, sat));
+  } else {
+    PutI16(&raw[17], ToInt16(m.v_grid_v[slot - 1], scale::kVoltageV, 32767, sat));
   }
   return Finish(raw.data(), kSerialMeasRawBytes - 2, out);
 }
@@ -199,10 +201,10 @@ DecodeResult SerialDecoder::Complete(Decoded* out) noexcept {
       m.status = GetU16(d + 13);
       m.sample = GetU16(d + 15);
       m.sample_bits = 16;
-      const unsigned slot = m.sample % 4;
-      aux_[slot] = slot < 3 ? GetI16(d + 17) * scale::kVoltageV : GetU16(d + 17) * scale::kVdcV;
-      m.v_grid_v = {aux_[0], aux_[1], aux_[2]};
-      m.v_dc_v = aux_[3];
+      const unsigned slot = m.sample % 4;  // 0: dc link, 1..3: grid a, b, c (see EncodeMeasurement)
+      aux_[slot] = slot == 0 ? GetU16(d + 17) * scale::kVdcV : GetI16(d + 17) * scale::kVoltageV;
+      m.v_dc_v = aux_[0];
+      m.v_grid_v = {aux_[1], aux_[2], aux_[3]};
       out->kind = MsgKind::kMeasurement;
       break;
     }

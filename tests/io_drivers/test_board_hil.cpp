@@ -274,18 +274,6 @@ void CheckLoop(Link link, const char* default_scenario) {
   EXPECT_EQ(raw_diff, 0u) << "first sample differing from the quantised in-process wiring: " << first;
   const control::TripInfo trip = ctrl->telemetry().trip;
   std::printf("[%s] controller over the link: %s\n", name, trip.tripped() ? control::Describe(trip).c_str() : "no trip");
-  if (link == Link::kSerial) {
-    // KNOWN DEFECT (reported, docs/HIL.md "Board link"): the serial MEAS frame carries V_GRID_a/b/c and
-    // V_DC in a round-robin AUX slot (SAMPLE mod 4); BOARD_PROTOCOL.md says the controller does not use
-    // them, but it does (grid QSG; dc-link protection and modulation). V_DC first arrives with sample 3,
-    // so samples 0..2 show V_DC = 0 and the controller latches a dc-undervoltage trip at sample 0: the
-    // loop runs (every exchange answered, bit for bit the in-process wiring with the serial codec), but
-    // with the gates off. Asserted as it is, so a fix shows up here; no bounded comparison until fixed.
-    EXPECT_EQ(trip.cause, control::TripCause::kDcUndervoltage);
-    EXPECT_EQ(trip.sample, 0u);
-    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
-    return;
-  }
   EXPECT_FALSE(trip.tripped());
 
   // 2. The unquantised in-process simulator (RunScenario) within the quantisation-derived bound.
@@ -314,7 +302,12 @@ void CheckLoop(Link link, const char* default_scenario) {
       const auto ux = static_cast<std::size_t>(x);
       d_i = std::max(d_i, std::abs(tm.i_inv_a[x] - m.i_inv_a[ux]));
       d_vpcc = std::max(d_vpcc, std::abs(tm.v_pcc_v[x] - m.v_pcc_v[ux]));
-      d_vgrid = std::max(d_vgrid, std::abs(tm.v_grid_v[x] - m.v_grid_v[ux]));
+      // Serial carries each grid voltage in a round-robin slot (sample % 4 == x + 1, BOARD_PROTOCOL.md),
+      // held in between: compare only the phase refreshed in this sample (the others are up to 3
+      // samples old by design).
+      if (link != Link::kSerial || k % 4 == static_cast<std::uint64_t>(x + 1)) {
+        d_vgrid = std::max(d_vgrid, std::abs(tm.v_grid_v[x] - m.v_grid_v[ux]));
+      }
       d_vref = std::max(d_vref, std::abs(tm.v_inv_ref_v[x] - out.v_inv_ref_v[ux]));
       i_max = std::max(i_max, std::abs(m.i_inv_a[ux]));
       v_max = std::max(v_max, std::abs(m.v_pcc_v[ux]));
