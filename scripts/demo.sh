@@ -11,8 +11,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/demo}
 scripts/setup.sh
+scripts/pyvenv.sh      # build/venv: PyPI lcm (Python bindings) for reading the logs
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j "$(nproc)" --target svoc-plant svoc-rt svoc-log-report svoc-sim
+cmake --build build -j "$(nproc)" --target svoc-plant svoc-rt svoc-log-report svoc-sim svoc_lcm_types_py
 B=build
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
@@ -32,6 +33,10 @@ for sc in fig11_fault_a_0p1 fig12_fault_bc_0p1; do
     sleep 0.5; kill -INT \$logger; wait \$logger 2>/dev/null
     exit \$((rc | prc))"
   tail -n 1 "$d/plant.out"; tail -n 1 "$d/rt.out"
+  # Both logs read back from Python (lcm-gen'erated types): the sequence counters show any loss.
+  for lg in rt ops; do
+    build/venv/bin/python scripts/lcmlog_summary.py "$d/$lg.lcmlog" --types "$B/lcm_types/python" > "$d/$lg.summary" 2>&1 || true
+  done
   $B/rt_app/app/svoc-log-report --log "$d/rt.lcmlog" -s "scenarios/paper/$sc.toml" -o "$d" --label "hil-lcm, arkode"
   /usr/bin/python3 scripts/plot_run.py "$d" --title "$sc (S-VOC, HIL over LCM)"
   $B/rt_app/app/svoc-sim -q -s "scenarios/paper/$sc.toml" --controller svoc --solver arkode -o "$d/offline"
@@ -61,6 +66,9 @@ for sc in ["fig11_fault_a_0p1", "fig12_fault_bc_0p1"]:
     for e in m["events"]:
         rec = " / ".join("not recovered" if e["recovery_s"][p] is None else "%.3f s" % e["recovery_s"][p] for p in "abc")
         lines.append(f"* event t = {e['t_s']} s ({e['label']}): P recovery a/b/c: {rec}")
+    for lg, what in [("rt", "svoc-rt --log (lossless)"), ("ops", "lcm-logger on the ops bus over udpm")]:
+        with open(os.path.join(d, lg + ".summary")) as f:
+            lines.append(f"* {what}: " + f.read().strip().replace(d + "/", ""))
     lines += ["", f"![currents]({sc}/currents.png)", f"![power]({sc}/power.png)", f"![voltages]({sc}/voltages.png)", "",
               f"Logs: `{sc}/rt.lcmlog` (svoc-rt, full rate), `{sc}/ops.lcmlog` (lcm-logger, ops bus; replay with lcm-logplayer).", ""]
 open(os.path.join(out, "report.md"), "w").write("\n".join(lines) + "\n")

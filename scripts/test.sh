@@ -6,6 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+scripts/pyvenv.sh          # build/venv: cantools, lcm (PyPI-only packages the tests use)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|benchmark'
@@ -16,14 +17,6 @@ ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|be
 # The candump interoperability test decodes with cantools (PyPI only) from a venv in build/venv.
 # =====================================================================================================
 echo "== vcan tests inside the VM (scripts/vmrun.sh) =="
-if [[ $(dpkg-query -W -f='${db:Status-Abbrev}' python3-venv 2>/dev/null) != ii* ]]; then
-  SUDO=; ((EUID == 0)) || SUDO=sudo
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get -qq install -y --no-install-recommends python3-venv
-fi
-if [[ ! -x build/venv/bin/python ]] || ! build/venv/bin/python -c 'import cantools' 2>/dev/null; then
-  /usr/bin/python3 -m venv build/venv
-  build/venv/bin/pip install -q cantools
-fi
 vm_rc=0
 scripts/vmrun.sh --timeout 1800 -- ctest --test-dir build -L vcan --output-on-failure || vm_rc=$?
 if ((vm_rc == 125)); then

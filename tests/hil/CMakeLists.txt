@@ -29,3 +29,9 @@ set_tests_properties(RtThreadAllocation.NoHeapCallsOnTheRtThreadOver1e5CyclesWit
 
 # Codec round trips of every LCM type (no sockets).
 svoc_add_test(test_lcm_codec LABELS unit SOURCES test_lcm_codec.cpp LIBS svoc_io_lcm)
+
+# The full-rate log read from Python (PyPI lcm in build/venv + lcm-gen'erated Python types).
+add_test(NAME HilLcm.PythonReadsTheFullRateLogWithEverySample
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/python_log_test.sh
+                 ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(HilLcm.PythonReadsTheFullRateLogWithEverySample PROPERTIES LABELS integration TIMEOUT 300)
