@@ -1,17 +1,12 @@
 #include "can_frontend.hpp"
 
-#include <time.h>
+#include "rt_app/runtime/monotonic.hpp"
 
 #include <algorithm>
 
 namespace svoc::io {
 
 namespace {
-std::int64_t NowNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 constexpr std::uint32_t kSffOnly = 0x7FF | 0x80000000U | 0x40000000U;  // id bits + CAN_EFF_FLAG + CAN_RTR_FLAG
 }  // namespace
 
@@ -43,7 +38,7 @@ bool CanFrontEnd::Open(std::string* error) {
   sc.filters = BoardFilters();
   sc.rcvbuf_bytes = cfg_.rcvbuf_bytes;
   if (!sock_.Open(sc, error)) return false;
-  start_ns_ = NowNs();
+  start_ns_ = rt::MonotonicNs();
   next_hb_ns_ = start_ns_;
   hb_samples_ = static_cast<std::uint64_t>(std::max(1.0, cfg_.heartbeat_period_s * cfg_.exchange_rate_hz));
   return true;
@@ -137,19 +132,14 @@ bool CanFrontEnd::Read(Measurement* m) noexcept {
 }
 
 bool CanFrontEnd::WaitReadable(std::int64_t timeout_ns) noexcept {
-  const std::int64_t deadline = NowNs() + timeout_ns;
-  for (;;) {
-    Drain();
-    if (have_pending_) return true;
-    const std::int64_t left = deadline - NowNs();
-    if (left <= 0) return false;
-    sock_.WaitReadable(left);
-  }
+  return rt::PollUntil(
+      timeout_ns, [this] { Drain(); }, [this] { return have_pending_; },
+      [this](std::int64_t left) { sock_.WaitReadable(left); });
 }
 
 bool CanFrontEnd::Write(const Command& c) noexcept {
   board::CanFrame f;
-  const std::int64_t now = NowNs();
+  const std::int64_t now = rt::MonotonicNs();
   // Heartbeat every heartbeat_period of wall-clock time, and at least every heartbeat_period of
   // sample time (lock-step HIL on simulated time may run faster than real time).
   if (now >= next_hb_ns_ || c.sample >= next_hb_sample_) {

@@ -1,20 +1,12 @@
 #include "serial_frontend.hpp"
 
-#include <time.h>
+#include "rt_app/runtime/monotonic.hpp"
 
 #include <algorithm>
 
 #include <cstring>
 
 namespace svoc::io {
-
-namespace {
-std::int64_t NowNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-}  // namespace
 
 bool SerialFrontEnd::Open(std::string* error) {
   if (cfg_.enforce_budget) {
@@ -28,7 +20,7 @@ bool SerialFrontEnd::Open(std::string* error) {
   const bool ok = cfg_.adopt_fd >= 0 ? port_.Adopt(cfg_.adopt_fd, cfg_.baud, error)
                                      : port_.Open(cfg_.device, cfg_.baud, error);
   if (!ok) return false;
-  start_ns_ = NowNs();
+  start_ns_ = rt::MonotonicNs();
   next_hb_ns_ = start_ns_;
   hb_samples_ = static_cast<std::uint64_t>(std::max(1.0, cfg_.heartbeat_period_s / cfg_.sample_period_s));
   return true;
@@ -42,7 +34,7 @@ void SerialFrontEnd::Drain() noexcept {
   for (;;) {
     const long n = port_.Read(buf.data(), buf.size());
     if (n <= 0) break;
-    const std::int64_t now = NowNs();
+    const std::int64_t now = rt::MonotonicNs();
     for (long i = 0; i < n; ++i) {
       const board::DecodeResult r = dec_.Push(buf[static_cast<std::size_t>(i)], &d);
       if (r == board::DecodeResult::kPartial) continue;
@@ -96,14 +88,9 @@ bool SerialFrontEnd::Read(Measurement* m) noexcept {
 }
 
 bool SerialFrontEnd::WaitReadable(std::int64_t timeout_ns) noexcept {
-  const std::int64_t deadline = NowNs() + timeout_ns;
-  for (;;) {
-    Drain();
-    if (have_pending_) return true;
-    const std::int64_t left = deadline - NowNs();
-    if (left <= 0) return false;
-    port_.WaitReadable(left);
-  }
+  return rt::PollUntil(
+      timeout_ns, [this] { Drain(); }, [this] { return have_pending_; },
+      [this](std::int64_t left) { port_.WaitReadable(left); });
 }
 
 void SerialFrontEnd::FlushPending() noexcept {
@@ -140,7 +127,7 @@ bool SerialFrontEnd::Send(const std::uint8_t* p, std::size_t n) noexcept {
 
 bool SerialFrontEnd::Write(const Command& c) noexcept {
   std::array<std::uint8_t, board::kSerialMaxWireBytes> w;
-  const std::int64_t now = NowNs();
+  const std::int64_t now = rt::MonotonicNs();
   // Heartbeat every heartbeat_period of wall-clock time, and at least every heartbeat_period of
   // sample time (lock-step HIL on simulated time may run faster than real time).
   if (now >= next_hb_ns_ || c.sample >= next_hb_sample_) {

@@ -1,17 +1,12 @@
 #include "can_board_emulator.hpp"
 
-#include <time.h>
+#include "rt_app/runtime/monotonic.hpp"
 
 #include <array>
 
 namespace svoc::board {
 
 namespace {
-std::int64_t NowNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 constexpr std::uint32_t kSffOnly = 0x7FF | 0x80000000U | 0x40000000U;
 }  // namespace
 
@@ -75,14 +70,9 @@ plant::StepStatus CanBoardEmulator::RunSample() noexcept {
     ++stats_.faults_tx;
   }
   // Lock-step: wait for the command answering this sample.
-  const std::int64_t deadline = NowNs() + cfg_.command_wait_ns;
-  for (;;) {
-    Poll();
-    if (logic_.has_command()) break;
-    const std::int64_t left = deadline - NowNs();
-    if (left <= 0) break;
-    sock_.WaitReadable(left);
-  }
+  rt::PollUntil(
+      cfg_.command_wait_ns, [this] { Poll(); }, [this] { return logic_.has_command(); },
+      [this](std::int64_t left) { sock_.WaitReadable(left); });
   const BoardOutput out = logic_.EndSample();
   out_ = out;
   plant::PlantInputs in;

@@ -1,18 +1,10 @@
 #include "serial_board_emulator.hpp"
 
-#include <time.h>
+#include "rt_app/runtime/monotonic.hpp"
 
 #include <array>
 
 namespace svoc::board {
-
-namespace {
-std::int64_t NowNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-}  // namespace
 
 bool SerialBoardEmulator::Open(std::string* error) {
   return cfg_.adopt_fd >= 0 ? port_.Adopt(cfg_.adopt_fd, cfg_.baud, error) : port_.Open(cfg_.device, cfg_.baud, error);
@@ -20,7 +12,7 @@ bool SerialBoardEmulator::Open(std::string* error) {
 
 void SerialBoardEmulator::Send(const std::uint8_t* p, std::size_t n) noexcept {
   // A board UART: wait for room (bounded) rather than drop; a frame is small.
-  const std::int64_t deadline = NowNs() + 100000000;
+  const std::int64_t deadline = rt::MonotonicNs() + 100000000;
   while (n > 0) {
     const long w = port_.Write(p, n);
     if (w < 0) {
@@ -29,7 +21,7 @@ void SerialBoardEmulator::Send(const std::uint8_t* p, std::size_t n) noexcept {
     }
     p += w;
     n -= static_cast<std::size_t>(w);
-    if (n > 0 && NowNs() > deadline) {
+    if (n > 0 && rt::MonotonicNs() > deadline) {
       ++stats_.tx_short;
       return;
     }
@@ -85,14 +77,9 @@ plant::StepStatus SerialBoardEmulator::RunSample() noexcept {
     Send(w.data(), enc_.EncodeFault(fp, w.data()));
     ++stats_.faults_tx;
   }
-  const std::int64_t deadline = NowNs() + cfg_.command_wait_ns;
-  for (;;) {
-    Poll();
-    if (logic_.has_command()) break;
-    const std::int64_t left = deadline - NowNs();
-    if (left <= 0) break;
-    port_.WaitReadable(left);
-  }
+  rt::PollUntil(
+      cfg_.command_wait_ns, [this] { Poll(); }, [this] { return logic_.has_command(); },
+      [this](std::int64_t left) { port_.WaitReadable(left); });
   const BoardOutput out = logic_.EndSample();
   out_ = out;
   plant::PlantInputs in;

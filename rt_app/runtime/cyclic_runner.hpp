@@ -24,6 +24,8 @@
 // from any thread (relaxed atomics, single writer).
 #pragma once
 
+#include "runtime/monotonic.hpp"
+
 #include <atomic>
 #include <cstdint>
 #include <ctime>
@@ -32,12 +34,6 @@
 #include "runtime/histogram.hpp"
 
 namespace svoc::rt {
-
-inline std::int64_t MonotonicNs() noexcept {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 struct Wake {
   enum Kind : std::uint8_t { kCycle, kTimeout, kStop } kind = kStop;
