@@ -5,7 +5,7 @@ pkg_check_modules(LCM REQUIRED IMPORTED_TARGET GLOBAL lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 
 set(_lcm_types measurement_t command_t setpoint_t setpoint_ack_t grid_event_t grid_event_ack_t
-               telemetry_t telemetry_batch_t status_t)
+               telemetry_t telemetry_batch_t status_t reset_t reset_ack_t)
 set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/include)
 set(_srcs)
 set(_hpps)

@@ -18,6 +18,8 @@ inline constexpr const char* kGridEventAck = "SVOC_GRID_EVENT_ACK";  // grid_eve
 // ops bus
 inline constexpr const char* kSetpoint = "SVOC_SETPOINT";         // setpoint_t, operator -> svoc-rt
 inline constexpr const char* kSetpointAck = "SVOC_SETPOINT_ACK";  // setpoint_ack_t, svoc-rt -> operator
+inline constexpr const char* kReset = "SVOC_RESET";               // reset_t, operator -> svoc-rt
+inline constexpr const char* kResetAck = "SVOC_RESET_ACK";        // reset_ack_t, svoc-rt -> operator
 inline constexpr const char* kTelemetry = "SVOC_TELEM";           // telemetry_t, decimated (lcm-spy)
 inline constexpr const char* kTelemetryFull = "SVOC_TELEM_FULL";  // telemetry_batch_t: every sample, 20 per message (lcm-logger)
 inline constexpr const char* kStatusRt = "SVOC_STATUS_RT";        // status_t of svoc-rt

@@ -28,6 +28,9 @@ RtConfig LoadRtConfig(config::TableReader& r) {
   c.max_consecutive_overruns = static_cast<int>(r.Integer("max_consecutive_overruns", 1, 1'000'000));
   c.lockstep_timeout_ms = r.Integer("lockstep_timeout_ms", 1, 60'000);
   c.max_consecutive_stalls = static_cast<int>(r.Integer("max_consecutive_stalls", 0, 1'000'000));
+  c.meas_timeout_periods = static_cast<int>(r.Integer("meas_timeout_periods", 1, 1'000'000));
+  c.lockstep_meas_timeout_ms = r.Integer("lockstep_meas_timeout_ms", 1, 600'000);
+  c.log_queue_batches = static_cast<int>(r.Integer("log_queue_batches", 16, 1'000'000));
   c.telemetry_decimate = static_cast<int>(r.Integer("telemetry_decimate", 1, 100'000));
   c.telemetry_full = r.Bool("telemetry_full");
   c.status_hz = r.Number("status_hz", 0.1, 1000.0, "Hz");

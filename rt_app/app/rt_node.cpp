@@ -9,8 +9,9 @@
 #include <cstring>
 #include <vector>
 
-#include <lcm/eventlog.h>
 #include <lcm/lcm-cpp.hpp>
+#include <svoc_lcm/reset_ack_t.hpp>
+#include <svoc_lcm/reset_t.hpp>
 #include <svoc_lcm/setpoint_ack_t.hpp>
 #include <svoc_lcm/setpoint_t.hpp>
 #include <svoc_lcm/status_t.hpp>
@@ -18,6 +19,7 @@
 #include <svoc_lcm/telemetry_batch_t.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
+#include "app/log_writer.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "runtime/spsc_queue.hpp"
@@ -49,6 +51,17 @@ struct SetpointAck {
   std::uint64_t sample = 0;
   control::SetpointCheck chk;
   bool queue_full = false;
+};
+
+struct ResetRequest {
+  std::int64_t seq = 0;
+};
+struct ResetAck {
+  std::int64_t seq = 0;
+  std::int64_t sample = -1;
+  bool accepted = false;
+  std::int8_t error = 0;  // reset_ack_t.error
+  std::int8_t cleared = 0;
 };
 
 template <typename A>
@@ -110,6 +123,8 @@ struct RtNode::Impl {
   std::unique_ptr<rt::SpscQueue<TelemetrySample, 8192>> telem_q = std::make_unique<rt::SpscQueue<TelemetrySample, 8192>>();
   rt::SpscQueue<SetpointRequest, 64> sp_q;
   rt::SpscQueue<SetpointAck, 64> ack_q;
+  rt::SpscQueue<ResetRequest, 16> reset_q;
+  rt::SpscQueue<ResetAck, 16> reset_ack_q;
   std::unique_ptr<lcm::LCM> ops;
   std::thread service;
   std::atomic<bool> rt_done{false};
@@ -120,28 +135,20 @@ struct RtNode::Impl {
   std::atomic<std::uint64_t> duplicates{0}, stale{0}, sp_accepted{0}, sp_rejected{0};
   std::atomic<std::uint64_t> fe_rx{0}, fe_tx{0}, fe_rx_dropped{0}, fe_tx_dropped{0}, fe_decode{0}, fe_gaps{0};
   std::atomic<std::uint64_t> sp_rejected_queue{0};  // service thread
+  std::atomic<std::uint64_t> resets{0}, meas_timeouts{0}, sessions{0};
+  // The controller's latched trip, published by the RT thread when it changes.
+  std::atomic<std::int8_t> trip_cause{0}, trip_phase{-1}, ctrl_mode{0};
+  std::atomic<double> trip_value{0.0}, trip_limit{0.0};
+  std::atomic<std::int64_t> trip_sample{0};
   // RT-thread state.
   bool have_last = false;
   io::Command last_cmd{};
   std::uint64_t samples = 0;
   std::int64_t status_seq = 0;
-  lcm_eventlog_t* log = nullptr;
-  std::int64_t log_events = 0;
-  std::vector<std::uint8_t> log_buf;
+  std::unique_ptr<LogWriter> log;
   template <typename M>
-  void Log(const char* channel, const M& msg) {
-    if (!log) return;
-    const int n = msg.getEncodedSize();
-    if (log_buf.size() < static_cast<std::size_t>(n)) log_buf.resize(static_cast<std::size_t>(n));
-    msg.encode(log_buf.data(), 0, n);
-    lcm_eventlog_event_t ev{};
-    ev.eventnum = log_events++;
-    ev.timestamp = io::UtimeNow();
-    ev.channellen = static_cast<std::int32_t>(std::strlen(channel));
-    ev.datalen = n;
-    ev.channel = const_cast<char*>(channel);
-    ev.data = log_buf.data();
-    lcm_eventlog_write_event(log, &ev);
+  void Log(const char* channel, const M& msg) noexcept {
+    if (log) log->Push(channel, msg, io::UtimeNow());
   }
 };
 
@@ -151,7 +158,7 @@ RtNode::~RtNode() {
   stop_ = true;
   impl_->rt_done = true;
   if (impl_->service.joinable()) impl_->service.join();
-  if (impl_->log) lcm_eventlog_destroy(impl_->log);
+  if (impl_->log) impl_->log->Close();
 }
 
 bool RtNode::Start(std::string* error) {
@@ -181,12 +188,11 @@ bool RtNode::Start(std::string* error) {
   runner_ = std::make_unique<rt::CyclicRunner>(*clock_, ro);
 
   if (!opt_.log_path.empty()) {
-    impl_->log = lcm_eventlog_create(opt_.log_path.c_str(), "w");
-    if (!impl_->log) {
-      if (error) *error = opt_.log_path + ": cannot write the LCM log";
-      return false;
-    }
-    impl_->log_buf.resize(1 << 16);
+    // One slot holds the largest event (a full telemetry batch).
+    const svoc_lcm::telemetry_batch_t probe{};
+    const auto slot = static_cast<std::size_t>(probe.getEncodedSize()) + 64;
+    impl_->log = std::make_unique<LogWriter>(static_cast<std::size_t>(opt_.rt.log_queue_batches), slot);
+    if (!impl_->log->Open(opt_.log_path, error)) return false;
   }
   if (!opt_.ops_url.empty()) {
     impl_->ops = std::make_unique<lcm::LCM>(opt_.ops_url);
@@ -219,6 +225,19 @@ bool RtNode::Start(std::string* error) {
         },
         im);
     impl_->ops->subscribeFunction(
+        ch::kReset,
+        +[](const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::reset_t* msg, Impl* self) {
+          if (!self->reset_q.TryPush(ResetRequest{msg->seq})) {
+            svoc_lcm::reset_ack_t ack{};
+            ack.utime = io::UtimeNow();
+            ack.seq = msg->seq;
+            ack.sample = -1;
+            ack.error = 3;
+            self->ops->publish(ch::kResetAck, &ack);
+          }
+        },
+        im);
+    impl_->ops->subscribeFunction(
         ch::kStatusPlant,
         +[](const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::status_t* msg, std::atomic<bool>* stop) {
           if (msg->state == 3 || msg->state == 4) stop->store(true);  // plant finished / failed
@@ -245,6 +264,7 @@ int RtNode::Run() {
       int idle_polls = 0;
       std::uint64_t publish_errors = 0;
       svoc_lcm::status_t st;
+      std::int8_t printed_cause = 0;
       auto flush = [&] {
         if (batch->count == 0) return;
         batch->utime = io::UtimeNow();
@@ -274,6 +294,22 @@ int RtNode::Run() {
         st.overruns = static_cast<std::int64_t>(rs.overruns.load());
         st.overruns_consecutive_max = static_cast<std::int32_t>(rs.max_consecutive_overruns.load());
         st.tripped = tripped;
+        st.trip_cause = im.trip_cause.load();
+        st.trip_phase = im.trip_phase.load();
+        st.trip_value = im.trip_value.load();
+        st.trip_limit = im.trip_limit.load();
+        st.trip_sample = im.trip_sample.load();
+        st.ctrl_mode = im.ctrl_mode.load();
+        if (st.trip_cause != 0 && st.state == 1) st.state = 2;
+        st.resets = static_cast<std::int64_t>(im.resets.load());
+        st.meas_timeouts = static_cast<std::int64_t>(im.meas_timeouts.load());
+        st.sessions = static_cast<std::int64_t>(im.sessions.load());
+        if (im.log) {
+          const LogWriterStats ls = im.log->stats();
+          st.log_written = static_cast<std::int64_t>(ls.written);
+          st.log_dropped = static_cast<std::int64_t>(ls.dropped());
+          st.log_errors = static_cast<std::int64_t>(ls.errors);
+        }
         st.stalls = static_cast<std::int64_t>(rs.stalls.load() + im.stale.load());
         st.rx = static_cast<std::int64_t>(im.fe_rx.load());
         st.tx = static_cast<std::int64_t>(im.fe_tx.load());
@@ -294,6 +330,18 @@ int RtNode::Run() {
         st.rss_peak_kb = mu.rss_peak_kb;
         im.ops->publish(ch::kStatusRt, &st);
         im.Log(ch::kStatusRt, st);
+        if (st.trip_cause != printed_cause) {
+          printed_cause = st.trip_cause;
+          if (st.trip_cause != 0) {
+            control::TripInfo t;
+            t.cause = static_cast<control::TripCause>(st.trip_cause);
+            t.phase = st.trip_phase;
+            t.value = st.trip_value;
+            t.limit = st.trip_limit;
+            t.sample = static_cast<std::uint64_t>(st.trip_sample);
+            std::fprintf(stderr, "svoc-rt: TRIPPED: %s\n", control::Describe(t).c_str());
+          }
+        }
       };
       auto drain = [&] {
         TelemetrySample s;
@@ -306,6 +354,26 @@ int RtNode::Run() {
           if (s.live) {
             FillTelemetry(s, s.live_seq, dropped, &tm);
             im.ops->publish(ch::kTelemetry, &tm);
+          }
+        }
+        ResetAck ra;
+        while (im.reset_ack_q.TryPop(&ra)) {
+          svoc_lcm::reset_ack_t ack{};
+          ack.utime = io::UtimeNow();
+          ack.seq = ra.seq;
+          ack.sample = ra.sample;
+          ack.accepted = ra.accepted;
+          ack.error = ra.error;
+          ack.cleared_cause = ra.cleared;
+          im.ops->publish(ch::kResetAck, &ack);
+          if (!opt_.quiet) {
+            if (ra.accepted) {
+              std::fprintf(stderr, "svoc-rt: operator reset seq %lld at sample %lld cleared the %s trip; synchronising\n",
+                           static_cast<long long>(ra.seq), static_cast<long long>(ra.sample),
+                           control::TripCauseName(static_cast<control::TripCause>(ra.cleared)));
+            } else {
+              std::fprintf(stderr, "svoc-rt: operator reset seq %lld: nothing was tripped\n", static_cast<long long>(ra.seq));
+            }
           }
         }
         SetpointAck a;
@@ -372,21 +440,116 @@ int RtNode::Run() {
     std::int64_t full_seq = 0, live_seq = 0;
     const auto& rstats = runner_->stats();
     if (opt_.on_rt_start) opt_.on_rt_start();
+    // ---- measurement watchdog, sessions, trips and operator resets (all on this thread) ----
+    // Armed by the first measurement of a stream. Wall clock: meas_timeout_periods periods without a
+    // fresh measurement; lock-step: lockstep_meas_timeout_ms without one -> latched "measurement
+    // timeout" trip; from then on every command is the safe state. The next measurement starts a new
+    // stream (the plant / board restarted): the trip stays latched until an operator reset. A sample
+    // counter that goes BACKWARDS (not a retransmission of the last sample) is a restarted sender
+    // that the watchdog did not see: latched "stale measurements" trip at once, new stream.
+    const int meas_timeout_periods = opt_.rt.meas_timeout_periods;
+    const std::int64_t lockstep_meas_timeout_ns = opt_.rt.lockstep_meas_timeout_ms * 1'000'000;
+    const double period_ms = lockstep ? 0.0 : static_cast<double>(opt_.rt.period_ns) * 1e-6;
+    int no_meas_periods = 0;
+    bool link_lost = false, streaming = false;
+    std::int64_t last_meas_ns = 0;
+    control::TripCause published_cause = control::TripCause::kNone;
+    auto publish_trip = [&]() noexcept {
+      const control::Telemetry& t = ctrl.telemetry();
+      im.ctrl_mode.store(static_cast<std::int8_t>(t.mode), std::memory_order_relaxed);
+      if (t.trip.cause == published_cause) return;
+      published_cause = t.trip.cause;
+      im.trip_phase.store(static_cast<std::int8_t>(t.trip.phase), std::memory_order_relaxed);
+      im.trip_value.store(t.trip.value, std::memory_order_relaxed);
+      im.trip_limit.store(t.trip.limit, std::memory_order_relaxed);
+      im.trip_sample.store(static_cast<std::int64_t>(t.trip.sample), std::memory_order_relaxed);
+      im.trip_cause.store(static_cast<std::int8_t>(t.trip.cause), std::memory_order_release);
+    };
+    auto make_safe_last = [&]() noexcept {
+      im.last_cmd.v_inv_ref_v = {0.0, 0.0, 0.0};
+      im.last_cmd.modulation = {0.0, 0.0, 0.0};
+      im.last_cmd.gates_enabled = false;
+    };
+    auto trip = [&](control::TripCause cause, double value, double limit) noexcept {
+      control::TripInfo t;
+      t.cause = cause;
+      t.value = value;
+      t.limit = limit;
+      t.sample = static_cast<std::uint64_t>(std::max<std::int64_t>(0, im.last_sample.load(std::memory_order_relaxed)));
+      ctrl.TripExternal(t);
+      make_safe_last();
+      publish_trip();
+    };
+    auto meas_timeout = [&](double elapsed_ms, double limit_ms) noexcept {
+      link_lost = true;
+      Inc(im.meas_timeouts);
+      trip(control::TripCause::kMeasurementTimeout, elapsed_ms, limit_ms);
+    };
+    // reset_t: clears the controller's latched trip and re-arms the overrun policy. Refused while no
+    // measurements arrive (it would only trip again, or, worse, be applied later by surprise).
+    auto handle_resets = [&](std::int64_t sample) noexcept {
+      ResetRequest rr;
+      while (im.reset_q.TryPop(&rr)) {
+        ResetAck a;
+        a.seq = rr.seq;
+        a.sample = sample;
+        const control::TripCause cause = ctrl.telemetry().trip.cause;
+        if (link_lost || !streaming) {
+          a.error = 2;
+        } else if (cause != control::TripCause::kNone || rstats.tripped.load(std::memory_order_relaxed)) {
+          ctrl.ResetTrip();
+          runner_->Rearm();
+          a.accepted = true;
+          a.cleared = static_cast<std::int8_t>(cause);
+          Inc(im.resets);
+          publish_trip();
+        } else {
+          a.error = 1;
+        }
+        im.reset_ack_q.TryPush(a);
+      }
+    };
+    auto on_timeout = [&](int) noexcept {  // lock-step: a wait for a measurement timed out
+      handle_resets(-1);
+      if (!streaming || link_lost) return;
+      const std::int64_t elapsed = rt::MonotonicNs() - last_meas_ns;
+      if (elapsed >= lockstep_meas_timeout_ns) {
+        meas_timeout(static_cast<double>(elapsed) * 1e-6, static_cast<double>(lockstep_meas_timeout_ns) * 1e-6);
+      }
+    };
     exit = runner_->Run([&](rt::CycleContext& ctx) noexcept {
       io::Measurement m;
       if (!fe_->Read(&m)) {  // wall clock: no fresh measurement this period
         if (!lockstep) {
           Inc(im.stale);
+          handle_resets(-1);
+          if (streaming && !link_lost && ++no_meas_periods >= meas_timeout_periods) {
+            meas_timeout(no_meas_periods * period_ms, meas_timeout_periods * period_ms);
+          }
           if (im.have_last) fe_->Write(im.last_cmd);
         }
         return;
       }
       ctx.input_stamp_ns = m.rx_time_ns;
-      if (im.have_last && m.sample <= static_cast<std::uint64_t>(im.last_sample.load(std::memory_order_relaxed))) {
+      no_meas_periods = 0;
+      last_meas_ns = m.rx_time_ns ? m.rx_time_ns : rt::MonotonicNs();
+      const auto last = static_cast<std::uint64_t>(im.last_sample.load(std::memory_order_relaxed));
+      if (!streaming || link_lost) {  // a new measurement stream
+        Inc(im.sessions);
+        streaming = true;
+        link_lost = false;
+        im.have_last = false;
+      } else if (im.have_last && m.sample < last) {  // counter went backwards: the sender restarted
+        trip(control::TripCause::kStaleMeasurements, static_cast<double>(last - m.sample), 0.0);
+        Inc(im.sessions);
+        im.have_last = false;
+      }
+      if (im.have_last && m.sample <= last) {
         Inc(im.duplicates);  // retransmission: answer again, do not step
         fe_->Write(im.last_cmd);
         return;
       }
+      handle_resets(static_cast<std::int64_t>(m.sample));
       const double t = static_cast<double>(m.sample) * ts;
       if (im.setpoints) im.setpoints->Apply(t, ctrl, nullptr);
       SetpointRequest req;
@@ -405,7 +568,14 @@ int RtNode::Run() {
       in.v_grid_v = m.v_grid_v;
       in.v_dc_v = m.v_dc_v;
       ctrl.Step(in, &out);
-      if (ctx.safe_state) out = control::ControllerOutputs{};  // tripped: gates off, zero reference
+      if (ctx.safe_state) {  // the overrun policy tripped: latch it in the controller too
+        out = control::ControllerOutputs{};
+        if (!ctrl.telemetry().trip.tripped()) {
+          const double n = static_cast<double>(runner_->options().max_consecutive_overruns);
+          trip(control::TripCause::kOverrun, n, n);
+        }
+      }
+      publish_trip();
       io::Command c;
       c.sample = m.sample;
       c.v_inv_ref_v = out.v_inv_ref_v;
@@ -449,7 +619,7 @@ int RtNode::Run() {
       im.fe_decode.store(fs.decode_errors, std::memory_order_relaxed);
       im.fe_gaps.store(fs.counter_gaps, std::memory_order_relaxed);
       if (stop_after && im.samples >= stop_after) ctx.stop = true;
-    });
+    }, on_timeout);
     if (opt_.on_rt_end) opt_.on_rt_end();
   });
   rt_thread.join();
@@ -475,6 +645,15 @@ int RtNode::Run() {
   summary_.realtime_factor = summary_.steps_per_s * ts;
   summary_.degraded = degraded_.load();
   summary_.tripped = rs.tripped.load();
+  summary_.trip = im.ctrl->telemetry().trip;
+  summary_.resets = im.resets.load();
+  summary_.meas_timeouts = im.meas_timeouts.load();
+  summary_.sessions = im.sessions.load();
+  if (im.log) {
+    im.log->Close();
+    summary_.log = im.log->stats();
+    summary_.logging = true;
+  }
   summary_.exit = exit;
   return failed ? 1 : 0;
 }

@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "app/hil_config.hpp"
+#include "app/log_writer.hpp"
 #include "control/controller.hpp"
 #include "io_drivers/frontend.hpp"
 #include "runtime/cyclic_runner.hpp"
@@ -51,7 +52,11 @@ struct RtSummary {
   io::FrontEndStats fe;
   double wall_s = 0.0, steps_per_s = 0.0, realtime_factor = 0.0;
   std::uint32_t degraded = 0;
-  bool tripped = false;
+  bool tripped = false;                 // the overrun policy tripped
+  control::TripInfo trip{};             // the controller's latched trip at the end (none: not tripped)
+  std::uint64_t resets = 0, meas_timeouts = 0, sessions = 0;
+  bool logging = false;                 // --log was given
+  LogWriterStats log{};
   rt::RunExit exit = rt::RunExit::kStopped;
 };
 

@@ -45,7 +45,7 @@ int Main(int argc, char** argv) {
   std::string can_if = "vcan0", can_variant = "fd", serial_dev;
   double can_bitrate = 0.0, can_dbitrate = 5e6, link_max_load = -1.0;
   std::uint32_t baud = 5000000;
-  bool no_budget = false;
+  bool no_budget = false, arm = false;
   std::string ops_url;
   cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
   cli.add_option("--frontend", frontend, "front end")->check(CLI::IsMember({"lcm", "loopback", "can", "serial"}));
@@ -61,6 +61,8 @@ int Main(int argc, char** argv) {
   cli.add_option("--baud", baud, "serial: baud rate (default 5000000; non-standard rates via BOTHER)")->check(CLI::Range(1200u, 50000000u));
   cli.add_option("--ops-url", ops_url, "LCM URL of the ops bus (telemetry, status, setpoints; default [hil] ops_url, "
                  "loopback: none; memq:// = in-process, nothing on the network, --log still written)");
+  cli.add_flag("--arm", arm, "can/serial: required to drive REAL hardware (a CAN interface that is not vcan*, a "
+               "serial device that is not a pty); the virtual links (vcan, pty) need no arming");
   cli.add_flag("--no-budget", no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
   cli.add_option("--clock", clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
   cli.add_option("--controller", controller, "controller")->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
@@ -190,6 +192,14 @@ int Main(int argc, char** argv) {
   } else {
     fe = std::make_unique<io::LoopbackFrontEnd>(pc.params, o.cp.ts_s);
   }
+  if (o.hardware && !arm) {
+    std::cerr << "svoc-rt: --frontend " << frontend << " on " << (frontend == "can" ? can_if : serial_dev)
+              << " drives REAL hardware (not vcan / a pty): refusing without --arm (nothing was opened)\n";
+    return 2;
+  }
+  if (o.hardware) {
+    std::fprintf(stderr, "svoc-rt: ARMED: driving real hardware on %s\n", (frontend == "can" ? can_if : serial_dev).c_str());
+  }
   std::string err;
   if (!fe->Open(&err)) {
     std::cerr << "svoc-rt: front end " << fe->name() << ": " << err << "\n";
@@ -230,6 +240,21 @@ int Main(int argc, char** argv) {
       (unsigned long long)s.fe.rx_dropped, (unsigned long long)s.fe.tx_dropped, (unsigned long long)s.fe.counter_gaps,
       (unsigned long long)s.telemetry_dropped, (unsigned long long)s.setpoints_rejected, (long long)mu.rss_kb,
       rt::DescribeDegraded(s.degraded).c_str());
+  std::printf("svoc-rt: safety trip=%s meas_timeouts=%llu sessions=%llu resets=%llu",
+              control::TripCauseName(s.trip.cause), (unsigned long long)s.meas_timeouts,
+              (unsigned long long)s.sessions, (unsigned long long)s.resets);
+  if (s.logging) {
+    std::printf(" log_written=%llu log_dropped=%llu log_dropped_full=%llu log_errors=%llu",
+                (unsigned long long)s.log.written, (unsigned long long)s.log.dropped(),
+                (unsigned long long)s.log.dropped_full, (unsigned long long)s.log.errors);
+  }
+  std::printf("\n");
+  if (s.trip.tripped()) std::fprintf(stderr, "svoc-rt: ended TRIPPED: %s\n", control::Describe(s.trip).c_str());
+  if (s.logging && s.log.dropped()) {
+    std::fprintf(stderr, "svoc-rt: WARNING: the log lost %llu events (%llu: disk too slow, %llu: write failed); "
+                 "the RT loop was not affected\n", (unsigned long long)s.log.dropped(),
+                 (unsigned long long)s.log.dropped_full, (unsigned long long)s.log.dropped_write);
+  }
   if (!histogram_path.empty()) {
     if (std::FILE* f = std::fopen(histogram_path.c_str(), "w")) {
       lat.WriteCyclictest(f);

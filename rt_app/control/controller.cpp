@@ -52,6 +52,11 @@ class ControllerBase : public Controller {
     return true;
   }
 
+  void TripExternal(const TripInfo& t) noexcept override {
+    if (tel_.trip.tripped() || !t.tripped()) return;
+    Trip(t.cause, t.phase, t.value, t.limit, t.sample);
+  }
+
   void Reset() noexcept override {
     have_last_ = false;
     consecutive_bad_ = 0;

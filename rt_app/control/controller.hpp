@@ -91,6 +91,9 @@ class Controller {
   // Operator reset of a latched trip: clears it and restarts from synchronisation. Returns false
   // (and does nothing) if nothing was tripped.
   virtual bool ResetTrip() noexcept = 0;
+  // A trip detected outside Step (measurement timeout, RT overrun): latches exactly like a protection
+  // trip (gates off until ResetTrip). Ignored if already tripped (the first cause is kept).
+  virtual void TripExternal(const TripInfo& t) noexcept = 0;
   virtual ControllerKind kind() const noexcept = 0;
 };
 

@@ -13,6 +13,8 @@ const char* TripCauseName(TripCause c) noexcept {
     case TripCause::kPccOvervoltage: return "PCC overvoltage";
     case TripCause::kLossOfSync: return "loss of synchronism";
     case TripCause::kStaleMeasurements: return "stale measurements";
+    case TripCause::kMeasurementTimeout: return "measurement timeout";
+    case TripCause::kOverrun: return "RT overrun";
   }
   return "?";
 }
@@ -30,6 +32,8 @@ std::string Describe(const TripInfo& t) {
     case TripCause::kPccOvervoltage: unit = " V peak"; what = "PCC amplitude"; break;
     case TripCause::kLossOfSync: unit = " Hz"; what = "frequency"; break;
     case TripCause::kStaleMeasurements: unit = " samples"; what = "consecutive bad"; break;
+    case TripCause::kMeasurementTimeout: unit = " ms"; what = "time without a measurement"; break;
+    case TripCause::kOverrun: unit = " cycles"; what = "consecutive overruns"; break;
     case TripCause::kNone: break;
   }
   os << ": ";

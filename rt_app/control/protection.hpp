@@ -6,7 +6,9 @@
 //     (pole slipping: the oscillator cannot follow the grid) the grid frequency, measured from the
 //     positive sequence of the grid voltage, more than f_band_hz away from the S-VOC's,
 //   * stale measurements: max_bad_samples consecutive samples that were repeated, out of order or
-//     not finite.
+//     not finite,
+//   * (from the process, Controller::TripExternal) measurement timeout: the plant / board stopped
+//     sending; overrun: the RT loop missed max_consecutive_overruns deadlines in a row.
 // A trip LATCHES: the gates stay off and the controller holds its safe state until an explicit
 // operator reset (Controller::ResetTrip). The first cause is recorded with the offending value.
 // Real-time safe: noexcept, allocation-free. Describe() allocates (not for the RT thread).
@@ -27,6 +29,9 @@ enum class TripCause : std::uint8_t {
   kPccOvervoltage = 4,
   kLossOfSync = 5,
   kStaleMeasurements = 6,
+  kMeasurementTimeout = 7,  // set by the process (svoc-rt), not by Step: no measurement arrived for
+                            // [rt] meas_timeout_periods periods (wall clock) / lockstep_timeout_ms
+  kOverrun = 8,             // set by svoc-rt: the RT loop's overrun policy tripped
 };
 
 struct TripInfo {

@@ -229,6 +229,21 @@ class Runner {
     return kExitOk;
   }
 
+  int Reset() {
+    if (Real()) {
+      throw InputError("reset: a latched trip is cleared in the running controller (svoc-rt), which only the "
+                       "virtual target (LCM ops bus) reaches");
+    }
+    if (o_.dry_run) {
+      out_ << "dry run: would publish on " << table_->ops_url << ":\n  " << io_channels::kReset
+           << " reset_t{seq} and wait for " << io_channels::kResetAck << "\n";
+      return kExitOk;
+    }
+    auto v = MakeVirtual();
+    out_ << v->ResetController() << "\n";
+    return kExitOk;
+  }
+
   double At() const { return ParseOffsetS("--at", o_.at, nominal_.hz); }
   const Nominal& nominal() const { return nominal_; }
   const Options& opt() const { return o_; }
@@ -472,6 +487,10 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   setp->add_option("--q-phase", o.q_phase, "Q* per phase a,b,c, e.g. 0var,50var,0var");
   setp->add_option("--at", o.at, "start: now, or an offset +2s")->capture_default_str();
 
+  auto* reset = app.add_subcommand("reset", "operator reset of svoc-rt's latched trip (protection, measurement "
+                                   "timeout, overrun): the controller synchronises again, then enables the gates");
+  reset->footer(kExitCodes);
+
   std::vector<std::string> argv_s{"svoc-fault"};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<const char*> argv;
@@ -516,6 +535,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
       return r.Events(PlanFromScenario(sc, r.At()));
     }
     if (*status) return r.Status();
+    if (*reset) return r.Reset();
     if (*setp) {
       const bool total = !o.p_total.empty() || !o.q_total.empty();
       const bool per = !o.p_phase.empty() || !o.q_phase.empty();

@@ -73,6 +73,8 @@ class VirtualTarget : public Target {
   std::string Identify() override;
   void SendEvents(const Plan& plan, std::ostream& progress) override;
   std::string Status() override;
+  // reset_t to svoc-rt; returns what its reset_ack_t said. TargetError if refused or unanswered.
+  std::string ResetController();
 
  private:
   struct Bus;

@@ -17,6 +17,8 @@
 #include <lcm/lcm-cpp.hpp>
 #include <svoc_lcm/grid_event_ack_t.hpp>
 #include <svoc_lcm/grid_event_t.hpp>
+#include <svoc_lcm/reset_ack_t.hpp>
+#include <svoc_lcm/reset_t.hpp>
 #include <svoc_lcm/setpoint_ack_t.hpp>
 #include <svoc_lcm/setpoint_t.hpp>
 #include <svoc_lcm/status_t.hpp>
@@ -68,6 +70,13 @@ struct VirtualTarget::Bus {
     control.subscribe(ch::kGridEventAck, &Bus::OnGridAck, this);
     Ops().subscribe(ch::kStatusPlant, &Bus::OnStatus, this);
     Ops().subscribe(ch::kSetpointAck, &Bus::OnSetpointAck, this);
+    Ops().subscribe(ch::kResetAck, &Bus::OnResetAck, this);
+    Ops().subscribe(ch::kStatusRt, &Bus::OnStatusRt, this);
+  }
+  void OnResetAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::reset_ack_t* m) { reset_acks[m->seq] = *m; }
+  void OnStatusRt(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::status_t* m) {
+    status_rt = *m;
+    have_status_rt = true;
   }
   lcm::LCM& Ops() { return ops_own ? *ops : control; }
 
@@ -111,6 +120,9 @@ struct VirtualTarget::Bus {
   std::unique_ptr<lcm::LCM> ops;
   std::map<std::int64_t, svoc_lcm::grid_event_ack_t> grid_acks;
   std::map<std::int64_t, svoc_lcm::setpoint_ack_t> sp_acks;
+  std::map<std::int64_t, svoc_lcm::reset_ack_t> reset_acks;
+  svoc_lcm::status_t status_rt{};
+  bool have_status_rt = false;
   svoc_lcm::status_t status{};
   bool have_status = false;
   long status_count = 0;
@@ -292,6 +304,65 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
       }
     }
   }
+}
+
+namespace {
+const char* TripName(int c) {
+  switch (c) {
+    case 0: return "none";
+    case 1: return "overcurrent";
+    case 2: return "dc-link undervoltage";
+    case 3: return "dc-link overvoltage";
+    case 4: return "PCC overvoltage";
+    case 5: return "loss of synchronism";
+    case 6: return "stale measurements";
+    case 7: return "measurement timeout";
+    case 8: return "RT overrun";
+    default: return "unknown";
+  }
+}
+}  // namespace
+
+std::string VirtualTarget::ResetController() {
+  Bus& b = bus();
+  // A heartbeat first (<= 0.5 s): says what is being cleared, and that svoc-rt is there at all.
+  const auto hb_end = Clock::now() + std::chrono::milliseconds(500);
+  while (!b.have_status_rt && Clock::now() < hb_end) b.Pump(20);
+  std::string before;
+  if (b.have_status_rt) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "svoc-rt before the reset: %s, trip %s (value %g, limit %g, sample %lld)\n",
+                  StateName(b.status_rt.state), TripName(b.status_rt.trip_cause), b.status_rt.trip_value,
+                  b.status_rt.trip_limit, static_cast<long long>(b.status_rt.trip_sample));
+    before = buf;
+  }
+  svoc_lcm::reset_t m{};
+  m.utime = UtimeNow();
+  m.seq = m.utime;  // unique per call
+  if (b.Ops().publish(ch::kReset, &m) != 0) throw TargetError("virtual: LCM publish failed");
+  const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
+  while (!b.reset_acks.count(m.seq)) {
+    if (Clock::now() > end) {
+      throw TargetError(before + "virtual: no acknowledgement from svoc-rt for the reset within " +
+                        std::to_string(o_.timeout_s).substr(0, 4) + " s: is svoc-rt running on " + o_.ops_url + "?");
+    }
+    if (InterruptFlag().load()) throw TargetError("interrupted");
+    b.Pump(10);
+  }
+  const auto& a = b.reset_acks[m.seq];
+  char buf[300];
+  if (a.accepted) {
+    std::snprintf(buf, sizeof buf, "%sreset acknowledged by svoc-rt at sample %lld: cleared the %s trip; the controller "
+                  "synchronises again, then enables the gates", before.c_str(), static_cast<long long>(a.sample),
+                  TripName(a.cleared_cause));
+    return buf;
+  }
+  const char* why = a.error == 1   ? "nothing was tripped"
+                    : a.error == 2 ? "svoc-rt receives no measurements (plant / board down): restart it, then reset"
+                    : a.error == 3 ? "svoc-rt's reset queue was full"
+                                   : "unknown error";
+  std::snprintf(buf, sizeof buf, "%svirtual: svoc-rt REFUSED the reset: error %d, %s", before.c_str(), a.error, why);
+  throw TargetError(buf);
 }
 
 }  // namespace svoc::fault

@@ -154,13 +154,19 @@ class CyclicRunner {
     if (opt_.max_consecutive_overruns < 1) opt_.max_consecutive_overruns = 1;
   }
 
-  // One wait + (if a cycle is due) one cycle. Returns what the wait returned.
+  // One wait + (if a cycle is due) one cycle. Returns what the wait returned. A lock-step wait that
+  // timed out calls timeout_fn(consecutive stalls so far) instead (the app's measurement watchdog).
   template <typename F>
   Wake::Kind RunOnce(F&& cycle_fn) noexcept {
+    return RunOnce(cycle_fn, [](int) noexcept {});
+  }
+  template <typename F, typename T>
+  Wake::Kind RunOnce(F&& cycle_fn, T&& timeout_fn) noexcept {
     const Wake w = clock_->WaitNext();
     if (w.kind == Wake::kTimeout) {
       Inc(stats_.stalls);
       ++consecutive_stalls_;
+      timeout_fn(consecutive_stalls_);
       return w.kind;
     }
     if (w.kind != Wake::kCycle) return w.kind;
@@ -206,9 +212,13 @@ class CyclicRunner {
   // Runs until the clock says stop, the cycle function sets ctx.stop, max_cycles, or too many stalls.
   template <typename F>
   RunExit Run(F&& cycle_fn) noexcept {
+    return Run(cycle_fn, [](int) noexcept {});
+  }
+  template <typename F, typename T>
+  RunExit Run(F&& cycle_fn, T&& timeout_fn) noexcept {
     clock_->Start();
     for (;;) {
-      const Wake::Kind k = RunOnce(cycle_fn);
+      const Wake::Kind k = RunOnce(cycle_fn, timeout_fn);
       if (k == Wake::kStop || stop_after_) return RunExit::kStopped;
       if (opt_.max_cycles && stats_.cycles.load(std::memory_order_relaxed) >= opt_.max_cycles) return RunExit::kMaxCycles;
       if (k == Wake::kTimeout && opt_.max_consecutive_stalls && consecutive_stalls_ >= opt_.max_consecutive_stalls) {

@@ -35,3 +35,22 @@ add_test(NAME HilLcm.PythonReadsTheFullRateLogWithEverySample
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/python_log_test.sh
                  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(HilLcm.PythonReadsTheFullRateLogWithEverySample PROPERTIES LABELS integration TIMEOUT 300)
+
+# svoc-rt's measurement watchdog and stream handling, in-process (RtNode + loopback plant + a
+# scripted front end that goes silent / restarts / jumps its counter). No network.
+svoc_add_test(test_rt_watchdog LABELS integration SOURCES test_rt_watchdog.cpp
+              LIBS svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback)
+target_compile_definitions(test_rt_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Process-level faults over real LCM (netns): the plant killed mid-run, restarted, operator reset.
+add_executable(test_hil_faults test_hil_faults.cpp)
+target_link_libraries(test_hil_faults PRIVATE svoc_lcm_types GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_hil_faults PRIVATE SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>"
+  SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
+add_dependencies(test_hil_faults svoc-rt svoc-plant svoc-fault)
+svoc_target_options(test_hil_faults)
+foreach(case PlantKilledMidRunTripsTheControllerAndAResetResumesOnTheRestartedPlant)
+  add_test(NAME HilFaults.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_faults> --gtest_filter=HilFaults.${case})
+  set_tests_properties(HilFaults.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
