@@ -45,12 +45,16 @@ target_compile_definitions(test_rt_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_S
 # Process-level faults over real LCM (netns): the plant killed mid-run, restarted, operator reset.
 add_executable(test_hil_faults test_hil_faults.cpp)
 target_link_libraries(test_hil_faults PRIVATE svoc_lcm_types GTest::gtest GTest::gtest_main)
-target_compile_definitions(test_hil_faults PRIVATE SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>"
+target_compile_definitions(test_hil_faults PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>"
   SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
 add_dependencies(test_hil_faults svoc-rt svoc-plant svoc-fault)
 svoc_target_options(test_hil_faults)
-foreach(case PlantKilledMidRunTripsTheControllerAndAResetResumesOnTheRestartedPlant)
+foreach(case PlantKilledMidRunTripsTheControllerAndAResetResumesOnTheRestartedPlant
+             AFullLogDiskLosesOnlyTheLogCountedAndReported ASlowLogDiskLosesOnlyTheLogCountedAndReported)
   add_test(NAME HilFaults.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_faults> --gtest_filter=HilFaults.${case})
   set_tests_properties(HilFaults.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()
+
+# svoc-rt --log under a full disk (/dev/full) and a slow one (a FIFO read slowly).
+svoc_add_test(test_log_writer LABELS unit SOURCES test_log_writer.cpp LIBS svoc_rt_node)

@@ -6,7 +6,9 @@
 // The figures (detection time, samples) are printed and recorded as test properties.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -15,6 +17,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <atomic>
 
 #include <lcm/lcm-cpp.hpp>
 #include <svoc_lcm/reset_ack_t.hpp>
@@ -141,6 +145,72 @@ TEST(HilFaults, PlantKilledMidRunTripsTheControllerAndAResetResumesOnTheRestarte
   const std::string rt_out = Slurp(dir + "/rt.out");
   EXPECT_NE(rt_out.find("TRIPPED: measurement timeout trip"), std::string::npos) << rt_out;
   EXPECT_NE(rt_out.find("sessions=2 resets=1"), std::string::npos) << rt_out;
+  std::filesystem::remove_all(dir);
+}
+
+// Parses "key=<integer>" out of svoc-rt's summary lines; -1 if absent.
+long long SummaryField(const std::string& out, const std::string& key) {
+  const std::string k = " " + key + "=";
+  const auto p = out.rfind(k);
+  if (p == std::string::npos) return -1;
+  return std::stoll(out.substr(p + k.size()));
+}
+
+// svoc-rt --log on a full disk (/dev/full: every write fails with ENOSPC) and on a slow one (a FIFO
+// read at ~200 kB/s, far below the ~15 MB/s of full-rate telemetry): the HIL run itself is
+// untouched (every sample stepped, no telemetry dropped, no stall), the log loss is counted and
+// reported on stderr.
+void RunWithLog(const std::string& dir, const std::string& log_path, std::string* rt_out) {
+  const std::string path = std::string(SVOC_SOURCE_DIR) + "/scenarios/paper/fig09_power_step.toml";
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-s", path, "--solver", "exact"}, dir + "/plant.out");
+  Child rt = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--log", log_path}, dir + "/rt.out");
+  EXPECT_EQ(Wait(rt), 0) << Slurp(dir + "/rt.out");
+  EXPECT_EQ(Wait(plant), 0) << Slurp(dir + "/plant.out");
+  *rt_out = Slurp(dir + "/rt.out");
+  EXPECT_EQ(SummaryField(*rt_out, "samples"), 40000) << *rt_out;  // fig09: 2 s at 20 kHz, all stepped
+  EXPECT_EQ(SummaryField(*rt_out, "telemetry_dropped"), 0) << *rt_out;
+  EXPECT_EQ(SummaryField(*rt_out, "stalls"), 0) << *rt_out;
+  EXPECT_EQ(SummaryField(*rt_out, "overruns"), 0) << *rt_out;
+}
+
+TEST(HilFaults, AFullLogDiskLosesOnlyTheLogCountedAndReported) {
+  const std::string dir = TmpDir("full");
+  std::string out;
+  RunWithLog(dir, "/dev/full", &out);
+  EXPECT_EQ(SummaryField(out, "log_written"), 0) << out;
+  // 2 s of telemetry = 2000 batches + ~20 status events, every one lost and counted.
+  EXPECT_GE(SummaryField(out, "log_dropped"), 2000) << out;
+  EXPECT_GE(SummaryField(out, "log_errors"), 1) << out;
+  EXPECT_NE(out.find("WARNING: the log lost"), std::string::npos) << out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(HilFaults, ASlowLogDiskLosesOnlyTheLogCountedAndReported) {
+  const std::string dir = TmpDir("slow");
+  const std::string fifo = dir + "/log.fifo";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  std::atomic<long long> read_bytes{0};
+  std::thread reader([&] {
+    const int fd = ::open(fifo.c_str(), O_RDONLY);
+    char buf[4096];
+    while (fd >= 0) {
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n <= 0) break;
+      read_bytes += n;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (fd >= 0) ::close(fd);
+  });
+  std::string out;
+  RunWithLog(dir, fifo, &out);
+  reader.join();
+  const long long written = SummaryField(out, "log_written"), dropped = SummaryField(out, "log_dropped");
+  EXPECT_GT(written, 0) << out;
+  EXPECT_GT(SummaryField(out, "log_dropped_full"), 0) << out;  // the ring filled: the disk was too slow
+  EXPECT_GE(written + dropped, 2000) << out;
+  EXPECT_NE(out.find("WARNING: the log lost"), std::string::npos) << out;
+  std::printf("slow log disk: %lld events written, %lld dropped (counted); %lld bytes read by the slow reader\n",
+              written, dropped, read_bytes.load());
   std::filesystem::remove_all(dir);
 }
 
