@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Memory soak: lock-step HIL over LCM (svoc-plant + svoc-rt in a private network namespace) for N
-# minutes of wall time, sampling svoc-rt's resident size (VmRSS) every 10 s. Passes if the RSS grew
-# by at most 1 % from the first sample after warm-up (30 s) to the end.
+# minutes of wall time, sampling svoc-rt's resident size (VmRSS) every 10 s, with full-rate logging
+# (svoc-rt --log: every sample's telemetry, ~15 MB/s). Passes if the RSS grew by at most 1 % from the
+# first sample after warm-up (30 s) to the end, AND the log holds every sample (no gap in the
+# telemetry sequence counters, svoc-log-report --check-only), AND svoc-rt counted no telemetry or log
+# loss. The log (~10 GB for 10 minutes) is deleted afterwards.
 #   scripts/hil_soak.sh                 # 10 minutes
 #   scripts/hil_soak.sh --minutes 2 --build build
 set -euo pipefail
@@ -27,7 +30,7 @@ OUT=$(mktemp -d)
 scripts/netns.sh sh -c "
   $PLANT -q -s $SC --solver exact --steps $STEPS > $OUT/plant.out 2>&1 &
   PP=\$!
-  $RT -q -s $SC --steps $STEPS > $OUT/rt.out 2>&1 &
+  $RT -q -s $SC --steps $STEPS --log $OUT/soak.lcm > $OUT/rt.out 2>&1 &
   RP=\$!
   sleep 2
   end=\$((\$(date +%s) + $MINUTES * 60))
@@ -38,6 +41,12 @@ scripts/netns.sh sh -c "
   kill -INT \$RP \$PP 2>/dev/null; wait
 " || true
 echo "svoc-rt: $(grep -o 'samples=[0-9]*.*realtime_factor=[0-9.]*' $OUT/rt.out || cat $OUT/rt.out)"
+echo "svoc-rt: $(grep -o 'telemetry_dropped=[0-9]*' $OUT/rt.out) $(grep -o 'stalls=[0-9]*' $OUT/rt.out | head -1) $(grep -o 'log_written=.*' $OUT/rt.out)"
+echo "log: $(du -h $OUT/soak.lcm | cut -f1)"
+log_rc=0
+$BUILD/rt_app/app/svoc-log-report --log $OUT/soak.lcm -s $SC --check-only || log_rc=1
+grep -q 'telemetry_dropped=0 ' $OUT/rt.out || { echo "FAIL: svoc-rt dropped telemetry"; log_rc=1; }
+grep -q 'log_dropped=0 ' $OUT/rt.out || { echo "FAIL: the log lost events"; log_rc=1; }
 awk -v lim="$LIMIT_PCT" '
   NR == 1 { t0 = $1 } { t[NR] = $1; r[NR] = $2; if ($2 > mx) mx = $2 }
   END {
@@ -50,4 +59,5 @@ awk -v lim="$LIMIT_PCT" '
     exit (g <= lim) ? 0 : 1
   }' "$OUT/rss.txt" && { echo "PASS: RSS growth within ${LIMIT_PCT} %"; rc=0; } || { echo "FAIL: RSS grew more than ${LIMIT_PCT} %"; rc=1; }
 rm -rf "$OUT"
+((log_rc == 0)) && echo "PASS: every sample logged (no sequence gap), nothing dropped" || rc=1
 exit $rc

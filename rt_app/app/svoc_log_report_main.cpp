@@ -31,7 +31,10 @@ int Main(int argc, char** argv) {
   app.add_option("-s,--scenario", scenario_path, "the scenario that was run (windows, events)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("-o,--out", out_dir, "output folder")->required();
+  bool check_only = false;
+  app.add_option("-o,--out", out_dir, "output folder (required unless --check-only)");
+  app.add_flag("--check-only", check_only, "only count the samples and the sequence-counter gaps (soak logs of many GB); "
+               "exit 0 if none is missing");
   app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
   app.add_option("--controller", controller, "controller that ran (for metrics.json)")
       ->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
@@ -41,6 +44,10 @@ int Main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
+  }
+  if (!check_only && out_dir.empty()) {
+    std::cerr << "svoc-log-report: --out is required (or --check-only)\n";
+    return 2;
   }
   control::ControllerParams cp;
   sim::Scenario sc;
@@ -55,6 +62,31 @@ int Main(int argc, char** argv) {
   if (!log) {
     std::cerr << "svoc-log-report: " << log_path << ": cannot open as an LCM log\n";
     return 2;
+  }
+  if (check_only) {
+    std::int64_t last = -1, lost = 0, samples = 0, bad = 0, first = -1;
+    auto b = std::make_unique<svoc_lcm::telemetry_batch_t>();
+    while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
+      if (std::string(e->channel, static_cast<std::size_t>(e->channellen)) == "SVOC_TELEM_FULL") {
+        if (b->decode(e->data, 0, static_cast<int>(e->datalen)) < 0) {
+          ++bad;
+        } else {
+          for (int i = 0; i < b->count; ++i) {
+            const std::int64_t q = b->samples[i].seq;
+            if (first < 0) first = q;
+            if (last >= 0 && q != last + 1) lost += q > last ? q - last - 1 : 1;
+            last = q;
+            ++samples;
+          }
+        }
+      }
+      lcm_eventlog_free_event(e);
+    }
+    lcm_eventlog_destroy(log);
+    std::printf("svoc-log-report: %s: %lld samples (seq %lld..%lld), %lld lost, %lld undecodable\n", log_path.c_str(),
+                static_cast<long long>(samples), static_cast<long long>(first), static_cast<long long>(last),
+                static_cast<long long>(lost), static_cast<long long>(bad));
+    return lost == 0 && bad == 0 && samples > 0 ? 0 : 1;
   }
   std::filesystem::create_directories(out_dir);
   sim::RunResult res;
