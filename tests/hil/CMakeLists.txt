@@ -58,3 +58,7 @@ endforeach()
 
 # svoc-rt --log under a full disk (/dev/full) and a slow one (a FIFO read slowly).
 svoc_add_test(test_log_writer LABELS unit SOURCES test_log_writer.cpp LIBS svoc_rt_node)
+
+# Real hardware needs --arm (svoc-rt --frontend can|serial on a non-virtual device).
+add_test(NAME SvocRt.RealHardwareNeedsArming COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/arming_test.sh $<TARGET_FILE:svoc-rt>)
+set_tests_properties(SvocRt.RealHardwareNeedsArming PROPERTIES LABELS unit TIMEOUT 120)
