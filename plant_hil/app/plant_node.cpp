@@ -14,6 +14,7 @@
 #include <svoc_lcm/measurement_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
+#include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "runtime/cyclic_runner.hpp"
@@ -239,6 +240,7 @@ PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp,
     }
   } else {
     pollfd fd{bus.getFileno(), POLLIN, 0};
+    bool cmd_stale = false;
     std::int64_t deadline = rt::MonotonicNs();
     publish_meas(measure());
     while (plant.sample() < n && !stopped()) {
@@ -247,8 +249,20 @@ PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp,
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &tsd, nullptr);
       h.next_free_sample = plant.sample() + 1;
       while (::poll(&fd, 1, 0) > 0) bus.handle();
-      const plant::PlantInputs in = h.any_cmd ? plant::PlantInputs{h.cmd.v_inv_ref_v, h.cmd.gates_enabled}
-                                              : plant::PlantInputs{{0.0, 0.0, 0.0}, false};
+      // Command watchdog, as on the gate-driver board: the command answering measurement k is due
+      // before step k; after cmd_miss_limit samples without one the gates are off (not latched: the
+      // next fresh command, from a restarted svoc-rt that synchronises with its gates off, re-enables
+      // them) and measurement_t.board_status says CMD_TIMEOUT.
+      const std::uint64_t k_now = plant.sample();
+      const bool stale = !h.any_cmd || k_now >= h.cmd.sample + static_cast<std::uint64_t>(o.cmd_miss_limit);
+      if (stale && h.any_cmd) {
+        if (!cmd_stale) ++sum.cmd_timeouts;
+        ++sum.cmd_timeout_samples;
+      }
+      cmd_stale = stale && h.any_cmd;
+      meas.board_status = cmd_stale ? board::status::kTripCmdTimeout : 0u;
+      const plant::PlantInputs in = !stale ? plant::PlantInputs{h.cmd.v_inv_ref_v, h.cmd.gates_enabled}
+                                           : plant::PlantInputs{{0.0, 0.0, 0.0}, false};
       if (plant.Step(in) != plant::StepStatus::kOk) {
         sum.error = "plant step failed";
         status(4);

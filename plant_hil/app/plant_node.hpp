@@ -30,6 +30,8 @@ struct PlantNodeOptions {
   std::int64_t retransmit_ms = 100;
   double give_up_s = 10.0;
   double preroll_s = 0.3;
+  int cmd_miss_limit = 3;               // wall clock: gates off after this many samples without a command
+                                        // (the board's N_miss, docs/BOARD_PROTOCOL.md)
   int fifo_priority = 0;
   std::vector<int> cpus;
   bool quiet = false;
@@ -38,6 +40,8 @@ struct PlantNodeOptions {
 struct PlantSummary {
   std::uint64_t steps = 0, retransmits = 0, stale_commands = 0, decode_errors = 0;
   std::uint64_t grid_events_applied = 0, grid_events_rejected = 0;
+  std::uint64_t cmd_timeouts = 0;       // wall clock: times the command watchdog disabled the gates
+  std::uint64_t cmd_timeout_samples = 0;  // samples stepped with the gates off by the watchdog
   double wall_s = 0.0;
   std::uint32_t degraded = 0;
   bool ok = false;

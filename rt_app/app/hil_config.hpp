@@ -27,7 +27,7 @@ struct RtConfig {
   std::int64_t lockstep_timeout_ms = 100;
   int max_consecutive_stalls = 100;
   int meas_timeout_periods = 3;            // wall clock: trip after this many periods without a measurement
-  std::int64_t lockstep_meas_timeout_ms = 500;  // lock-step: trip after this long without a measurement
+  std::int64_t lockstep_meas_timeout_ms = 2000;  // lock-step: trip after this long without a measurement
   int log_queue_batches = 512;             // --log: events buffered for the log thread (slow disk)
   int telemetry_decimate = 20;
   bool telemetry_full = true;

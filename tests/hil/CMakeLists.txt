@@ -62,3 +62,13 @@ svoc_add_test(test_log_writer LABELS unit SOURCES test_log_writer.cpp LIBS svoc_
 # Real hardware needs --arm (svoc-rt --frontend can|serial on a non-virtual device).
 add_test(NAME SvocRt.RealHardwareNeedsArming COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/arming_test.sh $<TARGET_FILE:svoc-rt>)
 set_tests_properties(SvocRt.RealHardwareNeedsArming PROPERTIES LABELS unit TIMEOUT 120)
+
+# The virtual plant's command watchdog on the wall clock (in-process plant node, real LCM, netns).
+add_executable(test_plant_watchdog test_plant_watchdog.cpp)
+target_link_libraries(test_plant_watchdog PRIVATE svoc_plant_node svoc_plant_config GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_plant_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+svoc_target_options(test_plant_watchdog)
+add_test(NAME PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_plant_watchdog>)
+set_tests_properties(PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne
+                     PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)

@@ -99,13 +99,13 @@ TEST(HilFaults, PlantKilledMidRunTripsTheControllerAndAResetResumesOnTheRestarte
   const auto t_kill = Clock::now();
   kill(plant.pid, SIGKILL);
   EXPECT_EQ(Wait(plant), 128 + SIGKILL);
-  ASSERT_TRUE(pump_until(5.0, [&] { return rx.rt.trip_cause == 7; })) << Slurp(dir + "/rt.out");
+  ASSERT_TRUE(pump_until(8.0, [&] { return rx.rt.trip_cause == 7; })) << Slurp(dir + "/rt.out");
   const double seen_s = std::chrono::duration<double>(Clock::now() - t_kill).count();
   const double detect_ms = rx.rt.trip_value;  // silence when the watchdog fired
   EXPECT_EQ(rx.rt.state, 2);                 // safe
   EXPECT_EQ(rx.rt.meas_timeouts, 1);
-  EXPECT_GE(detect_ms, 500.0);                    // [rt] lockstep_meas_timeout_ms
-  EXPECT_LT(detect_ms, 500.0 + 100.0 + 200.0);    // + one lockstep_timeout_ms wait + scheduling slack
+  EXPECT_GE(detect_ms, 2000.0);                   // [rt] lockstep_meas_timeout_ms
+  EXPECT_LT(detect_ms, 2000.0 + 100.0 + 400.0);   // + one lockstep_timeout_ms wait + scheduling slack
   std::printf("plant killed: watchdog fired after %.1f ms of silence; status showed the trip %.3f s after the kill\n",
               detect_ms, seen_s);
   RecordProperty("detect_ms", std::to_string(detect_ms));

@@ -1,0 +1,91 @@
+// The virtual plant's command watchdog (wall clock), as on the gate-driver board: after
+// cmd_miss_limit = 3 samples without a command the gates are off and every measurement says
+// CMD_TIMEOUT; a fresh command re-enables them. The plant node runs in-process on a 1 ms period
+// over real LCM udpm (scripts/netns.sh); the test is its controller: it answers every measurement
+// with gates on, then stops answering (the controller killed), then answers again.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include <lcm/lcm-cpp.hpp>
+#include <svoc_lcm/command_t.hpp>
+#include <svoc_lcm/measurement_t.hpp>
+
+#include "config/config_reader.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "model/plant_config.hpp"
+#include "plant_node.hpp"
+
+namespace svoc::test {
+namespace {
+
+TEST(PlantWatchdog, GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne) {
+  const std::string root = SVOC_SOURCE_DIR;
+  const toml::table t = config::ParseFile(root + "/config/svoc.toml");
+  config::TableReader r(t, root + "/config/svoc.toml");
+  config::TableReader pt = r.Table("plant");
+  const plant::PlantConfig pc = plant::LoadPlantConfig(pt);
+  const sim::Scenario sc = sim::LoadScenario(root + "/scenarios/paper/fig09_power_step.toml");
+  const std::string url = "udpm://239.255.76.67:7667?ttl=0";
+
+  plant_app::PlantNodeOptions po;
+  po.control_url = url;
+  po.lockstep = false;
+  po.period_ns = 1'000'000;  // 1 ms: a period a non-RT test process answers reliably
+  po.solver = plant::PlantSolverKind::kExact;
+  po.steps = 1500;
+  po.quiet = true;
+  std::atomic<bool> stop{false};
+  plant_app::PlantSummary ps;
+
+  lcm::LCM bus(url);
+  ASSERT_TRUE(bus.good());
+  struct Rx {
+    lcm::LCM* bus = nullptr;
+    std::int64_t silent_from = 500, silent_to = 1000;  // measurement samples not answered
+    std::vector<std::pair<std::int64_t, std::int32_t>> status;  // sample, board_status
+    std::int64_t last_answered = -1;
+    void OnMeas(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::measurement_t* m) {
+      status.emplace_back(m->sample, m->board_status);
+      if (m->sample >= silent_from && m->sample < silent_to) return;
+      svoc_lcm::command_t c{};
+      c.sample = m->sample;
+      c.t_s = m->t_s;
+      c.gates_enabled = true;
+      bus->publish("SVOC_CMD", &c);
+      last_answered = m->sample;
+    }
+  } rx;
+  rx.bus = &bus;
+  bus.subscribe("SVOC_MEAS", &Rx::OnMeas, &rx);
+  std::thread plant([&] { ps = plant_app::RunPlantNode(sc, pc.params, po, &stop); });
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!ps.ok && ps.error.empty() && std::chrono::steady_clock::now() < end) {
+    bus.handleTimeout(10);
+    if (!rx.status.empty() && rx.status.back().first >= 1499) break;
+  }
+  stop = true;
+  plant.join();
+  ASSERT_TRUE(ps.error.empty() || ps.ok) << ps.error;
+  // The silence 500..999: the command for 499 was the last; steps 500, 501 hold it (2 misses),
+  // from step 502 on the gates are off: measurement 503 is the first to say CMD_TIMEOUT.
+  std::int64_t first_timeout = -1, last_timeout = -1, timeouts_outside = 0;
+  for (const auto& [k, st] : rx.status) {
+    const bool to = st & board::status::kTripCmdTimeout;
+    if (!to) continue;
+    if (first_timeout < 0) first_timeout = k;
+    last_timeout = k;
+    if (k < 500 || k > 1002) ++timeouts_outside;  // outside the silence (a late answer on this host)
+  }
+  EXPECT_EQ(first_timeout, 503);
+  EXPECT_GE(last_timeout, 999);
+  EXPECT_LE(last_timeout, 1001);  // back on with the first fresh command (answers 1000)
+  EXPECT_LE(timeouts_outside, 5) << "late answers of the test process outside the silence";
+  EXPECT_GE(ps.cmd_timeouts, 1u);
+  EXPECT_GE(ps.cmd_timeout_samples, 495u);
+}
+
+}  // namespace
+}  // namespace svoc::test
