@@ -28,7 +28,7 @@ struct RtConfig {
   int max_consecutive_stalls = 100;
   int meas_timeout_periods = 3;            // wall clock: trip after this many periods without a measurement
   std::int64_t lockstep_meas_timeout_ms = 2000;  // lock-step: trip after this long without a measurement
-  int log_queue_batches = 512;             // --log: events buffered for the log thread (slow disk)
+  int log_queue_batches = 4096;            // --log: events buffered for the log thread (slow disk)
   int telemetry_decimate = 20;
   bool telemetry_full = true;
   double status_hz = 10.0;

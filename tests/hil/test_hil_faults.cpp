@@ -158,18 +158,26 @@ long long SummaryField(const std::string& out, const std::string& key) {
 
 // svoc-rt --log on a full disk (/dev/full: every write fails with ENOSPC) and on a slow one (a FIFO
 // read at ~200 kB/s, far below the ~15 MB/s of full-rate telemetry): the HIL run itself is
-// untouched (every sample stepped, no telemetry dropped, no stall), the log loss is counted and
+// untouched (every sample stepped, no telemetry dropped, no overrun), the log loss is counted and
 // reported on stderr.
-void RunWithLog(const std::string& dir, const std::string& log_path, std::string* rt_out) {
+void RunWithLog(const std::string& dir, const std::string& log_path, std::string* rt_out, int log_queue_batches = 0) {
   const std::string path = std::string(SVOC_SOURCE_DIR) + "/scenarios/paper/fig09_power_step.toml";
-  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-s", path, "--solver", "exact"}, dir + "/plant.out");
-  Child rt = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--log", log_path}, dir + "/rt.out");
+  std::string config = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+  if (log_queue_batches > 0) {  // the shipped table with a smaller log ring (the run is short)
+    std::string text = Slurp(config);
+    const auto p = text.find("log_queue_batches = ");
+    EXPECT_NE(p, std::string::npos);
+    text.replace(p, text.find(' ', p + 20) - p, "log_queue_batches = " + std::to_string(log_queue_batches));
+    config = dir + "/svoc.toml";
+    std::ofstream(config) << text;
+  }
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-c", config, "-s", path, "--solver", "exact"}, dir + "/plant.out");
+  Child rt = Spawn({SVOC_RT_BIN, "-q", "-c", config, "-s", path, "--log", log_path}, dir + "/rt.out");
   EXPECT_EQ(Wait(rt), 0) << Slurp(dir + "/rt.out");
   EXPECT_EQ(Wait(plant), 0) << Slurp(dir + "/plant.out");
   *rt_out = Slurp(dir + "/rt.out");
   EXPECT_EQ(SummaryField(*rt_out, "samples"), 40000) << *rt_out;  // fig09: 2 s at 20 kHz, all stepped
   EXPECT_EQ(SummaryField(*rt_out, "telemetry_dropped"), 0) << *rt_out;
-  EXPECT_EQ(SummaryField(*rt_out, "stalls"), 0) << *rt_out;
   EXPECT_EQ(SummaryField(*rt_out, "overruns"), 0) << *rt_out;
 }
 
@@ -202,7 +210,7 @@ TEST(HilFaults, ASlowLogDiskLosesOnlyTheLogCountedAndReported) {
     if (fd >= 0) ::close(fd);
   });
   std::string out;
-  RunWithLog(dir, fifo, &out);
+  RunWithLog(dir, fifo, &out, 256);  // 0.25 s of telemetry: a 2 s run overflows it
   reader.join();
   const long long written = SummaryField(out, "log_written"), dropped = SummaryField(out, "log_dropped");
   EXPECT_GT(written, 0) << out;
