@@ -2,8 +2,11 @@
 
 #include "rt_app/runtime/monotonic.hpp"
 
-#include <algorithm>
+#include <poll.h>
+#include <time.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstring>
 
 namespace svoc::io {
@@ -23,16 +26,57 @@ bool SerialFrontEnd::Open(std::string* error) {
   start_ns_ = rt::MonotonicNs();
   next_hb_ns_ = start_ns_;
   hb_samples_ = static_cast<std::uint64_t>(std::max(1.0, cfg_.heartbeat_period_s / cfg_.sample_period_s));
+  link_state_ = 0;
+  stop_helper_ = false;
+  if (cfg_.reopen_period_s > 0 && !cfg_.device.empty() && cfg_.adopt_fd < 0) {
+    helper_ = std::thread([this] { ReopenLoop(); });
+  }
   return true;
 }
 
-void SerialFrontEnd::Close() { port_.Close(); }
+void SerialFrontEnd::Close() {
+  stop_helper_ = true;
+  if (helper_.joinable()) helper_.join();
+  port_.Close();
+}
+
+void SerialFrontEnd::ReopenLoop() {
+  const auto ns = static_cast<long>(cfg_.reopen_period_s * 1e9);
+  const timespec pause{static_cast<time_t>(ns / 1000000000), ns % 1000000000};
+  while (!stop_helper_.load()) {
+    nanosleep(&pause, nullptr);
+    if (link_state_.load(std::memory_order_acquire) != 1) continue;
+    port_.Close();  // the hung-up descriptor (the RT thread no longer touches port_)
+    std::string err;
+    if (port_.Open(cfg_.device, cfg_.baud, &err)) link_state_.store(2, std::memory_order_release);
+  }
+}
+
+void SerialFrontEnd::OnHangup() noexcept {
+  if (link_state_.load(std::memory_order_relaxed) != 0) return;
+  ++link_.hangups;
+  link_.down = true;
+  txq_n_ = 0;  // bytes for the old cable are not sent on the new one
+  link_state_.store(1, std::memory_order_release);
+}
+
+bool SerialFrontEnd::LinkUp() noexcept {
+  const int st = link_state_.load(std::memory_order_acquire);
+  if (st == 0) return true;
+  if (st == 1) return false;
+  link_state_.store(0, std::memory_order_relaxed);
+  ++link_.reopens;
+  link_.down = false;
+  return true;
+}
 
 void SerialFrontEnd::Drain() noexcept {
   std::array<std::uint8_t, 512> buf;
   board::Decoded d;
+  if (!LinkUp()) return;
   for (;;) {
     const long n = port_.Read(buf.data(), buf.size());
+    if (n < 0) OnHangup();  // EIO: the other end hung up (EAGAIN / EINTR read as 0)
     if (n <= 0) break;
     const std::int64_t now = rt::MonotonicNs();
     for (long i = 0; i < n; ++i) {
@@ -90,12 +134,21 @@ bool SerialFrontEnd::Read(Measurement* m) noexcept {
 bool SerialFrontEnd::WaitReadable(std::int64_t timeout_ns) noexcept {
   return rt::PollUntil(
       timeout_ns, [this] { Drain(); }, [this] { return have_pending_; },
-      [this](std::int64_t left) { port_.WaitReadable(left); });
+      [this](std::int64_t left) {
+        if (link_state_.load(std::memory_order_relaxed) == 0) {
+          if (port_.WaitEvents(left) & (POLLHUP | POLLERR)) OnHangup();
+        } else {  // down: a hung-up tty polls readable at once; sleep instead of spinning
+          const std::int64_t ns = std::min<std::int64_t>(left, 2000000);
+          const timespec pause{0, static_cast<long>(ns)};
+          nanosleep(&pause, nullptr);
+        }
+      });
 }
 
 void SerialFrontEnd::FlushPending() noexcept {
   if (txq_n_ == 0) return;
   const long w = port_.Write(txq_.data(), txq_n_);
+  if (w < 0) OnHangup();
   if (w <= 0) return;
   const std::size_t done = static_cast<std::size_t>(w);
   std::memmove(txq_.data(), txq_.data() + done, txq_n_ - done);
@@ -103,10 +156,23 @@ void SerialFrontEnd::FlushPending() noexcept {
 }
 
 bool SerialFrontEnd::Send(const std::uint8_t* p, std::size_t n) noexcept {
+  if (!LinkUp()) {
+    ++stats_.tx_dropped;  // the cable is pulled
+    return false;
+  }
   FlushPending();
+  if (!LinkUp()) {
+    ++stats_.tx_dropped;
+    return false;
+  }
   std::size_t done = 0;
   if (txq_n_ == 0) {
     const long w = port_.Write(p, n);
+    if (w < 0) {
+      OnHangup();
+      ++stats_.tx_dropped;
+      return false;
+    }
     if (w > 0) done = static_cast<std::size_t>(w);
     if (done == n) return true;
   }

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <string>
+#include <thread>
 
 #include "board_protocol.hpp"
 #include "bus_budget.hpp"
@@ -26,6 +28,10 @@ struct SerialFrontEndConfig {
   // the baud rate cannot carry under max_load per direction. Off for a pty at any rate.
   bool enforce_budget = true;
   double max_load = 0.95;
+  // Hang-up (cable pulled, USB adapter gone, pty master closed: EIO / POLLHUP on the tty): the RT
+  // thread stops using the port and a helper thread (non-RT) tries to reopen `device` every
+  // reopen_period_s; the RT thread adopts the new descriptor at its next Read / Write. 0 = never.
+  double reopen_period_s = 0.020;
 };
 
 struct SerialLinkStats {
@@ -35,11 +41,15 @@ struct SerialLinkStats {
   std::uint64_t tx_partial = 0;  // writes the tty took only in part (the rest queued)
   board::FaultPayload last_fault{};
   board::HeartbeatPayload last_board_heartbeat{};
+  std::uint64_t hangups = 0;     // EIO / hang-up on the tty: the link went down
+  std::uint64_t reopens = 0;     // the device was opened again after a hang-up
+  bool down = false;             // between a hang-up and the reopen
 };
 
 class SerialFrontEnd final : public FrontEnd {
  public:
   explicit SerialFrontEnd(SerialFrontEndConfig cfg) : cfg_(std::move(cfg)) {}
+  ~SerialFrontEnd() override { Close(); }
   bool Open(std::string* error) override;
   void Close() override;
   bool Read(Measurement* m) noexcept override;
@@ -54,6 +64,9 @@ class SerialFrontEnd final : public FrontEnd {
   void Drain() noexcept;     // read everything available through the decoder
   bool Send(const std::uint8_t* p, std::size_t n) noexcept;
   void FlushPending() noexcept;
+  void OnHangup() noexcept;       // RT: stop using the port, hand it to the reopen helper
+  bool LinkUp() noexcept;         // RT: false while down; adopts a reopened port
+  void ReopenLoop();              // helper thread
 
   SerialFrontEndConfig cfg_;
   SerialPort port_;
@@ -70,6 +83,10 @@ class SerialFrontEnd final : public FrontEnd {
   std::int64_t start_ns_ = 0;
   std::array<std::uint8_t, 256> txq_{};  // bytes the tty did not take yet
   std::size_t txq_n_ = 0;
+  // 0 up (RT owns port_), 1 down (the helper owns port_ and reopens it), 2 reopened (handed back).
+  std::atomic<int> link_state_{0};
+  std::atomic<bool> stop_helper_{false};
+  std::thread helper_;
 };
 
 }  // namespace svoc::io

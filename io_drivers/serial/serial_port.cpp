@@ -119,4 +119,10 @@ bool SerialPort::WaitReadable(std::int64_t timeout_ns) noexcept {
   return ::ppoll(&p, 1, &ts, nullptr) > 0 && (p.revents & POLLIN);
 }
 
+short SerialPort::WaitEvents(std::int64_t timeout_ns) noexcept {
+  struct pollfd p {fd_, POLLIN, 0};
+  const struct timespec ts {static_cast<time_t>(timeout_ns / 1000000000), static_cast<long>(timeout_ns % 1000000000)};
+  return ::ppoll(&p, 1, &ts, nullptr) > 0 ? p.revents : 0;
+}
+
 }  // namespace svoc::io

@@ -32,6 +32,9 @@ class SerialPort {
   long Write(const std::uint8_t* buf, std::size_t n) noexcept;
   // Waits up to timeout_ns for input; true if readable.
   bool WaitReadable(std::int64_t timeout_ns) noexcept;
+  // The same wait, returning poll()'s revents (0 on timeout): POLLHUP / POLLERR = the other end hung
+  // up (a hung-up tty reads 0 bytes, like an idle one in raw mode, and polls ready at once).
+  short WaitEvents(std::int64_t timeout_ns) noexcept;
 
   // Raw-mode configuration of any tty fd (exposed for tests and the board emulator).
   static bool ConfigureRaw(int fd, std::uint32_t baud, std::uint32_t* actual, bool* bother, std::string* error);

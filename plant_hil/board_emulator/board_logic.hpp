@@ -56,6 +56,8 @@ class BoardLogic {
   std::uint16_t status() const noexcept { return status_; }
   bool latched() const noexcept { return latched_; }
   bool has_command() const noexcept { return have_cmd_; }
+  // The valid command accepted for the present sample (meaningful while has_command()).
+  const CommandPayload& command() const noexcept { return cmd_; }
   double now_s() const noexcept { return now_s_; }
   std::uint8_t rx_errors() const noexcept {
     return static_cast<std::uint8_t>(stats_.frames_rejected > 255 ? 255 : stats_.frames_rejected);

@@ -23,6 +23,22 @@
 #include "model/plant_config.hpp"
 #include "serial_board_emulator.hpp"
 
+namespace {
+void PrintDecoder(const svoc::board::SerialDecodeStats& d) {
+  std::printf("svoc-board-emu: decoder serial ok=%llu crc_errors=%llu framing_errors=%llu bad_length=%llu "
+              "unknown_type=%llu repeated=%llu bad_counter=%llu lost_frames=%llu\n",
+              (unsigned long long)d.ok, (unsigned long long)d.crc_errors, (unsigned long long)d.framing_errors,
+              (unsigned long long)d.bad_length, (unsigned long long)d.unknown_type, (unsigned long long)d.repeated,
+              (unsigned long long)d.bad_counter, (unsigned long long)d.lost_frames);
+}
+void PrintDecoder(const svoc::board::CanDecodeStats& d) {
+  std::printf("svoc-board-emu: decoder can ok=%llu unknown_id=%llu bad_length=%llu repeated=%llu bad_counter=%llu "
+              "lost_frames=%llu\n",
+              (unsigned long long)d.ok, (unsigned long long)d.unknown_id, (unsigned long long)d.bad_length,
+              (unsigned long long)d.repeated, (unsigned long long)d.bad_counter, (unsigned long long)d.lost_frames);
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace svoc;
   CLI::App cli{"svoc-board-emu: gate-driver board emulator (SocketCAN or serial) driving the virtual plant"};
@@ -99,7 +115,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     std::fprintf(rec, "sample,i_a,i_b,i_c,v_pcc_a,v_pcc_b,v_pcc_c,v_grid_a,v_grid_b,v_grid_c,v_dc,status,latched,"
-                      "u_a,u_b,u_c,gates\n");
+                      "u_a,u_b,u_c,gates,cmd_ok,cmd_a,cmd_b,cmd_c,cmd_gate\n");
   }
   board::BoardLogicConfig lc;
   lc.sample_period_s = pc.params.ts_s;
@@ -116,10 +132,17 @@ int main(int argc, char** argv) {
       if (rec) {
         const auto& m = emu.last_measurement();
         const auto& o = emu.last_output();
-        std::fprintf(rec, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u,%d,%.17g,%.17g,%.17g,%d\n", k,
+        // cmd_*: the valid command the board accepted for this sample (cmd_ok = 0: none, the last
+        // reference was held), as decoded from the wire: what the link delivered.
+        const bool ok = emu.logic().has_command();
+        const auto& c = emu.logic().command();
+        std::fprintf(rec, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u,%d,%.17g,%.17g,%.17g,%d,"
+                          "%d,%.17g,%.17g,%.17g,%d\n", k,
                      m.i_inv_a[0], m.i_inv_a[1], m.i_inv_a[2], m.v_pcc_v[0], m.v_pcc_v[1], m.v_pcc_v[2], m.v_grid_v[0],
                      m.v_grid_v[1], m.v_grid_v[2], m.v_dc_v, static_cast<unsigned>(emu.logic().status()),
-                     emu.logic().latched() ? 1 : 0, o.u_leg_v[0], o.u_leg_v[1], o.u_leg_v[2], o.gates_enabled ? 1 : 0);
+                     emu.logic().latched() ? 1 : 0, o.u_leg_v[0], o.u_leg_v[1], o.u_leg_v[2], o.gates_enabled ? 1 : 0,
+                     ok ? 1 : 0, ok ? c.ref[0] : 0.0, ok ? c.ref[1] : 0.0, ok ? c.ref[2] : 0.0,
+                     ok && c.gate_enable ? 1 : 0);
       }
     }
     if (rec) std::fclose(rec);
@@ -130,6 +153,7 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(s.commands_late), static_cast<unsigned long long>(s.missed),
                 static_cast<unsigned long long>(s.frames_rejected), static_cast<unsigned long long>(s.trips),
                 emu.logic().latched() ? 1 : 0);
+    PrintDecoder(emu.decode_stats());
     return rc;
   };
   if (!can_if.empty()) {

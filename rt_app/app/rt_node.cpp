@@ -383,8 +383,23 @@ int RtNode::Run() {
       }
       ctx.input_stamp_ns = m.rx_time_ns;
       if (im.have_last && m.sample <= static_cast<std::uint64_t>(im.last_sample.load(std::memory_order_relaxed))) {
-        Inc(im.duplicates);  // retransmission: answer again, do not step
-        fe_->Write(im.last_cmd);
+        // A repeated / out-of-order sample (an LCM retransmission, or a board whose sample counter is
+        // stuck): answered again, but through the controller, which holds its last outputs and counts
+        // it towards the stale-measurement trip (max_bad_samples in a row: latched, gates off).
+        Inc(im.duplicates);
+        in.sample = m.sample;
+        in.t_s = m.t_s;
+        in.v_pcc_v = m.v_pcc_v;
+        in.i_inv_a = m.i_inv_a;
+        in.v_grid_v = m.v_grid_v;
+        in.v_dc_v = m.v_dc_v;
+        ctrl.Step(in, &out);
+        if (ctx.safe_state) out = control::ControllerOutputs{};
+        io::Command c = im.last_cmd;
+        c.v_inv_ref_v = out.v_inv_ref_v;
+        c.modulation = out.modulation;
+        c.gates_enabled = out.gates_enabled;
+        fe_->Write(c);
         return;
       }
       const double t = static_cast<double>(m.sample) * ts;
@@ -478,5 +493,7 @@ int RtNode::Run() {
   summary_.exit = exit;
   return failed ? 1 : 0;
 }
+
+const control::Telemetry& RtNode::controller_telemetry() const { return impl_->ctrl->telemetry(); }
 
 }  // namespace svoc::app

@@ -69,6 +69,8 @@ class RtNode {
   const rt::CyclicRunner& runner() const { return *runner_; }
   const RtSummary& summary() const { return summary_; }
   std::uint32_t degraded() const { return degraded_.load(); }
+  // The controller's telemetry (trip cause, bad / lost sample counters). Only after Run() returned.
+  const control::Telemetry& controller_telemetry() const;
 
  private:
   struct Impl;

@@ -16,6 +16,7 @@
 #include "app/rt_node.hpp"
 #include "config/controller_config.hpp"
 #include "bus_budget.hpp"
+#include "control/protection.hpp"
 #include "can_frontend.hpp"
 #include "io_drivers/lcm/lcm_frontend.hpp"
 #include "serial_frontend.hpp"
@@ -230,6 +231,33 @@ int Main(int argc, char** argv) {
       (unsigned long long)s.fe.rx_dropped, (unsigned long long)s.fe.tx_dropped, (unsigned long long)s.fe.counter_gaps,
       (unsigned long long)s.telemetry_dropped, (unsigned long long)s.setpoints_rejected, (long long)mu.rss_kb,
       rt::DescribeDegraded(s.degraded).c_str());
+  // The controller's protection and the board link's own counters (what the link faults did).
+  const control::Telemetry& ct = node.controller_telemetry();
+  std::printf("svoc-rt: controller %s; bad_input_samples=%llu lost_samples=%llu\n",
+              ct.trip.tripped() ? control::Describe(ct.trip).c_str() : "no trip",
+              (unsigned long long)ct.bad_input_samples, (unsigned long long)ct.lost_samples);
+  if (const auto* cf = dynamic_cast<const io::CanFrontEnd*>(fe.get())) {
+    const io::CanLinkStats& l = cf->link_stats();
+    std::printf("svoc-rt: link can decode_ok=%llu repeated=%llu bad_counter=%llu lost_frames=%llu bad_length=%llu "
+                "incomplete_groups=%llu error_frames=%llu bus_errors=%llu bus_off=%llu restarted=%llu "
+                "iface_down_events=%llu heartbeats_rx=%llu faults_rx=%llu last_fault_code=%u\n",
+                (unsigned long long)l.rx.ok, (unsigned long long)l.rx.repeated, (unsigned long long)l.rx.bad_counter,
+                (unsigned long long)l.rx.lost_frames, (unsigned long long)l.rx.bad_length,
+                (unsigned long long)l.rx.incomplete_groups, (unsigned long long)l.error_frames,
+                (unsigned long long)l.bus_errors, (unsigned long long)l.bus_off, (unsigned long long)l.restarted,
+                (unsigned long long)cf->socket_stats().iface_down_events, (unsigned long long)l.heartbeats_rx,
+                (unsigned long long)l.faults_rx, static_cast<unsigned>(l.last_fault.code));
+  } else if (const auto* sf = dynamic_cast<const io::SerialFrontEnd*>(fe.get())) {
+    const io::SerialLinkStats& l = sf->link_stats();
+    std::printf("svoc-rt: link serial decode_ok=%llu crc_errors=%llu framing_errors=%llu bad_length=%llu repeated=%llu "
+                "bad_counter=%llu lost_frames=%llu hangups=%llu reopens=%llu heartbeats_rx=%llu faults_rx=%llu "
+                "last_fault_code=%u\n",
+                (unsigned long long)l.rx.ok, (unsigned long long)l.rx.crc_errors, (unsigned long long)l.rx.framing_errors,
+                (unsigned long long)l.rx.bad_length, (unsigned long long)l.rx.repeated, (unsigned long long)l.rx.bad_counter,
+                (unsigned long long)l.rx.lost_frames, (unsigned long long)l.hangups, (unsigned long long)l.reopens,
+                (unsigned long long)l.heartbeats_rx, (unsigned long long)l.faults_rx,
+                static_cast<unsigned>(l.last_fault.code));
+  }
   if (!histogram_path.empty()) {
     if (std::FILE* f = std::fopen(histogram_path.c_str(), "w")) {
       lat.WriteCyclictest(f);

@@ -80,3 +80,27 @@ add_test(NAME SvocRt.BoardLinkOverTheBusBudgetIsRefusedWithExit2
     echo "$out"; [[ $rc -eq 2 && $out == *"bus budget"*"4078 Hz"* ]] || exit 1
   ]=] $<TARGET_FILE:svoc-rt>)
 set_tests_properties(SvocRt.BoardLinkOverTheBusBudgetIsRefusedWithExit2 PROPERTIES LABELS unit TIMEOUT 30)
+
+# Link faults (issue 7): svoc-rt <-> fault-injecting proxy / gateway <-> svoc-board-emu, as processes.
+# Serial (pty) cases on the host (label integration); CAN cases (vcan0 <-> vcan1 gateway) in the VM.
+add_executable(test_link_faults test_link_faults.cpp)
+target_include_directories(test_link_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/hil)
+target_link_libraries(test_link_faults PRIVATE svoc_faulty_link svoc_lcm_types GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_link_faults PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_BOARD_EMU_BIN="$<TARGET_FILE:svoc-board-emu>")
+add_dependencies(test_link_faults svoc-rt svoc-board-emu)
+svoc_target_options(test_link_faults)
+foreach(case SerialCorruptedFramesAreCaughtByTheCrcAndNeverApplied SerialByteStreamBitFlipsNeverApplyACorruptedCommand
+             SerialIsolatedDropsAreCountedWithoutTrip SerialBurstOfThreeDroppedCommandsDisablesTheBoardGates
+             SerialBurstOfThreeLostMeasurementsTripsTheBoardAndIsAGapAtTheController
+             SerialStuckBoardSampleCounterTripsTheControllerStale SerialDuplicatesAreRejectedAsRepeatedWithoutTrip
+             SerialReorderedCommandsAreRejectedAsOutOfOrder SerialCablePulledAndReconnected)
+  add_test(NAME LinkFaults.${case} COMMAND test_link_faults --gtest_filter=LinkFaults.${case})
+  set_tests_properties(LinkFaults.${case} PROPERTIES LABELS integration TIMEOUT 300)
+endforeach()
+foreach(case CanCorruptionIsAnErrorFrameAndALostFrame CanIsolatedDropsDuplicatesAndReorderingAreCountedWithoutTrip
+             CanBurstOfThreeDroppedCommandsDisablesTheBoardGates CanStuckBoardSampleCounterTripsTheControllerStale
+             CanBusOffAndInterfaceDownRecover)
+  add_test(NAME LinkFaults.${case} COMMAND test_link_faults --gtest_filter=LinkFaults.${case})
+  set_tests_properties(LinkFaults.${case} PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
+endforeach()

@@ -385,9 +385,12 @@ TEST(BoardHil, BoardDisablesTheGatesWhenSvocRtIsKilled) {
     long first_on = -1, last = -1;
     std::getline(f, line);
     while (std::getline(f, line)) {
-      if (std::count(line.begin(), line.end(), ',') != 16) continue;  // a line still being written
+      if (std::count(line.begin(), line.end(), ',') != 21) continue;  // a line still being written
       const long k = std::stol(line);
-      if (line.size() >= 2 && line[line.size() - 1] == '1' && line[line.size() - 2] == ',' && first_on < 0) first_on = k;
+      std::vector<std::string> col;
+      std::stringstream ss(line);
+      for (std::string c; std::getline(ss, c, ',');) col.push_back(c);
+      if (col.size() == 22 && col[16] == "1" && first_on < 0) first_on = k;
       last = k;
     }
     return first_on < 0 ? -1 : last - first_on;
@@ -410,7 +413,7 @@ TEST(BoardHil, BoardDisablesTheGatesWhenSvocRtIsKilled) {
     std::vector<std::string> col;
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, ',');) col.push_back(c);
-    ASSERT_EQ(col.size(), 17u) << line;
+    ASSERT_EQ(col.size(), 22u) << line;
     latched.push_back(std::stoi(col[12]));
     gates.push_back(std::stoi(col[16]));
   }
