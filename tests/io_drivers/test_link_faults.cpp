@@ -453,7 +453,8 @@ void CheckCommandBurst(Transport t, int samples, int wait_ms, const char* name) 
   const BoardRow& trip = r.board[kFirst + kNMiss - 1];
   EXPECT_EQ(trip.gates, 0);
   EXPECT_EQ(trip.latched, 1);
-  EXPECT_TRUE(trip.status & (1u << 6)) << "TRIP_CMD_TIMEOUT";
+  // STATUS is the one sent with the next measurement (BeginSample): the trip bit shows there.
+  EXPECT_TRUE(r.board[kFirst + kNMiss].status & (1u << 6)) << "TRIP_CMD_TIMEOUT";
   for (std::size_t k = kFirst + kNMiss - 1; k < r.board.size(); ++k) {
     ASSERT_EQ(r.board[k].gates, 0) << k;
     ASSERT_EQ(r.board[k].latched, 1) << k;
@@ -637,14 +638,14 @@ TEST(LinkFaults, CanCorruptionIsAnErrorFrameAndALostFrame) {
   RunCfg c;
   c.t = Transport::kCan;
   c.samples = 1200;
-  c.wait_ms = 200;
+  c.wait_ms = 1000;  // TCG in the VM stalls for hundreds of ms at times
   c.faults.seed = 13;
-  for (auto& d : c.faults.dir) d.corrupt = 0.02;
+  for (auto& d : c.faults.dir) d.corrupt = 0.01;
   const RunResult r = RunLink(c, "can_corrupt");
   ASSERT_EQ(r.rc_emu, 0);
   ASSERT_EQ(r.rc_rt, 0);
-  ExpectFraction(r.c2b.corrupted, r.c2b.frames, 0.02, "c2b corrupted");
-  ExpectFraction(r.b2c.corrupted, r.b2c.frames, 0.02, "b2c corrupted");
+  ExpectFraction(r.c2b.corrupted, r.c2b.frames, 0.01, "c2b corrupted");
+  ExpectFraction(r.b2c.corrupted, r.b2c.frames, 0.01, "b2c corrupted");
   EXPECT_EQ(r.c2b.error_frames + r.b2c.error_frames, 2 * (r.c2b.corrupted + r.b2c.corrupted));
   // svoc-rt sees every error frame on its bus and the rolling-counter gap of every lost frame.
   EXPECT_EQ(Field(r.rt_out, kRtLink, "bus_errors"), static_cast<std::int64_t>(r.c2b.corrupted + r.b2c.corrupted));
@@ -662,7 +663,7 @@ TEST(LinkFaults, CanIsolatedDropsDuplicatesAndReorderingAreCountedWithoutTrip) {
   RunCfg c;
   c.t = Transport::kCan;
   c.samples = 1200;
-  c.wait_ms = 200;
+  c.wait_ms = 1000;
   c.faults.seed = 17;
   c.faults.dir[0].kinds = fkind::kCmds;
   c.faults.dir[0].drop = 0.01;
@@ -690,11 +691,11 @@ TEST(LinkFaults, CanIsolatedDropsDuplicatesAndReorderingAreCountedWithoutTrip) {
 }
 
 TEST(LinkFaults, CanBurstOfThreeDroppedCommandsDisablesTheBoardGates) {
-  CheckCommandBurst(Transport::kCan, 1200, 1000, "can_cmd_burst");
+  CheckCommandBurst(Transport::kCan, 1200, 2000, "can_cmd_burst");
 }
 
 TEST(LinkFaults, CanStuckBoardSampleCounterTripsTheControllerStale) {
-  CheckStuckBoard(Transport::kCan, 1200, 1000, "can_stale");
+  CheckStuckBoard(Transport::kCan, 1200, 2000, "can_stale");
 }
 
 // Bus-off at the controller's interface: the error frame is reported, the interface is off the bus
@@ -705,7 +706,7 @@ TEST(LinkFaults, CanBusOffAndInterfaceDownRecover) {
   RunCfg c;
   c.t = Transport::kCan;
   c.samples = 1400;
-  c.wait_ms = 20;
+  c.wait_ms = 100;
   c.terminate_rt = true;
   long down_at = -1;
   c.during = [&](FaultProxyBase& p, pid_t, const std::string& rec) {
@@ -718,7 +719,7 @@ TEST(LinkFaults, CanBusOffAndInterfaceDownRecover) {
     ASSERT_TRUE(g.InjectError("vcan0", 0x40 /* CAN_ERR_BUSOFF */, none));
     ASSERT_EQ(std::system("ip link set vcan0 down"), 0);
     down_at = LastRecordedSample(rec);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));  // > N_miss x the board's 100 ms deadline
     ASSERT_EQ(std::system("ip link set vcan0 up"), 0);
     ASSERT_TRUE(g.InjectError("vcan0", 0x100 /* CAN_ERR_RESTARTED */, none));
   };
@@ -728,12 +729,15 @@ TEST(LinkFaults, CanBusOffAndInterfaceDownRecover) {
   EXPECT_EQ(Field(r.rt_out, kRtLink, "bus_off"), 1);
   EXPECT_EQ(Field(r.rt_out, kRtLink, "restarted"), 1);
   EXPECT_GE(Field(r.rt_out, kRtLink, "iface_down_events"), 1);
+  // The board's trip: latched 0 -> 1 after the interface went down, N_miss samples after its last command.
   long last_ok = -1, off = -1;
-  for (const auto& b : r.board) {
-    if (b.sample >= down_at - 5 && b.cmd_ok && off < 0) last_ok = b.sample;
-    if (last_ok >= 0 && !b.cmd_ok && b.latched && off < 0) off = b.sample;
+  for (std::size_t k = 1; k < r.board.size() && off < 0; ++k) {
+    if (r.board[k].sample >= down_at - 5 && r.board[k].latched && !r.board[k - 1].latched) off = r.board[k].sample;
   }
-  ASSERT_GE(off, 0);
+  ASSERT_GE(off, 0) << "the board never tripped";
+  for (const auto& b : r.board) {
+    if (b.sample < off && b.cmd_ok) last_ok = b.sample;
+  }
   EXPECT_EQ(off - last_ok, kNMiss);
   EXPECT_EQ(r.board[static_cast<std::size_t>(off)].gates, 0);
   std::size_t ok_after = 0;

@@ -8,7 +8,12 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <sys/resource.h>
+#include <time.h>
+
 #include <array>
+#include <filesystem>
+#include <memory>
 #include <vector>
 
 #include "malloc_guard.hpp"
@@ -224,6 +229,60 @@ TEST(SerialFrontEnd, ReadWriteAndWaitDoNotAllocate) {
   }
   EXPECT_EQ(reads, 200);
   b.Receive(50);
+}
+
+
+double ThreadCpuS() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// Regression (issue 7): a hung-up tty (cable pulled: the pty master closed) reads 0 bytes like an
+// idle one and polls ready at once, so WaitReadable used to spin at 100 % CPU until its timeout and
+// the front end never noticed. Now: the hang-up is detected (POLLHUP / EIO) and counted, the wait
+// sleeps, and a helper thread reopens the device path when it reappears.
+TEST(SerialFrontEnd, HangUpIsDetectedWithoutSpinningAndTheDeviceIsReopened) {
+  const std::string link = std::filesystem::temp_directory_path().string() + "/svoc_serial_hup_" + std::to_string(getpid());
+  std::filesystem::remove(link);
+  auto b1 = std::make_unique<PtyBoard>();
+  std::filesystem::create_symlink(b1->slave(), link);
+  SerialFrontEndConfig cfg;
+  cfg.device = link;
+  cfg.enforce_budget = false;
+  cfg.reopen_period_s = 0.01;
+  SerialFrontEnd fe(cfg);
+  std::string err;
+  ASSERT_TRUE(fe.Open(&err)) << err;
+  b1->SendMeas(1);
+  Measurement m;
+  ASSERT_TRUE(fe.WaitReadable(1000000000));
+  ASSERT_TRUE(fe.Read(&m));
+  b1.reset();  // cable pulled
+  const double c0 = ThreadCpuS();
+  EXPECT_FALSE(fe.WaitReadable(200000000));
+  const double cpu = ThreadCpuS() - c0;
+  EXPECT_LT(cpu, 0.05) << "spinning on the hung-up tty";
+  EXPECT_EQ(fe.link_stats().hangups, 1u);
+  EXPECT_TRUE(fe.link_stats().down);
+  Command c;
+  EXPECT_FALSE(fe.Write(c));  // nothing goes to a pulled cable: dropped and counted
+  EXPECT_GE(fe.stats().tx_dropped, 1u);
+  // Plugged in again (a new pty at the same path).
+  PtyBoard b2;
+  std::filesystem::remove(link);
+  std::filesystem::create_symlink(b2.slave(), link);
+  bool got = false;
+  for (int k = 0; k < 100 && !got; ++k) {
+    b2.SendMeas(static_cast<std::uint32_t>(2 + k));
+    got = fe.WaitReadable(20000000) && fe.Read(&m);
+  }
+  EXPECT_TRUE(got);
+  EXPECT_EQ(fe.link_stats().reopens, 1u);
+  EXPECT_FALSE(fe.link_stats().down);
+  EXPECT_TRUE(fe.Write(c));
+  fe.Close();
+  std::filesystem::remove(link);
 }
 
 }  // namespace
