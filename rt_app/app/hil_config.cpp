@@ -30,6 +30,7 @@ RtConfig LoadRtConfig(config::TableReader& r) {
   c.max_consecutive_stalls = static_cast<int>(r.Integer("max_consecutive_stalls", 0, 1'000'000));
   c.meas_timeout_periods = static_cast<int>(r.Integer("meas_timeout_periods", 1, 1'000'000));
   c.lockstep_meas_timeout_ms = r.Integer("lockstep_meas_timeout_ms", 1, 600'000);
+  c.stream_restart_samples = r.Integer("stream_restart_samples", 1, 1'000'000'000);
   c.log_queue_batches = static_cast<int>(r.Integer("log_queue_batches", 16, 1'000'000));
   c.telemetry_decimate = static_cast<int>(r.Integer("telemetry_decimate", 1, 100'000));
   c.telemetry_full = r.Bool("telemetry_full");

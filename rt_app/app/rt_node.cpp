@@ -446,8 +446,11 @@ int RtNode::Run() {
     // timeout" trip; from then on every command is the safe state. The next measurement starts a new
     // stream (the plant / board restarted): the trip stays latched until an operator reset. A sample
     // counter that goes BACKWARDS (not a retransmission of the last sample) is a restarted sender
-    // that the watchdog did not see: latched "stale measurements" trip at once, new stream.
+    // that the watchdog did not see when it jumps back by more than stream_restart_samples: latched
+    // "stale measurements" trip at once, new stream. A smaller step back is a reordered or repeated
+    // sample: held by the controller, counted, tripped after max_bad_samples in a row.
     const int meas_timeout_periods = opt_.rt.meas_timeout_periods;
+    const auto stream_restart_samples = static_cast<std::uint64_t>(opt_.rt.stream_restart_samples);
     const std::int64_t lockstep_meas_timeout_ns = opt_.rt.lockstep_meas_timeout_ms * 1'000'000;
     const double period_ms = lockstep ? 0.0 : static_cast<double>(opt_.rt.period_ns) * 1e-6;
     int no_meas_periods = 0;
@@ -539,14 +542,33 @@ int RtNode::Run() {
         streaming = true;
         link_lost = false;
         im.have_last = false;
-      } else if (im.have_last && m.sample < last) {  // counter went backwards: the sender restarted
-        trip(control::TripCause::kStaleMeasurements, static_cast<double>(last - m.sample), 0.0);
+      } else if (im.have_last && m.sample + stream_restart_samples < last) {
+        // The counter jumped far back: the sender restarted (faster than the watchdog could see).
+        trip(control::TripCause::kStaleMeasurements, static_cast<double>(last - m.sample), static_cast<double>(stream_restart_samples));
         Inc(im.sessions);
         im.have_last = false;
       }
       if (im.have_last && m.sample <= last) {
-        Inc(im.duplicates);  // retransmission: answer again, do not step
-        fe_->Write(im.last_cmd);
+        // A repeated / slightly out-of-order sample (an LCM retransmission, a reordered frame, or a
+        // board whose sample counter is stuck): answered again, but through the controller, which
+        // holds its last outputs and counts it towards the stale-measurement trip (max_bad_samples
+        // in a row: latched, gates off).
+        Inc(im.duplicates);
+        in.sample = m.sample;
+        in.t_s = m.t_s;
+        in.v_pcc_v = m.v_pcc_v;
+        in.i_inv_a = m.i_inv_a;
+        in.v_grid_v = m.v_grid_v;
+        in.v_dc_v = m.v_dc_v;
+        ctrl.Step(in, &out);
+        if (ctx.safe_state) out = control::ControllerOutputs{};
+        io::Command c = im.last_cmd;
+        c.v_inv_ref_v = out.v_inv_ref_v;
+        c.modulation = out.modulation;
+        c.gates_enabled = out.gates_enabled;
+        fe_->Write(c);
+        im.last_cmd = c;  // after a trip, what is re-sent is the safe state
+        publish_trip();
         return;
       }
       handle_resets(static_cast<std::int64_t>(m.sample));
@@ -657,5 +679,7 @@ int RtNode::Run() {
   summary_.exit = exit;
   return failed ? 1 : 0;
 }
+
+const control::Telemetry& RtNode::controller_telemetry() const { return impl_->ctrl->telemetry(); }
 
 }  // namespace svoc::app
