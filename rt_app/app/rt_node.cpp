@@ -20,6 +20,7 @@
 #include <svoc_lcm/telemetry_t.hpp>
 
 #include "app/log_writer.hpp"
+#include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "runtime/spsc_queue.hpp"
@@ -547,6 +548,12 @@ int RtNode::Run() {
         trip(control::TripCause::kStaleMeasurements, static_cast<double>(last - m.sample), static_cast<double>(stream_restart_samples));
         Inc(im.sessions);
         im.have_last = false;
+      }
+      // The board latched a trip of its own: mirror it, so the controller's state says why the
+      // gates are off, and the operator reset (controller: gates 0 while it synchronises, then 1)
+      // gives the board the GATE_ENABLE 0 -> 1 edge that re-arms it.
+      if ((m.board_status & board::status::kTripLatched) && !ctrl.telemetry().trip.tripped()) {
+        trip(control::TripCause::kBoardTrip, static_cast<double>(m.board_status), 0.0);
       }
       if (im.have_last && m.sample <= last) {
         // A repeated / slightly out-of-order sample (an LCM retransmission, a reordered frame, or a

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include <csignal>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 
@@ -182,7 +183,11 @@ int Main(int argc, char** argv) {
         return 2;
       }
     }
-    o.hardware = serial_dev.rfind("/dev/pts/", 0) != 0;  // a pty is the emulator, anything else hardware
+    // A pty (also through a symlink, as a test's unpluggable link makes) is the emulator; anything
+    // else is hardware.
+    std::error_code ec;
+    const std::string real = std::filesystem::canonical(serial_dev, ec).string();
+    o.hardware = (ec ? serial_dev : real).rfind("/dev/pts/", 0) != 0;
     fe = std::make_unique<io::SerialFrontEnd>(sc2);
   } else if (frontend == "lcm") {
     io::LcmFrontEndOptions lo;

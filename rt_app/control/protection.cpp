@@ -15,6 +15,7 @@ const char* TripCauseName(TripCause c) noexcept {
     case TripCause::kStaleMeasurements: return "stale measurements";
     case TripCause::kMeasurementTimeout: return "measurement timeout";
     case TripCause::kOverrun: return "RT overrun";
+    case TripCause::kBoardTrip: return "board";
   }
   return "?";
 }
@@ -34,6 +35,7 @@ std::string Describe(const TripInfo& t) {
     case TripCause::kStaleMeasurements: unit = " samples"; what = "consecutive bad"; break;
     case TripCause::kMeasurementTimeout: unit = " ms"; what = "time without a measurement"; break;
     case TripCause::kOverrun: unit = " cycles"; what = "consecutive overruns"; break;
+    case TripCause::kBoardTrip: unit = ""; what = "board status bits"; break;
     case TripCause::kNone: break;
   }
   os << ": ";

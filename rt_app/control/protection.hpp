@@ -32,6 +32,8 @@ enum class TripCause : std::uint8_t {
   kMeasurementTimeout = 7,  // set by the process (svoc-rt), not by Step: no measurement arrived for
                             // [rt] meas_timeout_periods periods (wall clock) / lockstep_timeout_ms
   kOverrun = 8,             // set by svoc-rt: the RT loop's overrun policy tripped
+  kBoardTrip = 9,           // set by svoc-rt: the gate-driver board reports a latched trip of its own
+                            // (TRIP_LATCHED in its status: missed commands, heartbeat, overcurrent...)
 };
 
 struct TripInfo {

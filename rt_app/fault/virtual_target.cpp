@@ -318,6 +318,7 @@ const char* TripName(int c) {
     case 6: return "stale measurements";
     case 7: return "measurement timeout";
     case 8: return "RT overrun";
+    case 9: return "board";
     default: return "unknown";
   }
 }

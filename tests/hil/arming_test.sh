@@ -29,6 +29,10 @@ expect_refused "serial on /dev/ttyUSB0" --frontend serial --serial-dev /dev/ttyU
 expect_refused "serial on /dev/null" --frontend serial --serial-dev /dev/null --steps 10
 expect_not_refused "CAN on vcan9" --frontend can --can-if vcan9 --steps 10
 expect_not_refused "serial on a pty path" --frontend serial --serial-dev /dev/pts/999 --steps 10
+tmp=$(mktemp -d); ln -s /dev/null "$tmp/tty"; ln -s /dev/pts/ptmx "$tmp/pty"
+expect_refused "serial on a symlink to /dev/null" --frontend serial --serial-dev "$tmp/tty" --steps 10
+expect_not_refused "serial on a symlink into /dev/pts" --frontend serial --serial-dev "$tmp/pty" --steps 10
+rm -rf "$tmp"
 # With --arm the refusal is gone (and the missing device is the error instead).
 out=$("$RT" --frontend serial --serial-dev /dev/ttyUSB0 --arm --steps 10 2>&1); rc=$?
 if [[ $out == *"refusing without --arm"* || $out != *"ARMED"* ]]; then echo "FAIL: --arm: $out"; fail=1; else echo "ok: --arm accepted (rc $rc, no such device)"; fi

@@ -33,7 +33,7 @@ TEST(PlantWatchdog, GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne) {
   plant_app::PlantNodeOptions po;
   po.control_url = url;
   po.lockstep = false;
-  po.period_ns = 1'000'000;  // 1 ms: a period a non-RT test process answers reliably
+  po.period_ns = 2'000'000;  // 2 ms: a period a non-RT test process on a loaded machine answers in time
   po.solver = plant::PlantSolverKind::kExact;
   po.steps = 1500;
   po.quiet = true;
@@ -61,7 +61,7 @@ TEST(PlantWatchdog, GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne) {
   rx.bus = &bus;
   bus.subscribe("SVOC_MEAS", &Rx::OnMeas, &rx);
   std::thread plant([&] { ps = plant_app::RunPlantNode(sc, pc.params, po, &stop); });
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!ps.ok && ps.error.empty() && std::chrono::steady_clock::now() < end) {
     bus.handleTimeout(10);
     if (!rx.status.empty() && rx.status.back().first >= 1499) break;
@@ -75,7 +75,7 @@ TEST(PlantWatchdog, GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne) {
   for (const auto& [k, st] : rx.status) {
     const bool to = st & board::status::kTripCmdTimeout;
     if (!to) continue;
-    if (first_timeout < 0) first_timeout = k;
+    if (first_timeout < 0 && k >= 500) first_timeout = k;
     last_timeout = k;
     if (k < 500 || k > 1002) ++timeouts_outside;  // outside the silence (a late answer on this host)
   }

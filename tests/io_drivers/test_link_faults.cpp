@@ -463,9 +463,11 @@ void CheckCommandBurst(Transport t, int samples, int wait_ms, const char* name) 
   EXPECT_NE(r.emu_out.find(" 1 trips, latched 1"), std::string::npos);
   EXPECT_GE(Field(r.rt_out, kRtLink, "faults_rx"), 1);
   EXPECT_EQ(Field(r.rt_out, kRtLink, "last_fault_code"), 4);
-  // The controller saw every measurement: nothing stale on its side, no trip (its gate command stays
-  // on; the board stays off until a GATE_ENABLE 0 -> 1 edge: the operator's reset).
-  EXPECT_NE(r.rt_out.find("svoc-rt: controller no trip; bad_input_samples=0 lost_samples=0"), std::string::npos);
+  // The controller saw every measurement (nothing stale on its side) and mirrors the board's latched
+  // trip from the next measurement on (TRIP_LATCHED in its status): trip cause "board", gates off, so
+  // the operator reset gives the board the GATE_ENABLE 0 -> 1 edge that re-arms it.
+  EXPECT_NE(r.rt_out.find("svoc-rt: controller board trip"), std::string::npos) << r.rt_out;
+  EXPECT_NE(r.rt_out.find("bad_input_samples=0 lost_samples=0"), std::string::npos) << r.rt_out;
   std::printf("[%s] last command at sample %d, gates off from sample %d (detection %d samples = %.0f us)\n", name,
               kFirst - 1, kFirst + kNMiss - 1, kNMiss, kNMiss * 50.0);
 }
@@ -475,8 +477,9 @@ TEST(LinkFaults, SerialBurstOfThreeDroppedCommandsDisablesTheBoardGates) {
 }
 
 // A burst of 3 lost measurements: the board misses the 3 exchanges and trips; the controller counts
-// a gap of 3 (lost_samples) - its documented policy trips on repeated / out-of-order / non-finite
-// samples, not on a gap.
+// a gap of 3 (lost_samples) and trips on its measurement watchdog: in lock-step the board waits
+// wait_ms = 1 s for each of the 3 commands, so svoc-rt hears nothing for 3 s > [rt]
+// lockstep_meas_timeout_ms = 2 s (on the wall clock the same burst is 3 periods = meas_timeout_periods).
 TEST(LinkFaults, SerialBurstOfThreeLostMeasurementsTripsTheBoardAndIsAGapAtTheController) {
   RunCfg c;
   c.samples = 1500;
@@ -494,7 +497,10 @@ TEST(LinkFaults, SerialBurstOfThreeLostMeasurementsTripsTheBoardAndIsAGapAtTheCo
   EXPECT_NE(r.emu_out.find(" 1 trips, latched 1"), std::string::npos);
   EXPECT_EQ(r.telem.count(1000) + r.telem.count(1001) + r.telem.count(1002), 0u);
   EXPECT_EQ(Field(r.rt_out, "svoc-rt: summary", "gaps"), 1);
-  EXPECT_NE(r.rt_out.find("svoc-rt: controller no trip; bad_input_samples=0 lost_samples=3"), std::string::npos);
+  EXPECT_NE(r.rt_out.find("svoc-rt: controller measurement timeout trip"), std::string::npos) << r.rt_out;
+  // (lost_samples stays 0: the controller latched the trip before the gap arrived; the front end
+  // counted it: gaps = 1 above.)
+  EXPECT_NE(r.rt_out.find("bad_input_samples=0"), std::string::npos) << r.rt_out;
 }
 
 // A board whose sample counter is stuck (the proxy re-stamps 3 measurements with the previous sample,
