@@ -9,6 +9,20 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 
+# Fuzzing (issue 7, docs/FUZZING.md): -DSVOC_FUZZ=ON builds the libFuzzer targets of tests/fuzz/ with
+# clang under AddressSanitizer + UBSan, in a build directory of its own (scripts/fuzz.sh: build-fuzz/).
+# Every target of such a build is instrumented; the normal (gcc) build is not affected.
+option(SVOC_FUZZ "Build the libFuzzer targets (clang only; use a separate build directory)" OFF)
+if(SVOC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SVOC_FUZZ=ON needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # fuzzer-no-link: coverage instrumentation everywhere; only the fuzz executables link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+
 # Dependencies, found as packages (scripts/setup.sh installs them from Debian).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)

@@ -18,6 +18,7 @@ PKGS=(
   python3 python3-numpy python3-matplotlib   # plots and report (Debian's /usr/bin/python3)
   iproute2 util-linux                # private network namespace for LCM (ip, unshare)
   rt-tests                           # cyclictest (scripts/target_check.sh, scripts/rt_timing_report.sh)
+  clang-14 libclang-rt-14-dev        # fuzzing (scripts/fuzz.sh): clang + libFuzzer/ASan/UBSan runtimes
 )
 
 SUDO=

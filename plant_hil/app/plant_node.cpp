@@ -14,6 +14,7 @@
 #include <svoc_lcm/measurement_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
+#include "grid_event_msg.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "runtime/cyclic_runner.hpp"
@@ -63,49 +64,15 @@ struct Handlers {
       return;
     }
     ack.seq = e.seq;
-    sim::GridEvent g;
-    bool any = false;
-    for (int x = 0; x < 3; ++x) {
-      g.phases[x] = e.phases[x] != 0;
-      any |= g.phases[x];
-    }
-    auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
-    std::int8_t err = 0;
-    if (!any) {
-      err = 1;
-    } else if ((e.has_residual && !in(e.residual_pu, 0.0, 1.2)) ||
-               (e.has_phase_jump && !in(e.phase_jump_deg, -180.0, 180.0)) ||
-               (e.has_frequency && !in(e.frequency_hz, 45.0, 55.0)) || !in(e.ramp_s, 0.0, 60.0) ||
-               (e.clear && (e.has_residual || e.has_phase_jump || e.has_frequency)) ||
-               (!e.clear && !e.has_residual && !e.has_phase_jump && !e.has_frequency)) {
-      err = 2;
-    }
-    if (err) {
-      ack.accepted = false;
-      ack.sample = -1;
-      ack.error = err;
-      ++sum->grid_events_rejected;
-    } else {
-      std::uint64_t at = e.at_sample < 0 ? next_free_sample : static_cast<std::uint64_t>(e.at_sample);
-      if (at < next_free_sample) at = next_free_sample;  // the past cannot be changed; keep time order
-      if (!lcm_events->grid.empty()) {
-        const auto last = static_cast<std::uint64_t>(std::llround(lcm_events->grid.back().t_s / ts_s));
-        if (at < last) at = last;
+    const GridEventCheck chk = ApplyGridEvent(e, ts_s, next_free_sample, lcm_events, sum, &ack);
+    if (!quiet) {
+      if (chk.ok()) {
+        std::fprintf(stderr, "svoc-plant: grid event seq %lld accepted for sample %llu\n",
+                     static_cast<long long>(e.seq), static_cast<unsigned long long>(ack.sample));
+      } else {
+        std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq),
+                     chk.Describe().c_str());
       }
-      g.t_s = static_cast<double>(at) * ts_s;
-      g.clear = e.clear != 0;
-      if (e.has_residual) g.residual_pu = e.residual_pu;
-      if (e.has_phase_jump) g.phase_jump_deg = e.phase_jump_deg;
-      if (e.has_frequency) g.frequency_hz = e.frequency_hz;
-      g.ramp_s = e.ramp_s;
-      g.label = "lcm seq " + std::to_string(e.seq);
-      lcm_events->grid.push_back(g);
-      ack.accepted = true;
-      ack.sample = static_cast<std::int64_t>(at);
-      ack.t_s = g.t_s;
-      ++sum->grid_events_applied;
-      if (!quiet) std::fprintf(stderr, "svoc-plant: grid event seq %lld accepted for sample %llu\n",
-                               static_cast<long long>(e.seq), static_cast<unsigned long long>(at));
     }
     lcm->publish(ch::kGridEventAck, &ack);
   }

@@ -1,4 +1,5 @@
 #include "app/rt_node.hpp"
+#include "app/setpoint_msg.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -200,10 +201,7 @@ bool RtNode::Start(std::string* error) {
         +[](const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::setpoint_t* msg, Impl* self) {
           SetpointRequest r;
           r.seq = msg->seq;
-          for (int x = 0; x < 3; ++x) {
-            r.sp.p_w[x] = msg->p_w[x];
-            r.sp.q_var[x] = msg->q_var[x];
-          }
+          r.sp = SetpointFromLcm(*msg);
           if (!self->sp_q.TryPush(r)) {
             SetpointAck a;
             a.seq = r.seq;

@@ -51,13 +51,8 @@ class FdLink : public Link {
   std::string ReadLine(double timeout_s) override {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     for (;;) {
-      const auto nl = buf_.find('\n');
-      if (nl != std::string::npos) {
-        std::string line = buf_.substr(0, nl);
-        buf_.erase(0, nl + 1);
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        return line;
-      }
+      std::string line;
+      if (TakeLine(&buf_, &line)) return line;
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) throw TargetError(what_ + ": no reply within " + std::to_string(timeout_s) + " s");
       pollfd p{fd_, POLLIN, 0};
@@ -102,6 +97,15 @@ speed_t Baud(int baud) {
 }
 
 }  // namespace
+
+bool TakeLine(std::string* buf, std::string* line) {
+  const auto nl = buf->find('\n');
+  if (nl == std::string::npos) return false;
+  *line = buf->substr(0, nl);
+  buf->erase(0, nl + 1);
+  if (!line->empty() && line->back() == '\r') line->pop_back();
+  return true;
+}
 
 std::unique_ptr<Link> OpenTcp(const std::string& host, int port, double timeout_s) {
   const std::string what = "scpi-tcp " + host + ":" + std::to_string(port);

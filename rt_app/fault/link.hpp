@@ -16,6 +16,10 @@ class Link {
   virtual std::string Describe() const = 0;
 };
 
+// The reply framing of ReadLine: if `buf` (bytes received so far) holds a complete line, moves it out
+// of `buf` into `line` without its LF (and a trailing CR) and returns true.
+bool TakeLine(std::string* buf, std::string* line);
+
 std::unique_ptr<Link> OpenTcp(const std::string& host, int port, double timeout_s);
 std::unique_ptr<Link> OpenSerial(const std::string& device, int baud);
 
