@@ -19,6 +19,7 @@ PKGS=(
   iproute2 util-linux                # private network namespace for LCM (ip, unshare)
   rt-tests                           # cyclictest (scripts/target_check.sh, scripts/rt_timing_report.sh)
   clang-14 libclang-rt-14-dev        # fuzzing (scripts/fuzz.sh): clang + libFuzzer/ASan/UBSan runtimes
+  libomp-14-dev                      # ... and OpenMP for clang (SUNDIALS' CMake config asks for it)
 )
 
 SUDO=

@@ -65,7 +65,8 @@ Bench LoadBench(const std::string& path) {
     static const char* kKeys[] = {"min_residual_pu", "max_residual_pu", "max_duration_s", "allow_open_ended",
                                   "max_events_per_minute", "max_frequency_step_hz", "allowed_phases", "history_file"};
     for (const auto& [k, v] : *root["limits"].as_table()) {
-      if (std::find_if(std::begin(kKeys), std::end(kKeys), [&](const char* s) { return k.str() == s; }) ==
+      const std::string_view key = k.str();  // clang 14 cannot capture a structured binding
+      if (std::find_if(std::begin(kKeys), std::end(kKeys), [&](const char* s) { return key == s; }) ==
           std::end(kKeys)) {
         t.Fail(k.str(), "unknown key (allowed: min_residual_pu, max_residual_pu, max_duration_s, "
                         "allow_open_ended, max_events_per_minute, max_frequency_step_hz, allowed_phases, history_file)");

@@ -78,8 +78,8 @@ void RoundTrip(const CanFrame& f, const Decoded& out) {
       const Decoded again = DecodeFresh(fr.data(), n);
       if (enc.stats().saturated == 0) {
         FUZZ_CHECK(SameMeas(again.meas, out.meas), "measurement round trip differs");
-        if (v == Variant::kFd) {  // bytes 0..22 (signals) and 24..27 (sample); 23 is the counter
-          FUZZ_CHECK(std::memcmp(fr[0].data.data(), f.data.data(), 23) == 0, "FD measurement bytes differ");
+        if (v == Variant::kFd) {  // bytes 0..21 (signals, status) and 24..27 (sample); 22 reserved, 23 counter
+          FUZZ_CHECK(std::memcmp(fr[0].data.data(), f.data.data(), 22) == 0, "FD measurement bytes differ");
           FUZZ_CHECK(std::memcmp(fr[0].data.data() + 24, f.data.data() + 24, 4) == 0, "FD sample bytes differ");
         }
       } else {  // saturated (raw -32768): the re-encoded message must be stable from now on
@@ -96,7 +96,11 @@ void RoundTrip(const CanFrame& f, const Decoded& out) {
       const Decoded again = DecodeFresh(fr.data(), 1);
       if (enc.stats().saturated == 0) {
         FUZZ_CHECK(SameCmd(again.cmd, out.cmd), "command round trip differs");
-        FUZZ_CHECK(std::memcmp(fr[0].data.data(), f.data.data(), 7) == 0, "command bytes differ");
+        // Classic: bytes 0..6 (refs, SAMPLE_TAG). FD: refs and SAMPLE (8..11); its tag byte 6 is redundant
+        // (the decoder takes the sample from bytes 8..11 and does not check the tag against it).
+        const bool fd_cmd = v == Variant::kFd;
+        FUZZ_CHECK(std::memcmp(fr[0].data.data(), f.data.data(), fd_cmd ? 6 : 7) == 0, "command bytes differ");
+        if (fd_cmd) FUZZ_CHECK(std::memcmp(fr[0].data.data() + 8, f.data.data() + 8, 4) == 0, "FD command sample differs");
         FUZZ_CHECK((fr[0].data[7] & 0x10) == (f.data[7] & 0x10), "gate-enable bit differs");
       } else {
         CanEncoder enc2;

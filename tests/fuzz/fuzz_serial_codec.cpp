@@ -172,7 +172,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t i = 0; i < el; ++i) FUZZ_CHECK(enc_buf[i] != 0, "COBS output holds a zero");
   std::size_t dl = 0;
   FUZZ_CHECK(CobsDecode(enc_buf.data(), el, dec_buf.data(), dec_buf.size(), &dl), "COBS decode of an encoding failed");
-  FUZZ_CHECK(dl == m && std::memcmp(dec_buf.data(), data, m) == 0, "COBS round trip differs");
+  FUZZ_CHECK(dl == m && (m == 0 || std::memcmp(dec_buf.data(), data, m) == 0), "COBS round trip differs");
   // And the input as an encoding, into an exact-size heap buffer (ASan sees any overrun).
   std::vector<std::uint8_t> small(m / 2);
   std::size_t sl = 0;

@@ -16,7 +16,8 @@ using svoc::fuzz::InRange;
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   svoc::fuzz::Reader in(data, size);
   const int which = in.U8() % 8;
-  const std::string text = in.Rest();
+  std::string text = in.Rest();
+  text = text.substr(0, text.find('\0'));  // a command-line argument ends at its NUL
   static const char* const kArg[8] = {"RESIDUAL", "--for", "--jump", "--freq", "--at", "--p", "--q", "--quantity"};
   auto run = [&]() -> double {
     switch (which) {
