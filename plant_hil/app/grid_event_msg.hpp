@@ -24,6 +24,12 @@ struct GridEventCheck {
   std::string Describe() const { return ok() ? "accepted" : field + ": " + problem; }
 };
 
+// The latest sample an event may name: 2^48 samples (445 years at 20 kHz). Far below 2^53, so that a
+// queued event's sample survives the round trip through its time t_s = sample * Ts (double) exactly,
+// which the time ordering of later events relies on (fuzz_lcm_grid_event found events near 2^56
+// queued out of order).
+inline constexpr std::int64_t kMaxGridEventSample = std::int64_t{1} << 48;
+
 template <class Msg>
 GridEventCheck CheckGridEvent(const Msg& e) {
   GridEventCheck c;
@@ -41,6 +47,10 @@ GridEventCheck CheckGridEvent(const Msg& e) {
   };
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
   if (!e.phases[0] && !e.phases[1] && !e.phases[2]) return fail(1, "phases", "no phase selected");
+  if (e.at_sample > kMaxGridEventSample) {
+    return fail(2, "at_sample", std::to_string(e.at_sample) + " is out of range (allowed -1 (next sample) .. " +
+                                    std::to_string(kMaxGridEventSample) + ")");
+  }
   if (e.has_residual && !in(e.residual_pu, 0.0, 1.2)) return fail(2, "residual_pu", range(e.residual_pu, 0.0, 1.2, "pu"));
   if (e.has_phase_jump && !in(e.phase_jump_deg, -180.0, 180.0))
     return fail(2, "phase_jump_deg", range(e.phase_jump_deg, -180.0, 180.0, "deg"));

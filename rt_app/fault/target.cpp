@@ -16,6 +16,22 @@ std::atomic<bool>& InterruptFlag() {
   return flag;
 }
 
+std::string Printable(const std::string& reply) {
+  std::string out;
+  out.reserve(reply.size());
+  for (const char ch : reply) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (u < 0x20 || u == 0x7F) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02X", u);
+      out += b;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 bool IsQuery(const std::string& line) {
   const std::string head = line.substr(0, line.find(' '));
   return !head.empty() && head.back() == '?';
@@ -53,14 +69,14 @@ void ScpiTarget::Sync() {
   if (p_.sync_query.empty()) return;
   const std::string r = Send(p_.sync_query);
   if (r != p_.sync_reply) {
-    throw TargetError(link_->Describe() + ": " + p_.sync_query + " answered \"" + r + "\", expected \"" + p_.sync_reply + "\"");
+    throw TargetError(link_->Describe() + ": " + p_.sync_query + " answered \"" + Printable(r) + "\", expected \"" + p_.sync_reply + "\"");
   }
 }
 
 std::string ScpiTarget::Identify() {
   const std::string idn = Send(p_.identify);
   if (!std::regex_search(idn, std::regex(p_.idn_pattern, std::regex::ECMAScript | std::regex::icase))) {
-    throw TargetError(link_->Describe() + ": " + p_.identify + " answered \"" + idn + "\", which does not match the " +
+    throw TargetError(link_->Describe() + ": " + p_.identify + " answered \"" + Printable(idn) + "\", which does not match the " +
                       "profile " + p_.name + " (pattern \"" + p_.idn_pattern + "\", " + p_.file +
                       "); nothing else was sent");
   }
@@ -112,7 +128,7 @@ void ScpiTarget::SendEvents(const Plan& plan, std::ostream& progress) {
       sent_any = true;
       for (const auto& l : st.lines) {
         const std::string r = Send(l);
-        if (IsQuery(l)) progress << "\n    " << l << " -> " << r;
+        if (IsQuery(l)) progress << "\n    " << l << " -> " << Printable(r);
       }
       Sync();
       progress << "ok\n" << std::flush;
@@ -151,7 +167,7 @@ std::string ScpiTarget::Status() {
   std::ostringstream os;
   for (const auto& l : lines) {
     const std::string r = Send(l);
-    if (IsQuery(l)) os << l << " -> " << r << "\n";
+    if (IsQuery(l)) os << l << " -> " << Printable(r) << "\n";
   }
   return os.str();
 }

@@ -84,5 +84,8 @@ class VirtualTarget : public Target {
 };
 
 bool IsQuery(const std::string& line);
+// A reply as shown in errors, status and progress: control bytes (NUL, CR, ESC, ...) as \xNN, so that
+// a garbled answer can neither cut the message short nor drive the terminal.
+std::string Printable(const std::string& reply);
 
 }  // namespace svoc::fault

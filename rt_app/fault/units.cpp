@@ -94,8 +94,15 @@ double ParseFrequencyHz(std::string_view arg, const std::string& text) {
 double ParseOffsetS(std::string_view arg, const std::string& text, double nominal_hz) {
   if (text == "now") return 0.0;
   if (!text.empty() && text[0] == '-') Fail(arg, text, "negative start offset (give now or +<duration>)");
-  const std::string rest = (!text.empty() && text[0] == '+') ? text.substr(1) : text;
-  return ParseDurationS(arg, rest, nominal_hz);
+  if (text.empty() || text[0] != '+') return ParseDurationS(arg, text, nominal_hz);
+  try {
+    return ParseDurationS(arg, text.substr(1), nominal_hz);
+  } catch (const InputError& e) {
+    // The message quotes the text as given ("+20msHz"), not without its sign.
+    std::string m = e.what();
+    const std::size_t at = ("argument " + std::string(arg) + ": \"").size();
+    throw InputError(m.insert(at, "+"));
+  }
 }
 
 double ParsePowerW(std::string_view arg, const std::string& text) {

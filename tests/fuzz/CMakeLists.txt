@@ -50,3 +50,11 @@ if(NOT SVOC_FUZZ)
   target_compile_definitions(fuzz_seedgen PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   svoc_target_options(fuzz_seedgen)
 endif()
+
+# Regression tests of the fuzzers' findings (normal build).
+if(NOT SVOC_FUZZ)
+  svoc_add_test(test_fuzz_regressions LABELS unit SOURCES test_fuzz_regressions.cpp
+                LIBS svoc_plant_node svoc_fault svoc_lcm_types)
+  target_include_directories(test_fuzz_regressions PRIVATE ${PROJECT_SOURCE_DIR}/plant_hil/app)
+  target_compile_definitions(test_fuzz_regressions PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -43,7 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(!ack.accepted && ack.sample == -1 && ack.error == chk.error && (chk.error == 1 || chk.error == 2),
                  "rejection answer: accepted %d sample %lld error %d", ack.accepted, static_cast<long long>(ack.sample),
                  ack.error);
-      static const char* const kFields[] = {"phases", "residual_pu", "phase_jump_deg", "frequency_hz", "ramp_s", "clear"};
+      static const char* const kFields[] = {"phases", "at_sample", "residual_pu", "phase_jump_deg", "frequency_hz", "ramp_s", "clear"};
       bool named = false;
       for (const char* f : kFields) named = named || chk.field == f;
       FUZZ_CHECK(named && !chk.problem.empty(), "the rejection names no field: \"%s\"", chk.Describe().c_str());
@@ -70,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(ack.t_s == g.t_s && g.t_s == static_cast<double>(ack.sample) * kTs, "t_s");
     last_sample = ack.sample;
     // The plant moves on: later events cannot be placed before the samples already run.
-    next_free += e.seq & 0xFF;
+    next_free += static_cast<std::uint64_t>(e.seq & 0xFF);
   });
   FUZZ_CHECK(sum.grid_events_applied + sum.grid_events_rejected + decode_errors == calls, "every message counted");
   return 0;

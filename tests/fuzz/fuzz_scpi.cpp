@@ -7,7 +7,8 @@
 // Invariants: only TargetError / InputError come out, with a non-empty message; every line written is
 // exactly one line plus the profile's terminator; nothing but the identify query is ever written
 // before a reply that matches the profile's *IDN? pattern; a failed identification names the profile
-// and wrote nothing else; a wrong sync answer names the sync query; a failure after the source was
+// and wrote nothing else; replies quoted in errors, status and progress have their control bytes
+// escaped (fault::Printable); a wrong sync answer names the sync query; a failure after the source was
 // changed reports the recovery (restored / COULD NOT restore).
 #include <memory>
 #include <regex>
@@ -85,7 +86,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   w.stream = in.Rest();
   fault::ScpiTarget target(p, [&w] { ++w.connects; return std::make_unique<FakeLink>(&w); }, 230.0, 50.0, 1.0);
 
-  std::string error;
+  std::string error, shown;
   bool input_error = false;
   std::ostringstream progress;
   try {
@@ -94,7 +95,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(std::regex_search(idn, std::regex(p.idn_pattern, std::regex::ECMAScript | std::regex::icase)),
                  "identified \"%s\" against %s", idn.c_str(), p.idn_pattern.c_str());
     } else if (op == 1) {
-      (void)target.Status();
+      shown = target.Status();
     } else {
       fault::Plan plan;
       if (op == 2) {
@@ -137,6 +138,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(is_idn || identified, "\"%s\" written before the source was identified", w.written[i].c_str());
     if (is_idn) identified = std::regex_search(w.replies[i], idn_re);
   }
+  // Replies are shown with control bytes escaped: nothing cuts a message short or drives the terminal.
+  for (const std::string* t : {&error, &shown}) {
+    for (const char ch : *t) {
+      const auto u = static_cast<unsigned char>(ch);
+      FUZZ_CHECK(u == '\n' || (u >= 0x20 && u != 0x7F), "control byte 0x%02X in \"%s\"", u, fault::Printable(*t).c_str());
+    }
+  }
+  const std::string prog = progress.str();
+  for (const char ch : prog) FUZZ_CHECK(ch == '\n' || static_cast<unsigned char>(ch) >= 0x20, "control byte in the progress");
   if (error.empty()) return 0;
   FUZZ_CHECK(!input_error || w.written.empty() || op >= 2, "InputError after writing");
   if (Has(error, "does not match the profile")) {

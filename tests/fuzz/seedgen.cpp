@@ -218,6 +218,16 @@ void Lcm() {
     g.ramp_s = 0.5;
     AppendLcm(&b, g);
     Put("fuzz_lcm_grid_event", "sag_clear_bad_freq_jump", b);
+    b.clear();  // found by the fuzzer: two events near sample 2^56 queued out of order
+    g = svoc_lcm::grid_event_t{};
+    g.phases[0] = 1;
+    g.has_residual = 1;
+    g.residual_pu = 0.5;
+    g.at_sample = 72057594037928036LL;
+    AppendLcm(&b, g);
+    g.at_sample = 72057594037928030LL;
+    AppendLcm(&b, g);
+    Put("fuzz_lcm_grid_event", "regress_far_future_order", b);
   }
 }
 
@@ -247,13 +257,16 @@ void Scpi() {
     }
   }
   PutText("fuzz_scpi", "wrong_idn", std::string("\x01\x00\x05", 3) + "Keysight,AC6800\n");
+  // found by the fuzzer: a NUL in the *IDN? reply cut the error message short
+  PutText("fuzz_scpi", "regress_idn_nul", std::string("\x01\x00\x05", 3) + std::string("Chroma ATE,618\0 61845\n", 22));
   PutText("fuzz_scpi", "bad_sync", std::string("\x02\x02\x07", 3) + idn[2] + "\n0\n1\n1\n1\n1\n1\n1\n");
 }
 
 void Units() {
   const std::vector<std::pair<int, std::string>> u{
       {0, "10%"},  {0, "0.1pu"}, {0, "23V"},  {1, "3cyc"},   {1, "500ms"}, {1, "2 s"},    {2, "-30deg"},
-      {3, "49.5Hz"}, {4, "now"}, {4, "+20ms"}, {5, "1.5kW"}, {6, "-300var"}, {7, "1e3 V"}, {1, "1.5cycles"}};
+      {3, "49.5Hz"}, {4, "now"}, {4, "+20ms"}, {5, "1.5kW"}, {6, "-300var"}, {7, "1e3 V"}, {1, "1.5cycles"},
+      {4, "+20msHz"}};  // the last one found by the fuzzer: the error dropped the "+"
   int k = 0;
   for (const auto& [sel, text] : u) PutText("fuzz_units", "u" + std::to_string(k++), std::string(1, static_cast<char>(sel)) + text);
 }
