@@ -98,25 +98,34 @@ RtSetupReport SetupThread(const RtSetupOptions& o, const char* who, bool loud) {
 bool ParseCpuList(const std::string& s, std::vector<int>* out) {
   out->clear();
   if (s.empty()) return true;
+  // One CPU number: digits only (no sign, no trailing text), at most CPU_SETSIZE - 1 (what a
+  // cpu_set_t holds). Before, "0-2147483647" looped past INT_MAX (signed overflow) after pushing 2^31
+  // entries, and "0-1x" was taken as "0-1" (found while writing tests/fuzz/fuzz_config.cpp).
+  auto cpu = [](std::string t, int* c) {
+    t.erase(0, t.find_first_not_of(" \t"));  // spaces around a number are fine ("0, 1")
+    t.erase(t.find_last_not_of(" \t") + 1);
+    if (t.empty() || t.size() > 4) return false;
+    int v = 0;
+    for (const char ch : t) {
+      if (ch < '0' || ch > '9') return false;
+      v = v * 10 + (ch - '0');
+    }
+    if (v >= CPU_SETSIZE) return false;
+    *c = v;
+    return true;
+  };
   std::stringstream ss(s);
   std::string tok;
   while (std::getline(ss, tok, ',')) {
     const auto dash = tok.find('-');
-    try {
-      std::size_t pos = 0;
-      if (dash == std::string::npos) {
-        const int c = std::stoi(tok, &pos);
-        if (pos != tok.size() || c < 0) return false;
-        out->push_back(c);
-      } else {
-        const int a = std::stoi(tok.substr(0, dash), &pos);
-        const int b = std::stoi(tok.substr(dash + 1));
-        if (a < 0 || b < a) return false;
-        for (int c = a; c <= b; ++c) out->push_back(c);
-      }
-    } catch (...) {
+    int a = 0, b = 0;
+    if (dash == std::string::npos) {
+      if (!cpu(tok, &a)) return false;
+      b = a;
+    } else if (!cpu(tok.substr(0, dash), &a) || !cpu(tok.substr(dash + 1), &b) || b < a) {
       return false;
     }
+    for (int c = a; c <= b; ++c) out->push_back(c);
   }
   return !out->empty();
 }

@@ -40,7 +40,7 @@ RtSetupReport SetupProcess(const RtSetupOptions& o, const char* who, bool loud =
 // Calling-thread part: stack pre-fault, SCHED_FIFO, affinity. Call first thing in the RT thread.
 RtSetupReport SetupThread(const RtSetupOptions& o, const char* who, bool loud = true);
 
-// "1,3" or "0-2" -> {1,3} / {0,1,2}; false if malformed.
+// "1,3" or "0-2" -> {1,3} / {0,1,2}; false if malformed (CPU numbers are 0 .. CPU_SETSIZE - 1).
 bool ParseCpuList(const std::string& s, std::vector<int>* out);
 std::string DescribeDegraded(std::uint32_t flags);  // "mlock,fifo" or "none"
 

@@ -8,6 +8,7 @@
 #include <limits>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -234,6 +235,17 @@ void Lcm() {
 void Copies(const fs::path& src) {
   fs::create_directories(g_root / "fuzz_config");
   fs::copy_file(src / "config/svoc.toml", g_root / "fuzz_config/svoc.toml", fs::copy_options::overwrite_existing);
+  std::ifstream in(src / "config/svoc.toml");
+  const std::string toml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string t = toml;
+    const auto at = t.find(from);
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    PutText("fuzz_config", name, t);
+  };
+  variant("svoc_cpu_range.toml", "\ncpus = \"0\"", "\ncpus = \"0-3,5\"");
+  // found while writing fuzz_config: a CPU range up to INT_MAX (2^31 entries, then signed overflow)
+  variant("regress_cpu_range_overflow.toml", "\ncpus = \"0\"", "\ncpus = \"0-2147483647\"");
   fs::create_directories(g_root / "fuzz_scenario");
   for (const char* sub : {"paper", "presets", "hil"}) {
     for (const auto& e : fs::directory_iterator(src / "scenarios" / sub)) {

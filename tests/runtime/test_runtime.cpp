@@ -281,6 +281,16 @@ TEST(ProcessSetup, ParsesCpuLists) {
   EXPECT_FALSE(ParseCpuList("3-1", &v));
   EXPECT_TRUE(ParseCpuList("", &v));
   EXPECT_TRUE(v.empty());
+  EXPECT_TRUE(ParseCpuList("0, 1", &v));
+  EXPECT_EQ(v, (std::vector<int>{0, 1}));
+  // Bounded and strict (these were accepted: a 2^31-entry list with a signed overflow, and "0-1").
+  EXPECT_FALSE(ParseCpuList("0-2147483647", &v));
+  EXPECT_FALSE(ParseCpuList("0-99999", &v));
+  EXPECT_FALSE(ParseCpuList("1024", &v));
+  EXPECT_TRUE(ParseCpuList("1023", &v));
+  EXPECT_FALSE(ParseCpuList("0-1x", &v));
+  EXPECT_FALSE(ParseCpuList("-1", &v));
+  EXPECT_FALSE(ParseCpuList("1,,2", &v));
   EXPECT_EQ(DescribeDegraded(kDegradedFifo | kDegradedMlock), "mlock,fifo");
 }
 
