@@ -149,12 +149,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const char ch : prog) FUZZ_CHECK(ch == '\n' || static_cast<unsigned char>(ch) >= 0x20, "control byte in the progress");
   if (error.empty()) return 0;
   FUZZ_CHECK(!input_error || w.written.empty() || op >= 2, "InputError after writing");
-  if (Has(error, "does not match the profile")) {
-    FUZZ_CHECK(Has(error, p.name) && Has(error, p.file), "identification error names no profile: %s", error.c_str());
+  // Classified by the message's head, which the reply (quoted inside) cannot forge.
+  const std::string idn_head = "fake: " + p.identify + " answered \"";
+  const std::string sync_head = "fake: " + p.sync_query + " answered \"";
+  if (svoc::fuzz::StartsWith(error, idn_head)) {
+    FUZZ_CHECK(Has(error, "which does not match the profile " + p.name) && Has(error, p.file),
+               "identification error names no profile: %s", error.c_str());
     FUZZ_CHECK(!w.written.empty() && w.written.back() == p.identify + p.terminator, "wrote after a failed *IDN?");
-  }
-  if (Has(error, "answered") && !Has(error, "does not match")) {
-    FUZZ_CHECK(!p.sync_query.empty() && Has(error, p.sync_query), "sync error names no query: %s", error.c_str());
+  } else if (svoc::fuzz::StartsWith(error, "fake: ") && Has(error, " answered \"")) {
+    FUZZ_CHECK(!p.sync_query.empty() && svoc::fuzz::StartsWith(error, sync_head), "answer error names no query: %s",
+               error.c_str());
   }
   // SendEvents: once a step was sent, a failure reports the recovery.
   if (op >= 2 && !input_error && Has(progress.str(), "...") && !Has(error, "nothing had been sent yet")) {
