@@ -12,7 +12,7 @@ cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|benchmark'
 
 # Fuzzing (issue 7, docs/FUZZING.md): every libFuzzer target, clang + ASan + UBSan, into build-fuzz/,
-# 10 s each (about 3 minutes with the clang build on 2 cores). Any crash / hang / leak fails the run.
+# 10 s each (measured 212 s with the clang build on 2 cores). Any crash / hang / leak fails the run.
 echo "== fuzzers, 10 s each (scripts/fuzz.sh) =="
 scripts/fuzz.sh --time 10 --no-setup
 
