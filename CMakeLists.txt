@@ -31,6 +31,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # HMAC-SHA256 of the operator commands (issue 7)
 find_package(OpenMP REQUIRED)   # SUNDIALS' CMake config needs it
 find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS arkode nvecserial)
 

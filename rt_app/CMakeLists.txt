@@ -4,6 +4,9 @@ target_include_directories(svoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(svoc_config PUBLIC tomlplusplus::tomlplusplus)
 svoc_target_options(svoc_config)
 
+# Command authentication (issue 7): HMAC-SHA256 key files, signer, verifier, [security] table.
+add_subdirectory(security)
+
 add_subdirectory(control)
 
 # Loader of the controller's section of the parameter table.

@@ -21,3 +21,4 @@ add_subdirectory(runtime)  # issue 4: RT machinery
 add_subdirectory(hil)      # issue 4: LCM HIL (two processes in a network namespace)
 add_subdirectory(fault)    # issue 5: svoc-fault
 add_subdirectory(fuzz)     # issue 7: libFuzzer harnesses (and their corpus replay as unit tests)
+add_subdirectory(security) # issue 7: command authentication

@@ -8,7 +8,7 @@ svoc_target_options(svoc-sim)
 # in-process (zero-allocation test).
 add_library(svoc_rt_node STATIC rt_node.cpp hil_config.cpp log_writer.cpp)
 target_link_libraries(svoc_rt_node PUBLIC svoc_sim svoc_control svoc_config svoc_runtime svoc_lcm_types
-                      svoc_io_lcm)
+                      svoc_io_lcm svoc_security)
 svoc_target_options(svoc_rt_node)
 add_executable(svoc-rt svoc_rt_main.cpp)
 target_link_libraries(svoc-rt PRIVATE svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback

@@ -1,6 +1,7 @@
 #include "app/hil_config.hpp"
 
 #include "runtime/process_setup.hpp"
+#include "security/auth_config.hpp"
 
 namespace svoc::app {
 namespace {
@@ -44,10 +45,16 @@ HilConfig LoadHilConfig(config::TableReader& r) {
   HilConfig c;
   c.control_url = r.String("control_url");
   c.ops_url = r.String("ops_url");
+  c.allow_lan = r.Bool("allow_lan");
   for (const auto* key : {"control_url", "ops_url"}) {
     const std::string& u = std::string_view(key) == "control_url" ? c.control_url : c.ops_url;
-    if (u.rfind("udpm://", 0) == 0 && u.find("ttl=0") == std::string::npos) {
-      r.Fail(key, "a udpm URL must carry ttl=0 (test traffic never leaves the machine): \"" + u + "\"");
+    const int ttl = security::UdpmTtl(u);
+    if (ttl == -2) r.Fail(key, "the ttl of \"" + u + "\" is not a number 0..255");
+    if (ttl > 255) r.Fail(key, "ttl " + std::to_string(ttl) + " of \"" + u + "\" is outside 0..255");
+    if (ttl > 0 && !c.allow_lan) {
+      r.Fail(key, "\"" + u + "\" has ttl=" + std::to_string(ttl) +
+                      ": LCM traffic would leave this host. Crossing the LAN is an explicit choice: set [hil] "
+                      "allow_lan = true (and read docs/HIL.md \"Security\"), or use ttl=0");
     }
   }
   if (c.control_url == c.ops_url) r.Fail("ops_url", "must differ from control_url (keeps telemetry off the 20 kHz loop)");

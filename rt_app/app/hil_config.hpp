@@ -38,6 +38,7 @@ struct RtConfig {
 
 struct HilConfig {
   std::string control_url, ops_url;
+  bool allow_lan = false;               // a udpm URL with ttl > 0 is refused unless true
   std::string plant_clock = "lockstep";
   int plant_fifo_priority = 0;
   std::vector<int> plant_cpus;

@@ -77,7 +77,7 @@ int Main(int argc, char** argv) {
     cp = config::LoadControllerParams(ct);
     config::TableReader pt = r.Table("plant");
     pc = plant::LoadPlantConfig(pt);
-    for (const char* other : {"rt", "hil"}) {  // svoc-rt's and svoc-plant's tables (issue 4)
+    for (const char* other : {"rt", "hil", "security"}) {  // svoc-rt's and svoc-plant's tables (issues 4, 7)
       if (r.Has(other)) r.Table(other);
     }
     r.Finish();
