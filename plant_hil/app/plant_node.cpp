@@ -20,6 +20,7 @@
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/process_setup.hpp"
+#include "security/auth.hpp"
 #include "sim/scenario_player.hpp"
 
 namespace svoc::plant_app {
@@ -39,6 +40,8 @@ struct Handlers {
   std::uint64_t next_free_sample = 0;  // LCM events apply at >= this sample
   PlantSummary* sum = nullptr;
   bool quiet = false;
+  security::Verifier* verifier = nullptr;  // null: require_auth = false
+  security::RateLimitedLog auth_log;
 
   void OnCommand(const lcm::ReceiveBuffer* rb, const std::string&) {
     svoc_lcm::command_t m{};
@@ -56,11 +59,33 @@ struct Handlers {
     }
   }
 
-  void OnGridEvent(const lcm::ReceiveBuffer* rb, const std::string&) {
+  void OnGridEvent(const lcm::ReceiveBuffer* rb, const std::string& channel) {
     svoc_lcm::grid_event_t e{};
     svoc_lcm::grid_event_ack_t ack{};
     ack.utime = io::UtimeNow();
-    if (e.decode(rb->data, 0, rb->data_size) < 0) {
+    const bool decoded = e.decode(rb->data, 0, rb->data_size) >= 0;
+    // Authenticate the raw bytes before anything of the message is used.
+    if (verifier) {
+      const auto* data = static_cast<const std::uint8_t*>(rb->data);
+      const auto size = static_cast<std::size_t>(rb->data_size);
+      const security::Reason r = verifier->Check(channel, data, size, security::UtimeNow());
+      if (r != security::Reason::kOk) {
+        ack.seq = decoded ? e.seq : -1;
+        ack.accepted = false;
+        ack.sample = -1;
+        ack.error = security::AckError(r);
+        sum->auth = verifier->counts();
+        lcm->publish(ch::kGridEventAck, &ack);
+        char line[256];
+        std::snprintf(line, sizeof line, "svoc-plant: %s on %s REJECTED: %s (auth_counter %lld, seq %lld); nothing applied",
+                      decoded ? "grid event" : "message", channel.c_str(), security::ReasonName(r),
+                      static_cast<long long>(security::Verifier::CounterOf(data, size)), static_cast<long long>(ack.seq));
+        auth_log.Print(line);
+        return;
+      }
+      sum->auth = verifier->counts();
+    }
+    if (!decoded) {
       ++sum->decode_errors;
       return;
     }
@@ -109,7 +134,16 @@ PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp,
       return sum;
     }
   }
+  std::unique_ptr<security::Verifier> verifier;
+  if (o.auth.key) {
+    verifier = std::make_unique<security::Verifier>(o.auth.key, o.auth.replay_window_s);
+  } else if (o.auth.require_auth && security::IsNetworkUrl(o.control_url)) {
+    sum.error = "[security] require_auth = true but no key is loaded (key file " + o.auth.key_file +
+                "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
+    return sum;
+  }
   Handlers h;
+  h.verifier = verifier.get();
   h.lcm = &bus;
   h.ts_s = ts;
   h.lcm_events = &lcm_sc;
@@ -149,6 +183,10 @@ PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp,
     st.decode_errors = static_cast<std::int64_t>(sum.decode_errors);
     st.grid_events_applied = static_cast<std::int64_t>(sum.grid_events_applied);
     st.grid_events_rejected = static_cast<std::int64_t>(sum.grid_events_rejected);
+    st.auth_rejected_unauthenticated = static_cast<std::int64_t>(sum.auth.unauthenticated);
+    st.auth_rejected_bad_mac = static_cast<std::int64_t>(sum.auth.bad_mac);
+    st.auth_rejected_replayed = static_cast<std::int64_t>(sum.auth.replayed);
+    st.auth_rejected_stale = static_cast<std::int64_t>(sum.auth.stale);
     const rt::MemoryUse mu = rt::ReadMemoryUse();
     st.rss_kb = mu.rss_kb;
     st.rss_peak_kb = mu.rss_peak_kb;

@@ -5,7 +5,7 @@
 // take one 50 us step with it; k += 1. If no answer comes within retransmit_ms, measurement k is
 // published again (svoc-rt answers a repeat without stepping); after give_up_s it fails.
 // Wall clock: every period_ns, one step with the newest command (held), then publish.
-// Grid events also arrive over LCM (SVOC_GRID_EVENT, answered on SVOC_GRID_EVENT_ACK), applied at
+// Grid events also arrive over LCM (SVOC_GRID_EVENT, HMAC-checked, answered on SVOC_GRID_EVENT_ACK), applied at
 // the first sample >= their at_sample (before the scenario's own events of that sample).
 // Ends after `steps` samples with status_t state = finished on SVOC_STATUS_PLANT (ops bus).
 // Single-threaded; NOT real-time safe as a whole (LCM publishes allocate); the plant step is.
@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "model/plant_types.hpp"
+#include "security/auth_config.hpp"
 #include "sim/scenario.hpp"
 
 namespace svoc::plant_app {
@@ -35,13 +36,17 @@ struct PlantNodeOptions {
   int fifo_priority = 0;
   std::vector<int> cpus;
   bool quiet = false;
+  // Authentication of SVOC_GRID_EVENT (docs/HIL.md "Security"): with auth.require_auth and no
+  // auth.key the node does not start.
+  security::AuthSetup auth;
 };
 
 struct PlantSummary {
   std::uint64_t steps = 0, retransmits = 0, stale_commands = 0, decode_errors = 0;
-  std::uint64_t grid_events_applied = 0, grid_events_rejected = 0;
+  std::uint64_t grid_events_applied = 0, grid_events_rejected = 0;  // rejected: range checks (not auth)
   std::uint64_t cmd_timeouts = 0;       // wall clock: times the command watchdog disabled the gates
   std::uint64_t cmd_timeout_samples = 0;  // samples stepped with the gates off by the watchdog
+  security::AuthCounts auth;  // grid events by authentication result
   double wall_s = 0.0;
   std::uint32_t degraded = 0;
   bool ok = false;

@@ -13,6 +13,7 @@
 #include "model/plant_config.hpp"
 #include "plant_node.hpp"
 #include "runtime/process_setup.hpp"
+#include "security/auth_config.hpp"
 #include "sim/scenario.hpp"
 
 namespace {
@@ -27,6 +28,7 @@ int Main(int argc, char** argv) {
   int priority = -1;
   std::uint64_t steps = 0;
   bool quiet = false;
+  std::string key_file;
   cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
   cli.add_option("-s,--scenario", scenario_path, "scenario (load, grid events, duration)")->required()->check(CLI::ExistingFile);
   cli.add_option("--clock", clock, "default: [hil] plant_clock")->check(CLI::IsMember({"lockstep", "wallclock"}));
@@ -34,6 +36,8 @@ int Main(int argc, char** argv) {
   cli.add_option("--steps", steps, "run N samples instead of the scenario's duration");
   cli.add_option("--priority", priority, "SCHED_FIFO priority (0 = none; default [hil] plant_fifo_priority)")->check(CLI::Range(0, 99));
   cli.add_option("--cpus", cpus, "CPU list (default [hil] plant_cpus; \"none\" = no pinning)");
+  cli.add_option("--key-file", key_file, "command authentication key (default: $SVOC_KEY_FILE, else [security] key_file; "
+                 "`svoc-fault keygen` makes one)");
   cli.add_flag("-q,--quiet", quiet, "print only the summary");
   try {
     cli.parse(argc, argv);
@@ -44,6 +48,7 @@ int Main(int argc, char** argv) {
   plant::PlantConfig pc;
   app::HilConfig hil;
   sim::Scenario sc;
+  security::SecurityConfig sec;
   double period_s = 50e-6;
   try {
     const toml::table root = config::ParseFile(config_path);
@@ -52,6 +57,8 @@ int Main(int argc, char** argv) {
     pc = plant::LoadPlantConfig(pt);
     config::TableReader ht = r.Table("hil");
     hil = app::LoadHilConfig(ht);
+    config::TableReader stt = r.Table("security");
+    sec = security::LoadSecurityConfig(stt);
     for (const char* other : {"controller", "rt"}) {
       if (r.Has(other)) r.Table(other);
     }
@@ -82,16 +89,31 @@ int Main(int argc, char** argv) {
     }
   }
   o.quiet = quiet;
+  try {
+    o.auth = security::LoadAuthSetup(key_file, sec);
+  } catch (const security::AuthError& e) {
+    std::cerr << "svoc-plant: " << e.what() << "\n";
+    return 2;
+  }
+  if (!o.auth.require_auth) {
+    std::cerr << "svoc-plant: WARNING: [security] require_auth = false: grid events on " << o.control_url
+              << " are accepted from anyone on the bus, unauthenticated\n";
+  }
+  for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] control_url", o.control_url}, {"[hil] ops_url", o.ops_url}}) {
+    const std::string w = security::LanWarning("svoc-plant", key, url);
+    if (!w.empty()) std::cerr << w << "\n";
+  }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   try {
     const plant_app::PlantSummary s = plant_app::RunPlantNode(sc, pc.params, o, &g_stop);
     std::printf("svoc-plant: summary steps=%llu wall_s=%.3f steps_per_s=%.0f retransmits=%llu stale_commands=%llu "
-                "grid_events=%llu rejected=%llu cmd_timeouts=%llu solver=%s degraded=%s%s%s\n",
+                "grid_events=%llu rejected=%llu auth_rejected=%llu cmd_timeouts=%llu solver=%s degraded=%s%s%s
+",
                 (unsigned long long)s.steps, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0,
                 (unsigned long long)s.retransmits, (unsigned long long)s.stale_commands,
                 (unsigned long long)s.grid_events_applied, (unsigned long long)s.grid_events_rejected,
-                (unsigned long long)s.cmd_timeouts,
+                (unsigned long long)s.auth.rejected(), (unsigned long long)s.cmd_timeouts,
                 o.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode", rt::DescribeDegraded(s.degraded).c_str(),
                 s.ok ? "" : " error=", s.error.c_str());
     return s.ok ? 0 : 1;

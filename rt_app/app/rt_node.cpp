@@ -25,6 +25,7 @@
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "runtime/spsc_queue.hpp"
+#include "security/auth.hpp"
 #include "sim/scenario_player.hpp"
 
 namespace svoc::app {
@@ -142,6 +143,56 @@ struct RtNode::Impl {
   std::atomic<std::int8_t> trip_cause{0}, trip_phase{-1}, ctrl_mode{0};
   std::atomic<double> trip_value{0.0}, trip_limit{0.0};
   std::atomic<std::int64_t> trip_sample{0};
+  std::atomic<std::uint64_t> ops_decode_errors{0};  // service thread: malformed setpoints
+  // Command authentication (service thread only; counts read by status and the summary).
+  std::unique_ptr<security::Verifier> verifier;
+  security::RateLimitedLog auth_log;
+  security::AuthCounts AuthCounts() const { return verifier ? verifier->counts() : security::AuthCounts{}; }
+
+  // SVOC_SETPOINT, on the service thread: authenticate the raw bytes, then decode, then queue for
+  // the RT thread. A rejected one is acked with the reason and never reaches the controller.
+  void OnSetpoint(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    svoc_lcm::setpoint_t msg{};
+    const auto* data = static_cast<const std::uint8_t*>(rb->data);
+    const auto size = static_cast<std::size_t>(rb->data_size);
+    const bool decoded = msg.decode(rb->data, 0, rb->data_size) >= 0;
+    if (verifier) {
+      const security::Reason r = verifier->Check(channel, data, size, security::UtimeNow());
+      if (r != security::Reason::kOk) {
+        svoc_lcm::setpoint_ack_t ack{};
+        ack.utime = io::UtimeNow();
+        ack.seq = decoded ? msg.seq : -1;  // unauthenticated: echoed only so the sender can match it
+        ack.sample = last_sample.load();
+        ack.accepted = false;
+        ack.error = security::AckError(r);
+        ack.phase = -1;
+        ops->publish(ch::kSetpointAck, &ack);
+        char line[256];
+        std::snprintf(line, sizeof line, "svoc-rt: %s on %s REJECTED: %s (auth_counter %lld, seq %lld); nothing applied",
+                      decoded ? "setpoint" : "message", channel.c_str(), security::ReasonName(r),
+                      static_cast<long long>(security::Verifier::CounterOf(data, size)),
+                      static_cast<long long>(ack.seq));
+        auth_log.Print(line);
+        return;
+      }
+    }
+    if (!decoded) {
+      Inc(ops_decode_errors);
+      return;
+    }
+    SetpointRequest req;
+    req.seq = msg.seq;
+    req.sp = SetpointFromLcm(msg);
+    if (!sp_q.TryPush(req)) {
+      Inc(sp_rejected_queue);
+      svoc_lcm::setpoint_ack_t ack{};
+      ack.utime = io::UtimeNow();
+      ack.seq = req.seq;
+      ack.error = 3;
+      ack.phase = -1;
+      ops->publish(ch::kSetpointAck, &ack);
+    }
+  }
   // RT-thread state.
   bool have_last = false;
   io::Command last_cmd{};
@@ -202,26 +253,18 @@ bool RtNode::Start(std::string* error) {
       if (error) *error = "LCM: cannot open the ops bus " + opt_.ops_url + " (run under scripts/netns.sh?)";
       return false;
     }
+    if (opt_.auth.key) {
+      impl_->verifier = std::make_unique<security::Verifier>(opt_.auth.key, opt_.auth.replay_window_s);
+    } else if (opt_.auth.require_auth && security::IsNetworkUrl(opt_.ops_url)) {
+      if (error) {
+        *error = "[security] require_auth = true but no key is loaded (key file " + opt_.auth.key_file +
+                 "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
+      }
+      return false;
+    }
     Impl* im = impl_.get();
     impl_->ops->subscribeFunction(
-        ch::kSetpoint,
-        +[](const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::setpoint_t* msg, Impl* self) {
-          SetpointRequest r;
-          r.seq = msg->seq;
-          r.sp = SetpointFromLcm(*msg);
-          if (!self->sp_q.TryPush(r)) {
-            SetpointAck a;
-            a.seq = r.seq;
-            a.queue_full = true;
-            Inc(self->sp_rejected_queue);
-            svoc_lcm::setpoint_ack_t ack{};
-            ack.utime = io::UtimeNow();
-            ack.seq = a.seq;
-            ack.error = 3;
-            ack.phase = -1;
-            self->ops->publish(ch::kSetpointAck, &ack);
-          }
-        },
+        ch::kSetpoint, +[](const lcm::ReceiveBuffer* rb, const std::string& channel, Impl* self) { self->OnSetpoint(rb, channel); },
         im);
     impl_->ops->subscribeFunction(
         ch::kReset,
@@ -327,6 +370,12 @@ int RtNode::Run() {
         const rt::MemoryUse mu = rt::ReadMemoryUse();
         st.rss_kb = mu.rss_kb;
         st.rss_peak_kb = mu.rss_peak_kb;
+        st.decode_errors += static_cast<std::int64_t>(im.ops_decode_errors.load());
+        const security::AuthCounts ac = im.AuthCounts();
+        st.auth_rejected_unauthenticated = static_cast<std::int64_t>(ac.unauthenticated);
+        st.auth_rejected_bad_mac = static_cast<std::int64_t>(ac.bad_mac);
+        st.auth_rejected_replayed = static_cast<std::int64_t>(ac.replayed);
+        st.auth_rejected_stale = static_cast<std::int64_t>(ac.stale);
         im.ops->publish(ch::kStatusRt, &st);
         im.Log(ch::kStatusRt, st);
         if (st.trip_cause != printed_cause) {
@@ -667,6 +716,7 @@ int RtNode::Run() {
   summary_.setpoints_accepted = im.sp_accepted.load();
   summary_.setpoints_rejected = im.sp_rejected.load() + im.sp_rejected_queue.load();
   summary_.fe = fe_->stats();
+  summary_.auth = im.AuthCounts();
   summary_.wall_s = wall;
   summary_.steps_per_s = wall > 0 ? static_cast<double>(im.samples) / wall : 0.0;
   summary_.realtime_factor = summary_.steps_per_s * ts;

@@ -4,7 +4,7 @@
 //   front end --Read--> [RT thread: setpoint events, Controller::Step, safe-state override]
 //                            --Write--> front end
 //                            --SPSC--> telemetry queue --> service thread --> SVOC_TELEM(_FULL)
-//   SVOC_SETPOINT --> service thread --SPSC--> RT thread: Controller::SetSetpoint --SPSC--> ack
+//   SVOC_SETPOINT --> service thread (HMAC check) --SPSC--> RT thread: Controller::SetSetpoint --SPSC--> ack
 //
 // The RT thread never calls LCM, never allocates, never blocks except in the clock's wait.
 // Lock-step protocol: each measurement k is answered by exactly one controller step and command k;
@@ -27,6 +27,7 @@
 #include "io_drivers/frontend.hpp"
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/process_setup.hpp"
+#include "security/auth_config.hpp"
 #include "sim/scenario.hpp"
 
 namespace svoc::app {
@@ -42,6 +43,9 @@ struct RtNodeOptions {
                                        // this LCM log file (lossless: no UDP; lcm-logplayer replays it)
   bool hardware = false;               // the front end drives real hardware (refuse if degraded)
   bool quiet = false;
+  // Command authentication of SVOC_SETPOINT on the ops bus (docs/HIL.md "Security"): with
+  // auth.require_auth, Start() fails without auth.key (unless the ops bus is memq:// or absent).
+  security::AuthSetup auth;
   // Test hooks, called on the RT thread right before / after the cyclic loop.
   std::function<void()> on_rt_start, on_rt_end;
 };
@@ -49,6 +53,7 @@ struct RtNodeOptions {
 struct RtSummary {
   std::uint64_t cycles = 0, samples = 0, duplicates = 0, stalls = 0, overruns = 0;
   std::uint64_t telemetry_dropped = 0, setpoints_accepted = 0, setpoints_rejected = 0;
+  security::AuthCounts auth;  // commands (setpoints) by authentication result
   io::FrontEndStats fe;
   double wall_s = 0.0, steps_per_s = 0.0, realtime_factor = 0.0;
   std::uint32_t degraded = 0;

@@ -24,6 +24,7 @@
 #include "io_drivers/loopback/loopback_frontend.hpp"
 #include "model/plant_config.hpp"
 #include "runtime/process_setup.hpp"
+#include "security/auth_config.hpp"
 #include "sim/scenario.hpp"
 
 namespace {
@@ -48,7 +49,7 @@ int Main(int argc, char** argv) {
   double can_bitrate = 0.0, can_dbitrate = 5e6, link_max_load = -1.0;
   std::uint32_t baud = 5000000;
   bool no_budget = false, arm = false;
-  std::string ops_url;
+  std::string ops_url, key_file;
   cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
   cli.add_option("--frontend", frontend, "front end")->check(CLI::IsMember({"lcm", "loopback", "can", "serial"}));
   cli.add_option("--can-if", can_if, "can: SocketCAN interface (default vcan0)");
@@ -65,6 +66,8 @@ int Main(int argc, char** argv) {
                  "loopback: none; memq:// = in-process, nothing on the network, --log still written)");
   cli.add_flag("--arm", arm, "can/serial: required to drive REAL hardware (a CAN interface that is not vcan*, a "
                "serial device that is not a pty); the virtual links (vcan, pty) need no arming");
+  cli.add_option("--key-file", key_file, "command authentication key (default: $SVOC_KEY_FILE, else [security] key_file; "
+                 "`svoc-fault keygen` makes one)");
   cli.add_flag("--no-budget", no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
   cli.add_option("--clock", clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
   cli.add_option("--controller", controller, "controller")->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
@@ -94,6 +97,7 @@ int Main(int argc, char** argv) {
   app::HilConfig hil;
   plant::PlantConfig pc;
   sim::Scenario sc;
+  security::SecurityConfig sec;
   try {
     const toml::table root = config::ParseFile(config_path);
     config::TableReader r(root, config_path);
@@ -105,6 +109,8 @@ int Main(int argc, char** argv) {
     hil = app::LoadHilConfig(ht);
     config::TableReader pt = r.Table("plant");
     pc = plant::LoadPlantConfig(pt);  // loopback front end
+    config::TableReader st = r.Table("security");
+    sec = security::LoadSecurityConfig(st);
     r.Finish();
     if (!scenario_path.empty()) sc = sim::LoadScenario(scenario_path);
   } catch (const config::ConfigError& e) {
@@ -137,8 +143,31 @@ int Main(int argc, char** argv) {
   control::ParseControllerKind(controller, &o.kind);
   o.ops_url = frontend == "loopback" ? "" : hil.ops_url;  // the board links keep the operator's ops bus
   if (!ops_url.empty()) o.ops_url = ops_url;
+  if (security::UdpmTtl(o.ops_url) > 0 && !hil.allow_lan) {
+    std::cerr << "svoc-rt: --ops-url " << o.ops_url << " has ttl > 0: traffic would leave this host; set [hil] allow_lan = true "
+                 "in " << config_path << " to cross the LAN (docs/HIL.md \"Security\")\n";
+    return 2;
+  }
   o.quiet = quiet;
   o.log_path = o_log;
+  // Commands on a networked ops bus must be signed ([security] require_auth): no key, no start.
+  if (security::IsNetworkUrl(o.ops_url)) {
+    try {
+      o.auth = security::LoadAuthSetup(key_file, sec);
+    } catch (const security::AuthError& e) {
+      std::cerr << "svoc-rt: " << e.what() << "\n";
+      return 2;
+    }
+    if (!o.auth.require_auth) {
+      std::cerr << "svoc-rt: WARNING: [security] require_auth = false: setpoints on " << o.ops_url
+                << " are accepted from anyone on the bus, unauthenticated\n";
+    }
+  }
+  for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] ops_url", o.ops_url},
+                                 {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}}) {
+    const std::string w = security::LanWarning("svoc-rt", key, url);
+    if (!w.empty()) std::cerr << w << "\n";
+  }
   if (!scenario_path.empty()) {
     o.scenario = &sc;
     o.stop_after_samples = static_cast<std::uint64_t>(std::llround(sc.duration_s / o.cp.ts_s));
@@ -237,14 +266,15 @@ int Main(int argc, char** argv) {
       "svoc-rt: summary samples=%llu cycles=%llu wall_s=%.3f steps_per_s=%.0f realtime_factor=%.3f "
       "latency_us p50=%.0f p99=%.0f p999=%.0f max=%.1f compute_us p50=%.0f p99=%.0f max=%.1f "
       "overruns=%llu tripped=%d stalls=%llu duplicates=%llu rx=%llu tx=%llu rx_dropped=%llu tx_dropped=%llu "
-      "gaps=%llu telemetry_dropped=%llu setpoints_rejected=%llu rss_kb=%lld degraded=%s\n",
+      "gaps=%llu telemetry_dropped=%llu setpoints_rejected=%llu auth_rejected=%llu rss_kb=%lld degraded=%s\n",
       (unsigned long long)s.samples, (unsigned long long)s.cycles, s.wall_s, s.steps_per_s, s.realtime_factor,
       us(lat.PercentileNs(0.5)), us(lat.PercentileNs(0.99)), us(lat.PercentileNs(0.999)), us(lat.max_ns()),
       us(cmp.PercentileNs(0.5)), us(cmp.PercentileNs(0.99)), us(cmp.max_ns()),
       (unsigned long long)s.overruns, s.tripped ? 1 : 0, (unsigned long long)s.stalls,
       (unsigned long long)s.duplicates, (unsigned long long)s.fe.rx, (unsigned long long)s.fe.tx,
       (unsigned long long)s.fe.rx_dropped, (unsigned long long)s.fe.tx_dropped, (unsigned long long)s.fe.counter_gaps,
-      (unsigned long long)s.telemetry_dropped, (unsigned long long)s.setpoints_rejected, (long long)mu.rss_kb,
+      (unsigned long long)s.telemetry_dropped, (unsigned long long)s.setpoints_rejected,
+      (unsigned long long)s.auth.rejected(), (long long)mu.rss_kb,
       rt::DescribeDegraded(s.degraded).c_str());
   std::printf("svoc-rt: safety trip=%s meas_timeouts=%llu sessions=%llu resets=%llu",
               control::TripCauseName(s.trip.cause), (unsigned long long)s.meas_timeouts,

@@ -19,6 +19,8 @@
 #include "fault/target.hpp"
 #include "fault/units.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
+#include "security/auth.hpp"
+#include "security/auth_config.hpp"
 #include "sim/scenario.hpp"
 
 namespace svoc::fault {
@@ -44,6 +46,8 @@ struct Options {
   std::string scenario, name;
   // setpoint
   std::string p_total, q_total, p_phase, q_phase;
+  // command authentication (docs/HIL.md "Security")
+  std::string key_file, keygen_path;
 };
 
 struct Nominal {
@@ -64,6 +68,8 @@ struct PlantTable {
   double s_rated_va = 1000.0;
   double ts_s = 50e-6;
   std::string control_url = "udpm://239.255.76.67:7667?ttl=0", ops_url = "udpm://239.255.76.67:7668?ttl=0";
+  bool allow_lan = false;
+  security::SecurityConfig security;  // [security] (optional table; defaults as in config/svoc.toml)
 };
 PlantTable ReadSvocToml(const std::string& path) {
   try {
@@ -82,6 +88,23 @@ PlantTable ReadSvocToml(const std::string& path) {
       config::TableReader hr(*hil, path, "hil");
       t.control_url = hr.StringOr("control_url", t.control_url);
       t.ops_url = hr.StringOr("ops_url", t.ops_url);
+      t.allow_lan = hr.BoolOr("allow_lan", false);
+      for (const auto* key : {"control_url", "ops_url"}) {
+        const std::string& u = std::string_view(key) == "control_url" ? t.control_url : t.ops_url;
+        const int ttl = security::UdpmTtl(u);
+        if (ttl == -2) hr.Fail(key, "the ttl of \"" + u + "\" is not a number 0..255");
+        if (ttl > 0 && !t.allow_lan) {
+          hr.Fail(key, "\"" + u + "\" has ttl=" + std::to_string(ttl) +
+                           ": LCM traffic would leave this host. Crossing the LAN is an explicit choice: set [hil] "
+                           "allow_lan = true (docs/HIL.md \"Security\"), or use ttl=0");
+        }
+      }
+    }
+    if (const toml::table* sec = root["security"].as_table()) {  // optional: command authentication
+      config::TableReader sr(*sec, path, "security");
+      t.security.key_file = sr.StringOr("key_file", t.security.key_file);
+      t.security.require_auth = sr.BoolOr("require_auth", t.security.require_auth);
+      t.security.replay_window_s = sr.NumberOr("replay_window_s", t.security.replay_window_s, 0.1, 3600.0, "s");
     }
     return t;
   } catch (const config::ConfigError& e) {
@@ -268,8 +291,36 @@ class Runner {
     return kExitInput;
   }
 
+  // The key every command is signed with. require_auth: must load (else exit 2, nothing sent);
+  // otherwise used if present, commands unsigned if not.
+  std::shared_ptr<const security::Key> Key() const {
+    const std::string path = security::ResolveKeyFile(o_.key_file, table_->security);
+    try {
+      return std::make_shared<const security::Key>(security::LoadKeyFile(path));
+    } catch (const security::AuthError& e) {
+      if (table_->security.require_auth) {
+        throw InputError(std::string("key: ") + e.what() + " (nothing sent; key file: --key-file, $" +
+                         security::kKeyFileEnv + " or " + o_.config + ": [security] key_file)");
+      }
+      return nullptr;
+    }
+  }
+
+  // One dry-run line: how the commands would be signed.
+  std::string DescribeSigning() const {
+    const std::string path = security::ResolveKeyFile(o_.key_file, table_->security);
+    try {
+      (void)security::LoadKeyFile(path);
+      return "signed: HMAC-SHA256 with the key " + path + " (auth_counter = publish time in us, auth_mac over channel + message)";
+    } catch (const security::AuthError& e) {
+      if (!table_->security.require_auth) return "UNSIGNED ([security] require_auth = false; key: " + std::string(e.what()) + ")";
+      return std::string("key NOT usable, a real send would be refused: ") + e.what();
+    }
+  }
+
   std::unique_ptr<VirtualTarget> MakeVirtual() {
     VirtualOptions v;
+    v.key = Key();
     v.control_url = table_->control_url;
     v.ops_url = table_->ops_url;
     v.ts_s = table_->ts_s;
@@ -330,6 +381,7 @@ class Runner {
          << table_->ops_url << " (setpoints); nominal " << nominal_.v_rms << " V, " << nominal_.hz << " Hz, Ts "
          << table_->ts_s << " s (" << o_.config << ")\n";
     PrintEvents(plan);
+    out_ << DescribeSigning() << "\n";
     out_ << "would read the plant's sample S from " << io_channels::kStatusPlant << ", then publish:\n";
     for (const auto& e : plan.grid) {
       char buf[512];
@@ -445,6 +497,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   app.add_option("--timeout", o.timeout, "reply / acknowledgement timeout (ms, s; SCPI default: bench.toml timeout_s)")->capture_default_str();
   app.add_flag("--arm", o.arm, "really send to a real (SCPI) target; without it nothing is sent");
   app.add_flag("--dry-run", o.dry_run, "print exactly what would be sent, send nothing");
+  app.add_option("--key-file", o.key_file, "virtual: the key grid events and setpoints are signed with (default: $SVOC_KEY_FILE, "
+                                           "else [security] key_file of --config)");
   app.add_flag("--no-follow", o.no_follow, "virtual: return after the acknowledgements, do not follow the plant "
                                           "until every event is applied");
 
@@ -490,6 +544,10 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   auto* reset = app.add_subcommand("reset", "operator reset of svoc-rt's latched trip (protection, measurement "
                                    "timeout, overrun): the controller synchronises again, then enables the gates");
   reset->footer(kExitCodes);
+  auto* keygen = app.add_subcommand("keygen", "write a new random command-authentication key (hex, mode 0600); never "
+                                             "overwrites one");
+  keygen->footer(kExitCodes);
+  keygen->add_option("PATH", o.keygen_path, "where (default: --key-file, else $SVOC_KEY_FILE, else [security] key_file)");
 
   std::vector<std::string> argv_s{"svoc-fault"};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
@@ -511,6 +569,18 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   try {
     if (*list) return CmdList(o, out, err);
     if (*show) return CmdShow(o, out);
+    if (*keygen) {
+      const std::string path = !o.keygen_path.empty() ? security::ExpandHome(o.keygen_path)
+                                                      : security::ResolveKeyFile(o.key_file, ReadSvocToml(o.config).security);
+      try {
+        security::WriteKeyFile(path);
+      } catch (const security::AuthError& e) {
+        throw InputError(std::string("keygen: ") + e.what());
+      }
+      out << "wrote a new 32-byte key to " << path << " (mode 0600). svoc-rt, svoc-plant and svoc-fault must all use "
+          << "this file: --key-file, $" << security::kKeyFileEnv << " or [security] key_file\n";
+      return kExitOk;
+    }
 
     Runner r(o, out, err, source_dir);
     r.Prepare();

@@ -16,6 +16,7 @@
 #include "fault/link.hpp"
 #include "fault/plan.hpp"
 #include "fault/scpi_profile.hpp"
+#include "security/auth.hpp"
 
 namespace svoc::fault {
 
@@ -62,6 +63,7 @@ struct VirtualOptions {
   double ts_s = 50e-6;       // the plant's sample time, [plant] ts_s
   double timeout_s = 2.0;    // heartbeat / acknowledgement timeout
   bool follow = true;        // after the acks, follow the plant's heartbeat until every event is applied
+  std::shared_ptr<const security::Key> key;  // signs every grid event and setpoint; null: unsigned
 };
 
 // grid_event_t over LCM to svoc-plant (acknowledged), setpoint_t to svoc-rt (acknowledged), status

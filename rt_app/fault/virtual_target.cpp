@@ -26,6 +26,7 @@
 #include "fault/errors.hpp"
 #include "fault/target.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
+#include "security/auth.hpp"
 
 namespace svoc::fault {
 namespace ch = io::lcm_channels;
@@ -49,12 +50,23 @@ const char* StateName(int s) {
   }
 }
 
+// Ack error codes 4..7: the receiver's authentication check (docs/HIL.md "Security").
+const char* AuthError(int e) {
+  switch (e) {
+    case 4: return "unauthenticated: the command carried no MAC (is svoc-fault using the key file?)";
+    case 5: return "bad MAC: signed with a different key than the receiver's (or tampered)";
+    case 6: return "replayed: auth_counter not above the last accepted one (another sender with this key, clock stepped back?)";
+    case 7: return "stale: auth_counter outside the receiver's replay window (clocks out of sync?)";
+    default: return "unknown error";
+  }
+}
+
 const char* GridError(int e) {
   switch (e) {
     case 1: return "no phase selected";
     case 2: return "value out of range / not finite";
     case 3: return "queue full";
-    default: return "unknown error";
+    default: return AuthError(e);
   }
 }
 
@@ -62,6 +74,7 @@ const char* GridError(int e) {
 
 struct VirtualTarget::Bus {
   explicit Bus(const VirtualOptions& o) : control(o.control_url), ops_own(o.ops_url != o.control_url) {
+    if (o.key) signer = std::make_unique<security::Signer>(o.key);
     if (!control.good()) throw TargetError("virtual: cannot open the LCM control bus " + o.control_url);
     if (ops_own) {
       ops = std::make_unique<lcm::LCM>(o.ops_url);
@@ -79,6 +92,12 @@ struct VirtualTarget::Bus {
     have_status_rt = true;
   }
   lcm::LCM& Ops() { return ops_own ? *ops : control; }
+  // Signs (when a key is loaded) and publishes.
+  template <typename M>
+  int Publish(lcm::LCM& bus, const char* channel, M* m) {
+    if (signer) signer->Sign(channel, m);
+    return bus.publish(channel, m);
+  }
 
   void OnGridAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::grid_event_ack_t* m) {
     grid_acks[m->seq] = *m;
@@ -123,6 +142,7 @@ struct VirtualTarget::Bus {
   std::map<std::int64_t, svoc_lcm::reset_ack_t> reset_acks;
   svoc_lcm::status_t status_rt{};
   bool have_status_rt = false;
+  std::unique_ptr<security::Signer> signer;
   svoc_lcm::status_t status{};
   bool have_status = false;
   long status_count = 0;
@@ -147,11 +167,16 @@ std::string VirtualTarget::Identify() {
 std::string VirtualTarget::Status() {
   const auto& s = bus().FreshStatus(o_.timeout_s);
   std::ostringstream os;
-  char buf[256];
+  char buf[512];
   std::snprintf(buf, sizeof buf,
-                "svoc-plant: %s, %s, sample %lld (t = %.3f s), grid events applied %lld, rejected %lld, overruns %lld%s\n",
+                "svoc-plant: %s, %s, sample %lld (t = %.3f s), grid events applied %lld, rejected %lld, "
+                "rejected by authentication %lld (unauthenticated %lld, bad MAC %lld, replayed %lld, stale %lld), overruns %lld%s\n",
                 StateName(s.state), s.clock == 0 ? "lock-step" : "wall clock", static_cast<long long>(s.sample), s.t_s,
                 static_cast<long long>(s.grid_events_applied), static_cast<long long>(s.grid_events_rejected),
+                static_cast<long long>(s.auth_rejected_unauthenticated + s.auth_rejected_bad_mac + s.auth_rejected_replayed +
+                                       s.auth_rejected_stale),
+                static_cast<long long>(s.auth_rejected_unauthenticated), static_cast<long long>(s.auth_rejected_bad_mac),
+                static_cast<long long>(s.auth_rejected_replayed), static_cast<long long>(s.auth_rejected_stale),
                 static_cast<long long>(s.overruns), s.tripped ? ", TRIPPED" : "");
   os << buf;
   return os.str();
@@ -173,7 +198,7 @@ void VirtualTarget::SendEvents(const Plan& plan, std::ostream& progress) {
       m.phases[0] = m.phases[1] = m.phases[2] = 1;
       m.clear = 1;
       Bus& b = bus();
-      if (b.control.publish(ch::kGridEvent, &m) != 0) throw TargetError("LCM publish failed");
+      if (b.Publish(b.control, ch::kGridEvent, &m) != 0) throw TargetError("LCM publish failed");
       const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
       while (!b.grid_acks.count(m.seq)) {
         if (Clock::now() > end) throw TargetError("no acknowledgement");
@@ -213,7 +238,7 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
       m.has_frequency = e.frequency_hz.has_value();
       m.frequency_hz = e.frequency_hz.value_or(0.0);
       m.ramp_s = e.ramp_s;
-      if (b.control.publish(ch::kGridEvent, &m) != 0) throw TargetError("virtual: LCM publish failed");
+      if (b.Publish(b.control, ch::kGridEvent, &m) != 0) throw TargetError("virtual: LCM publish failed");
       sent.emplace_back(m.seq, m.at_sample);
     }
     // Acknowledgements.
@@ -228,7 +253,7 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
         b.Pump(10);
       }
       const auto& a = b.grid_acks[sent[k].first];
-      char buf[200];
+      char buf[400];
       if (!a.accepted) {
         std::snprintf(buf, sizeof buf, "virtual: svoc-plant REJECTED event %zu (%s): error %d, %s", k + 1,
                       DescribeEvent(plan.grid[k]).c_str(), a.error, GridError(a.error));
@@ -259,7 +284,7 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
       m.p_w[x] = s.sp.p_w[x];
       m.q_var[x] = s.sp.q_var[x];
     }
-    if (b.Ops().publish(ch::kSetpoint, &m) != 0) throw TargetError("virtual: LCM publish failed");
+    if (b.Publish(b.Ops(), ch::kSetpoint, &m) != 0) throw TargetError("virtual: LCM publish failed");
     const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
     while (!b.sp_acks.count(m.seq)) {
       if (Clock::now() > end) throw TargetError("virtual: no acknowledgement from svoc-rt for the setpoint " + DescribeSetpoint(s.sp));
@@ -268,8 +293,13 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
     const auto& a = b.sp_acks[m.seq];
     char buf[256];
     if (!a.accepted) {
-      std::snprintf(buf, sizeof buf, "virtual: svoc-rt REJECTED the setpoint %s: error %d (phase %d, value %g, limit %g VA)",
-                    DescribeSetpoint(s.sp).c_str(), a.error, a.phase, a.value, a.limit_va);
+      if (a.error >= 4) {
+        std::snprintf(buf, sizeof buf, "virtual: svoc-rt REJECTED the setpoint %s: error %d, %s", DescribeSetpoint(s.sp).c_str(),
+                      a.error, AuthError(a.error));
+      } else {
+        std::snprintf(buf, sizeof buf, "virtual: svoc-rt REJECTED the setpoint %s: error %d (phase %d, value %g, limit %g VA)",
+                      DescribeSetpoint(s.sp).c_str(), a.error, a.phase, a.value, a.limit_va);
+      }
       throw TargetError(buf);
     }
     std::snprintf(buf, sizeof buf, "setpoint acknowledged by svoc-rt at sample %lld: %s\n", static_cast<long long>(a.sample),

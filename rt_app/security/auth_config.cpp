@@ -68,6 +68,8 @@ int UdpmTtl(std::string_view url) {
   return 0;
 }
 
+bool IsNetworkUrl(std::string_view url) { return !url.empty() && url.rfind("memq://", 0) != 0; }
+
 std::string LanWarning(const char* who, const std::string& key, const std::string& url) {
   const int ttl = UdpmTtl(url);
   if (ttl <= 0) return "";

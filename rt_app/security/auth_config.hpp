@@ -41,6 +41,8 @@ AuthSetup LoadAuthSetup(const std::string& cli_key_file, const SecurityConfig& c
 // ttl of an LCM udpm URL ("udpm://239.255.76.67:7667?ttl=1" -> 1; no ttl parameter -> 0, LCM's
 // default); -1 for any other provider (memq://, file://...); -2 if the ttl is not a number.
 int UdpmTtl(std::string_view url);
+// False for an LCM URL nobody else can publish on (empty, memq:// = inside this process): no key needed.
+bool IsNetworkUrl(std::string_view url);
 // "warning: ..." line for a URL that leaves the host, "" otherwise.
 std::string LanWarning(const char* who, const std::string& key, const std::string& url);
 
