@@ -258,10 +258,11 @@ Reason Verifier::Check(std::string_view channel, const std::uint8_t* data, std::
   MacOfEncoded(*key_, channel, data, len, want);
   if (CRYPTO_memcmp(want, mac, kMacSize) != 0) return done(Reason::kBadMac);
   const std::int64_t counter = CounterOf(data, len);
-  auto it = last_.find(channel);
-  if (it != last_.end() && counter <= it->second) return done(Reason::kReplayed);
+  // Outside the window first (an old capture, whatever this process has seen), then the replay check.
   const std::int64_t d = counter - now_us;
   if (d > window_us_ || d < -window_us_) return done(Reason::kStale);
+  auto it = last_.find(channel);
+  if (it != last_.end() && counter <= it->second) return done(Reason::kReplayed);
   if (it == last_.end()) {
     last_.emplace(std::string(channel), counter);
   } else {

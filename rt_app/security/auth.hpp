@@ -10,8 +10,8 @@
 // : it covers the type fingerprint, every field including the counter, and the channel name (a
 // message signed for one channel is rejected on another). The receiver checks the MAC on the RAW
 // bytes before decoding anything (authenticate, then parse), then the counter:
-//     replayed  counter <= the last counter accepted on that channel (per receiver process)
 //     stale     |counter - receiver's clock| > window (an old capture is refused after a restart too)
+//     replayed  counter <= the last counter accepted on that channel (per receiver process)
 //
 // Key file: the key in hex (64..256 hex digits = 32..128 bytes; whitespace and '#' comment lines
 // allowed), mode 0600 or stricter, a regular file owned by the running user. `svoc-fault keygen`

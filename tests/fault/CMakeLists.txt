@@ -14,7 +14,8 @@ target_compile_definitions(test_fault_scpi PRIVATE ${_defs})
 # The virtual target end to end: svoc-plant + svoc-rt in lock-step over LCM udpm, inside
 # scripts/netns.sh (private network namespace, multicast on lo only), fault injected from the CLI.
 add_executable(test_fault_virtual test_fault_virtual.cpp)
-target_link_libraries(test_fault_virtual PRIVATE svoc_fault svoc_lcm_types GTest::gtest GTest::gtest_main)
+target_link_libraries(test_fault_virtual PRIVATE svoc_fault svoc_lcm_types svoc_security GTest::gtest GTest::gtest_main)
+target_include_directories(test_fault_virtual PRIVATE ${PROJECT_SOURCE_DIR}/tests/hil)  # auth_test_util.hpp
 target_compile_definitions(test_fault_virtual PRIVATE ${_defs}
   SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>")
 add_dependencies(test_fault_virtual svoc-rt svoc-plant)

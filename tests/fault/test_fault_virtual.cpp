@@ -19,6 +19,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
+#include "auth_test_util.hpp"
 #include "fault/errors.hpp"
 #include "fault_test_util.hpp"
 
@@ -65,6 +66,7 @@ struct Telemetry {
 TEST(fault_virtual, PaperPhaseAFaultIntoLockStepHil) {
   const std::string dir = std::filesystem::temp_directory_path().string() + "/svoc_fault_virtual_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
+  svoc::test::UseTestKey(dir);  // svoc-plant, svoc-rt and the in-process svoc-fault sign / verify with it
   // The HIL's own scenario: the fig11 conditions (no load, P* = 600 W) without any grid event.
   const std::string base = dir + "/base.toml";
   std::ofstream(base) << "name = \"fault_tool_base\"\nduration_s = 6.0\n[load]\nenabled = false\n[initial]\np_total_w = 600.0\n";

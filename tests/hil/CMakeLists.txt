@@ -3,14 +3,17 @@
 find_program(LCM_LOGGER lcm-logger REQUIRED)
 add_executable(test_hil_lcm test_hil_lcm.cpp)
 target_link_libraries(test_hil_lcm PRIVATE svoc_sim svoc_controller_config svoc_plant_config svoc_lcm_types
-                      GTest::gtest GTest::gtest_main)
+                      svoc_security GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_hil_lcm PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_LCM_LOGGER="${LCM_LOGGER}")
-add_dependencies(test_hil_lcm svoc-rt svoc-plant)
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_LCM_LOGGER="${LCM_LOGGER}"
+  SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
+add_dependencies(test_hil_lcm svoc-rt svoc-plant svoc-fault)
+# python_log_test.sh makes its key with svoc-fault keygen.
 svoc_target_options(test_hil_lcm)
 # The network namespace is the launcher: one ctest per gtest case, each in its own namespace.
 foreach(case LockStepRunOfAPaperScenarioEqualsTheInProcessSimulatorBitForBit
-             RuntimeSetpointsAreValidatedAndGridEventsAcknowledged)
+             RuntimeSetpointsAreValidatedAndGridEventsAcknowledged
+             ForgedReplayedAndTamperedCommandsAreRejectedCountedAndChangeNothing)
   add_test(NAME HilLcm.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_lcm> --gtest_filter=HilLcm.${case})
   set_tests_properties(HilLcm.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)

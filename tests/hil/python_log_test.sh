@@ -8,6 +8,8 @@ B=$1 S=$2
 d=$(mktemp -d)
 trap 'rm -rf "$d"' EXIT
 sc=$S/scenarios/paper/fig09_power_step.toml
+"$B/rt_app/app/svoc-fault" keygen "$d/ops.key" > /dev/null  # command authentication (docs/HIL.md "Security")
+export SVOC_KEY_FILE=$d/ops.key
 "$B/plant_hil/app/svoc-plant" -q -s "$sc" > "$d/plant.out" 2>&1 &
 plant=$!
 "$B/rt_app/app/svoc-rt" -q -s "$sc" --log "$d/rt.lcmlog" > "$d/rt.out" 2>&1 || { cat "$d/rt.out"; exit 1; }

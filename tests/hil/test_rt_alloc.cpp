@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "app/rt_node.hpp"
+#include "auth_test_util.hpp"
 #include "config/controller_config.hpp"
 #include "io_drivers/lcm/lcm_frontend.hpp"
 #include "malloc_guard.hpp"
@@ -40,6 +41,9 @@ TEST(RtThreadAllocation, NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn) {
   o.scenario = &sc;
   o.stop_after_samples = kSteps;
   o.quiet = true;
+  const std::string key_dir = std::filesystem::temp_directory_path().string() + "/svoc_rt_alloc_" + std::to_string(::getpid());
+  std::filesystem::create_directories(key_dir);
+  o.auth.key = UseTestKey(key_dir);  // setpoints are verified on the service thread, never on the RT thread
   ThreadMallocGuard::Reset();
   o.on_rt_start = [] { ThreadMallocGuard::ArmThisThread(); };
   o.on_rt_end = [] { ThreadMallocGuard::DisarmThisThread(); };
@@ -57,6 +61,7 @@ TEST(RtThreadAllocation, NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn) {
   po.solver = plant::PlantSolverKind::kExact;
   po.steps = kSteps;
   po.quiet = true;
+  po.auth.key = o.auth.key;
   plant_app::PlantSummary ps;
   std::thread plant([&] { ps = plant_app::RunPlantNode(sc, pc.params, po); });
   const int rc = node.Run();
@@ -68,6 +73,7 @@ TEST(RtThreadAllocation, NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn) {
   EXPECT_GE(node.runner().stats().cycles.load(), kSteps);
   EXPECT_EQ(node.summary().telemetry_dropped, 0u);
   EXPECT_EQ(ThreadMallocGuard::Count(), 0u) << "heap calls on the RT thread";
+  std::filesystem::remove_all(key_dir);
 }
 
 }  // namespace
