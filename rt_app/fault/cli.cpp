@@ -214,7 +214,7 @@ class Runner {
 
   int Status() {
     if (!Real()) {
-      auto v = MakeVirtual();
+      auto v = MakeVirtual(false);
       out_ << v->Status();
       return kExitOk;
     }
@@ -318,9 +318,10 @@ class Runner {
     }
   }
 
-  std::unique_ptr<VirtualTarget> MakeVirtual() {
+  // sends = false: status only, nothing published, no key needed.
+  std::unique_ptr<VirtualTarget> MakeVirtual(bool sends = true) {
     VirtualOptions v;
-    v.key = Key();
+    if (sends) v.key = Key();
     v.control_url = table_->control_url;
     v.ops_url = table_->ops_url;
     v.ts_s = table_->ts_s;

@@ -339,12 +339,46 @@ TEST(fault_cli, VirtualTargetWithoutPlantIsATargetError) {
                                                         "grid_hz = 50.0\nts_s = 50e-6\n[hil]\n"
                                                         "control_url = \"udpm://239.255.76.99:7997?ttl=0\"\n"
                                                         "ops_url = \"udpm://239.255.76.99:7998?ttl=0\"\n");
-  CliResult r = Cli({"--config", cfg, "--timeout", "200ms", "sag", "a", "0.1pu", "--for", "500ms"});
+  const std::string key = test::TempFile("lonely.key", "");
+  std::filesystem::remove(key);
+  ASSERT_EQ(Cli({"--key-file", key, "keygen"}).rc, kExitOk);
+  CliResult r = Cli({"--config", cfg, "--key-file", key, "--timeout", "200ms", "sag", "a", "0.1pu", "--for", "500ms"});
   EXPECT_EQ(r.rc, kExitTarget);
   EXPECT_TRUE(Has(r.err, "virtual")) << r.err;
   r = Cli({"--config", cfg, "--timeout", "200ms", "status"});
   EXPECT_EQ(r.rc, kExitTarget);
   ExpectBad({"--timeout", "0ms", "status"}, "--timeout", "> 0");
+}
+
+// Command authentication (docs/HIL.md "Security"): keygen writes a 0600 key and never overwrites it;
+// without a usable key nothing is sent (exit 2, the message says how to make one); the dry run says
+// how the commands would be signed.
+TEST(fault_cli, KeygenAndMissingKeyRefusesToSend) {
+  const std::string key = test::TempFile("keygen.key", "");
+  std::filesystem::remove(key);
+  CliResult r = Cli({"keygen", key});
+  ASSERT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "wrote a new 32-byte key to " + key)) << r.out;
+  EXPECT_EQ(std::filesystem::status(key).permissions() & std::filesystem::perms::all, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  r = Cli({"keygen", key});
+  EXPECT_EQ(r.rc, kExitInput);
+  EXPECT_TRUE(Has(r.err, "not overwritten")) << r.err;
+  r = Cli({"--key-file", key, "--dry-run", "setpoint", "--p", "600W"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "signed: HMAC-SHA256 with the key " + key)) << r.out;
+  const std::string missing = key + ".missing";
+  r = Cli({"--key-file", missing, "--dry-run", "sag", "a", "0.1pu"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "key NOT usable, a real send would be refused")) << r.out;
+  r = Cli({"--key-file", missing, "--timeout", "200ms", "setpoint", "--p", "600W"});
+  EXPECT_EQ(r.rc, kExitInput);
+  EXPECT_TRUE(Has(r.err, "does not exist")) << r.err;
+  EXPECT_TRUE(Has(r.err, "svoc-fault keygen")) << r.err;
+  EXPECT_TRUE(Has(r.err, "nothing sent")) << r.err;
+  std::filesystem::permissions(key, std::filesystem::perms::group_read, std::filesystem::perm_options::add);
+  r = Cli({"--key-file", key, "--timeout", "200ms", "setpoint", "--p", "600W"});
+  EXPECT_EQ(r.rc, kExitInput);
+  EXPECT_TRUE(Has(r.err, "0640")) << r.err;
 }
 
 TEST(fault_cli, VirtualDryRunPrintsTheMessages) {
