@@ -149,6 +149,40 @@ struct RtNode::Impl {
   security::RateLimitedLog auth_log;
   security::AuthCounts AuthCounts() const { return verifier ? verifier->counts() : security::AuthCounts{}; }
 
+  // SVOC_RESET, on the service thread: authenticated like a setpoint (a forged reset would clear a
+  // protection trip), then queued for the RT thread.
+  void OnReset(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    svoc_lcm::reset_t msg{};
+    const auto* data = static_cast<const std::uint8_t*>(rb->data);
+    const auto size = static_cast<std::size_t>(rb->data_size);
+    const bool decoded = msg.decode(rb->data, 0, rb->data_size) >= 0;
+    svoc_lcm::reset_ack_t ack{};
+    ack.utime = io::UtimeNow();
+    ack.seq = decoded ? msg.seq : -1;
+    ack.sample = -1;
+    if (verifier) {
+      const security::Reason r = verifier->Check(channel, data, size, security::UtimeNow());
+      if (r != security::Reason::kOk) {
+        ack.error = security::AckError(r);
+        ops->publish(ch::kResetAck, &ack);
+        char line[256];
+        std::snprintf(line, sizeof line, "svoc-rt: %s on %s REJECTED: %s (auth_counter %lld, seq %lld); nothing cleared",
+                      decoded ? "reset" : "message", channel.c_str(), security::ReasonName(r),
+                      static_cast<long long>(security::Verifier::CounterOf(data, size)), static_cast<long long>(ack.seq));
+        auth_log.Print(line);
+        return;
+      }
+    }
+    if (!decoded) {
+      Inc(ops_decode_errors);
+      return;
+    }
+    if (!reset_q.TryPush(ResetRequest{msg.seq})) {
+      ack.error = 3;
+      ops->publish(ch::kResetAck, &ack);
+    }
+  }
+
   // SVOC_SETPOINT, on the service thread: authenticate the raw bytes, then decode, then queue for
   // the RT thread. A rejected one is acked with the reason and never reaches the controller.
   void OnSetpoint(const lcm::ReceiveBuffer* rb, const std::string& channel) {
@@ -267,17 +301,7 @@ bool RtNode::Start(std::string* error) {
         ch::kSetpoint, +[](const lcm::ReceiveBuffer* rb, const std::string& channel, Impl* self) { self->OnSetpoint(rb, channel); },
         im);
     impl_->ops->subscribeFunction(
-        ch::kReset,
-        +[](const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::reset_t* msg, Impl* self) {
-          if (!self->reset_q.TryPush(ResetRequest{msg->seq})) {
-            svoc_lcm::reset_ack_t ack{};
-            ack.utime = io::UtimeNow();
-            ack.seq = msg->seq;
-            ack.sample = -1;
-            ack.error = 3;
-            self->ops->publish(ch::kResetAck, &ack);
-          }
-        },
+        ch::kReset, +[](const lcm::ReceiveBuffer* rb, const std::string& channel, Impl* self) { self->OnReset(rb, channel); },
         im);
     impl_->ops->subscribeFunction(
         ch::kStatusPlant,

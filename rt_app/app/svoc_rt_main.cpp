@@ -150,24 +150,6 @@ int Main(int argc, char** argv) {
   }
   o.quiet = quiet;
   o.log_path = o_log;
-  // Commands on a networked ops bus must be signed ([security] require_auth): no key, no start.
-  if (security::IsNetworkUrl(o.ops_url)) {
-    try {
-      o.auth = security::LoadAuthSetup(key_file, sec);
-    } catch (const security::AuthError& e) {
-      std::cerr << "svoc-rt: " << e.what() << "\n";
-      return 2;
-    }
-    if (!o.auth.require_auth) {
-      std::cerr << "svoc-rt: WARNING: [security] require_auth = false: setpoints on " << o.ops_url
-                << " are accepted from anyone on the bus, unauthenticated\n";
-    }
-  }
-  for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] ops_url", o.ops_url},
-                                 {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}}) {
-    const std::string w = security::LanWarning("svoc-rt", key, url);
-    if (!w.empty()) std::cerr << w << "\n";
-  }
   if (!scenario_path.empty()) {
     o.scenario = &sc;
     o.stop_after_samples = static_cast<std::uint64_t>(std::llround(sc.duration_s / o.cp.ts_s));
@@ -234,6 +216,24 @@ int Main(int argc, char** argv) {
   }
   if (o.hardware) {
     std::fprintf(stderr, "svoc-rt: ARMED: driving real hardware on %s\n", (frontend == "can" ? can_if : serial_dev).c_str());
+  }
+  // Commands on a networked ops bus must be signed ([security] require_auth): no key, no start.
+  if (security::IsNetworkUrl(o.ops_url)) {
+    try {
+      o.auth = security::LoadAuthSetup(key_file, sec);
+    } catch (const security::AuthError& e) {
+      std::cerr << "svoc-rt: " << e.what() << "\n";
+      return 2;
+    }
+    if (!o.auth.require_auth) {
+      std::cerr << "svoc-rt: WARNING: [security] require_auth = false: setpoints on " << o.ops_url
+                << " are accepted from anyone on the bus, unauthenticated\n";
+    }
+  }
+  for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] ops_url", o.ops_url},
+                                 {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}}) {
+    const std::string w = security::LanWarning("svoc-rt", key, url);
+    if (!w.empty()) std::cerr << w << "\n";
   }
   std::string err;
   if (!fe->Open(&err)) {

@@ -259,7 +259,7 @@ class Runner {
     }
     if (o_.dry_run) {
       out_ << "dry run: would publish on " << table_->ops_url << ":\n  " << io_channels::kReset
-           << " reset_t{seq} and wait for " << io_channels::kResetAck << "\n";
+           << " reset_t{seq} and wait for " << io_channels::kResetAck << "\n" << DescribeSigning() << "\n";
       return kExitOk;
     }
     auto v = MakeVirtual();

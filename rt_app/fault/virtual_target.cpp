@@ -51,7 +51,7 @@ const char* StateName(int s) {
 }
 
 // Ack error codes 4..7: the receiver's authentication check (docs/HIL.md "Security").
-const char* AuthError(int e) {
+const char* AuthRejection(int e) {
   switch (e) {
     case 4: return "unauthenticated: the command carried no MAC (is svoc-fault using the key file?)";
     case 5: return "bad MAC: signed with a different key than the receiver's (or tampered)";
@@ -66,7 +66,7 @@ const char* GridError(int e) {
     case 1: return "no phase selected";
     case 2: return "value out of range / not finite";
     case 3: return "queue full";
-    default: return AuthError(e);
+    default: return AuthRejection(e);
   }
 }
 
@@ -295,7 +295,7 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
     if (!a.accepted) {
       if (a.error >= 4) {
         std::snprintf(buf, sizeof buf, "virtual: svoc-rt REJECTED the setpoint %s: error %d, %s", DescribeSetpoint(s.sp).c_str(),
-                      a.error, AuthError(a.error));
+                      a.error, AuthRejection(a.error));
       } else {
         std::snprintf(buf, sizeof buf, "virtual: svoc-rt REJECTED the setpoint %s: error %d (phase %d, value %g, limit %g VA)",
                       DescribeSetpoint(s.sp).c_str(), a.error, a.phase, a.value, a.limit_va);
@@ -370,7 +370,7 @@ std::string VirtualTarget::ResetController() {
   svoc_lcm::reset_t m{};
   m.utime = UtimeNow();
   m.seq = m.utime;  // unique per call
-  if (b.Ops().publish(ch::kReset, &m) != 0) throw TargetError("virtual: LCM publish failed");
+  if (b.Publish(b.Ops(), ch::kReset, &m) != 0) throw TargetError("virtual: LCM publish failed");
   const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
   while (!b.reset_acks.count(m.seq)) {
     if (Clock::now() > end) {
@@ -381,7 +381,7 @@ std::string VirtualTarget::ResetController() {
     b.Pump(10);
   }
   const auto& a = b.reset_acks[m.seq];
-  char buf[300];
+  char buf[512];
   if (a.accepted) {
     std::snprintf(buf, sizeof buf, "%sreset acknowledged by svoc-rt at sample %lld: cleared the %s trip; the controller "
                   "synchronises again, then enables the gates", before.c_str(), static_cast<long long>(a.sample),
@@ -391,7 +391,7 @@ std::string VirtualTarget::ResetController() {
   const char* why = a.error == 1   ? "nothing was tripped"
                     : a.error == 2 ? "svoc-rt receives no measurements (plant / board down): restart it, then reset"
                     : a.error == 3 ? "svoc-rt's reset queue was full"
-                                   : "unknown error";
+                                   : AuthRejection(a.error);
   std::snprintf(buf, sizeof buf, "%svirtual: svoc-rt REFUSED the reset: error %d, %s", before.c_str(), a.error, why);
   throw TargetError(buf);
 }

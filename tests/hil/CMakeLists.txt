@@ -47,7 +47,7 @@ target_compile_definitions(test_rt_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_S
 
 # Process-level faults over real LCM (netns): the plant killed mid-run, restarted, operator reset.
 add_executable(test_hil_faults test_hil_faults.cpp)
-target_link_libraries(test_hil_faults PRIVATE svoc_lcm_types GTest::gtest GTest::gtest_main)
+target_link_libraries(test_hil_faults PRIVATE svoc_lcm_types svoc_security GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_hil_faults PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>"
   SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
 add_dependencies(test_hil_faults svoc-rt svoc-plant svoc-fault)

@@ -25,6 +25,7 @@
 #include <svoc_lcm/status_t.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
+#include "auth_test_util.hpp"
 #include "hil_test_util.hpp"
 
 namespace svoc::test {
@@ -36,6 +37,7 @@ using Clock = std::chrono::steady_clock;
 std::string TmpDir(const std::string& tag) {
   const std::string d = "/tmp/svoc_hil_faults_" + tag + "_" + std::to_string(getpid());
   std::filesystem::create_directories(d);
+  UseTestKey(d);  // $SVOC_KEY_FILE: svoc-rt / svoc-plant verify, svoc-fault signs (docs/HIL.md "Security")
   return d;
 }
 

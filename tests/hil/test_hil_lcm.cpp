@@ -16,6 +16,8 @@
 #include <lcm/lcm-cpp.hpp>
 #include <svoc_lcm/grid_event_ack_t.hpp>
 #include <svoc_lcm/grid_event_t.hpp>
+#include <svoc_lcm/reset_ack_t.hpp>
+#include <svoc_lcm/reset_t.hpp>
 #include <svoc_lcm/setpoint_ack_t.hpp>
 #include <svoc_lcm/setpoint_t.hpp>
 #include <svoc_lcm/status_t.hpp>
@@ -320,12 +322,14 @@ TEST(HilLcm, ForgedReplayedAndTamperedCommandsAreRejectedCountedAndChangeNothing
   struct Rx {
     std::vector<svoc_lcm::setpoint_ack_t> acks;
     std::vector<svoc_lcm::grid_event_ack_t> gacks;
+    std::vector<svoc_lcm::reset_ack_t> racks;
     svoc_lcm::status_t rt{}, plant{};
     bool have_rt = false, have_plant = false;
     std::vector<svoc_lcm::telemetry_t> telem;
     std::vector<std::vector<std::uint8_t>> sp_wire, ge_wire;  // what went over the bus (svoc-fault's signed ones)
     void Ack(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::setpoint_ack_t* m) { acks.push_back(*m); }
     void GAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::grid_event_ack_t* m) { gacks.push_back(*m); }
+    void RAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::reset_ack_t* m) { racks.push_back(*m); }
     void StRt(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::status_t* m) {
       rt = *m;
       have_rt = true;
@@ -349,6 +353,7 @@ TEST(HilLcm, ForgedReplayedAndTamperedCommandsAreRejectedCountedAndChangeNothing
   ops.subscribe("SVOC_STATUS_PLANT", &Rx::StPlant, &rx);
   ops.subscribe("SVOC_TELEM", &Rx::Tm, &rx);
   ops.subscribe("SVOC_SETPOINT", &Rx::SpRaw, &rx);
+  ops.subscribe("SVOC_RESET_ACK", &Rx::RAck, &rx);
   ctl.subscribe("SVOC_GRID_EVENT_ACK", &Rx::GAck, &rx);
   ctl.subscribe("SVOC_GRID_EVENT", &Rx::GeRaw, &rx);
 
@@ -476,11 +481,34 @@ TEST(HilLcm, ForgedReplayedAndTamperedCommandsAreRejectedCountedAndChangeNothing
   EXPECT_EQ(a_stale.seq, 103);
   EXPECT_FALSE(a_stale.accepted);
   EXPECT_EQ(a_stale.error, 7) << "stale";
+  // 6. Reset: a forged one is rejected before the controller sees it; a signed one gets through
+  //    authentication (and is then refused by the controller: nothing is tripped).
+  auto next_rack = [&](std::size_t n_before) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (rx.racks.size() <= n_before && std::chrono::steady_clock::now() < until) pump(5);
+    svoc_lcm::reset_ack_t none{};
+    none.error = -1;
+    return rx.racks.size() > n_before ? rx.racks[n_before] : none;
+  };
+  svoc_lcm::reset_t rs{};
+  rs.seq = 301;
+  ops.publish("SVOC_RESET", &rs);
+  const auto r_forged = next_rack(rx.racks.size());
+  EXPECT_EQ(r_forged.seq, 301);
+  EXPECT_FALSE(r_forged.accepted);
+  EXPECT_EQ(r_forged.error, 4) << "unauthenticated";
+  rs.seq = 302;
+  test_signer.Sign("SVOC_RESET", &rs);
+  const auto r_signed_n = rx.racks.size();
+  ops.publish("SVOC_RESET", &rs);
+  const auto r_signed = next_rack(r_signed_n);
+  EXPECT_EQ(r_signed.seq, 302);
+  EXPECT_EQ(r_signed.error, 1) << "authenticated; refused by the controller only because nothing is tripped";
   pump(300);  // a status with every count
 
   // Counted in status_t (while running; the final status repeats them).
   const svoc_lcm::status_t srt = rx.rt, spl = rx.plant;
-  EXPECT_EQ(srt.auth_rejected_unauthenticated, 1);
+  EXPECT_EQ(srt.auth_rejected_unauthenticated, 2) << "setpoint + reset";
   EXPECT_EQ(srt.auth_rejected_bad_mac, 1);
   EXPECT_EQ(srt.auth_rejected_replayed, 1);
   EXPECT_EQ(srt.auth_rejected_stale, 1);
@@ -506,7 +534,7 @@ TEST(HilLcm, ForgedReplayedAndTamperedCommandsAreRejectedCountedAndChangeNothing
   EXPECT_EQ(rc_plant, 0) << plant_out;
   EXPECT_EQ(rx.rt.state, 3);
   EXPECT_EQ(rx.rt.auth_rejected_unauthenticated + rx.rt.auth_rejected_bad_mac + rx.rt.auth_rejected_replayed +
-                rx.rt.auth_rejected_stale, 4);
+                rx.rt.auth_rejected_stale, 5);
   // Each rejection on stderr, with its reason.
   for (const char* r : {"unauthenticated", "bad mac", "replayed", "stale"}) {
     EXPECT_NE(rt_out.find(std::string("REJECTED: ") + r), std::string::npos) << r << "\n" << rt_out;
