@@ -13,10 +13,15 @@ OUT=${1:-out/demo}
 scripts/setup.sh
 scripts/pyvenv.sh      # build/venv: PyPI lcm (Python bindings) for reading the logs
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j "$(nproc)" --target svoc-plant svoc-rt svoc-log-report svoc-sim svoc_lcm_types_py
+cmake --build build -j "$(nproc)" --target svoc-plant svoc-rt svoc-fault svoc-log-report svoc-sim svoc_lcm_types_py
 B=build
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
+# Command authentication (docs/HIL.md "Security"): svoc-rt and svoc-plant refuse to start without a
+# key. The demo uses its own in OUT_DIR (made once, mode 0600); an operator keeps theirs in
+# ~/.config/svoc-hil/ops.key (`svoc-fault keygen`).
+export SVOC_KEY_FILE=${SVOC_KEY_FILE:-$OUT/ops.key}
+[[ -f $SVOC_KEY_FILE ]] || $B/rt_app/app/svoc-fault keygen "$SVOC_KEY_FILE"
 OPS='udpm://239.255.76.67:7668?ttl=0&recv_buf_size=16777216'
 for sc in fig11_fault_a_0p1 fig12_fault_bc_0p1; do
   d="$OUT/$sc"

@@ -27,6 +27,9 @@ PLANT=$BUILD/plant_hil/app/svoc-plant
 SC=scenarios/hil/throughput_10s.toml
 STEPS=$((MINUTES * 60 * 30000))  # more samples than the run can reach; it is stopped by time
 OUT=$(mktemp -d)
+# Command authentication (docs/HIL.md "Security"): a throw-away key for this run.
+$BUILD/rt_app/app/svoc-fault keygen "$OUT/ops.key" > /dev/null || { echo "build svoc-fault first" >&2; exit 2; }
+export SVOC_KEY_FILE=$OUT/ops.key
 scripts/netns.sh sh -c "
   $PLANT -q -s $SC --solver exact --steps $STEPS > $OUT/plant.out 2>&1 &
   PP=\$!

@@ -37,6 +37,11 @@ done
 RT=$BUILD/rt_app/app/svoc-rt
 PLANT=$BUILD/plant_hil/app/svoc-plant
 [[ -x $RT && -x $PLANT ]] || { echo "build first: cmake --build $BUILD (missing $RT / $PLANT)" >&2; exit 2; }
+# Command authentication (docs/HIL.md "Security"): a throw-away key for this run.
+KEYDIR=$(mktemp -d)
+trap 'rm -rf "$KEYDIR"' EXIT
+$BUILD/rt_app/app/svoc-fault keygen "$KEYDIR/ops.key" > /dev/null || { echo "build svoc-fault first" >&2; exit 2; }
+export SVOC_KEY_FILE=$KEYDIR/ops.key
 
 placement_args() {  # -> RT_ARGS, PLANT_ARGS
   case "$1" in

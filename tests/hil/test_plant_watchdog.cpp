@@ -37,6 +37,7 @@ TEST(PlantWatchdog, GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne) {
   po.solver = plant::PlantSolverKind::kExact;
   po.steps = 1500;
   po.quiet = true;
+  po.auth.require_auth = false;  // no grid events in this test (authentication: test_hil_lcm, test_auth)
   std::atomic<bool> stop{false};
   plant_app::PlantSummary ps;
 
