@@ -108,8 +108,7 @@ int Main(int argc, char** argv) {
   try {
     const plant_app::PlantSummary s = plant_app::RunPlantNode(sc, pc.params, o, &g_stop);
     std::printf("svoc-plant: summary steps=%llu wall_s=%.3f steps_per_s=%.0f retransmits=%llu stale_commands=%llu "
-                "grid_events=%llu rejected=%llu auth_rejected=%llu cmd_timeouts=%llu solver=%s degraded=%s%s%s
-",
+                "grid_events=%llu rejected=%llu auth_rejected=%llu cmd_timeouts=%llu solver=%s degraded=%s%s%s\n",
                 (unsigned long long)s.steps, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0,
                 (unsigned long long)s.retransmits, (unsigned long long)s.stale_commands,
                 (unsigned long long)s.grid_events_applied, (unsigned long long)s.grid_events_rejected,

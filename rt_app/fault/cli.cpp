@@ -179,6 +179,11 @@ class Runner {
     } else {
       table_ = ReadSvocToml(o_.config);
       nominal_ = table_->nominal;
+      for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] control_url", table_->control_url},
+                                     {"[hil] ops_url", table_->ops_url}}) {
+        const std::string w = security::LanWarning("svoc-fault", key, url);
+        if (!w.empty()) err_ << w << "\n";
+      }
       timeout_s_ = ParseDurationS("--timeout", o_.timeout, nominal_.hz);
       if (timeout_s_ <= 0) throw InputError("argument --timeout: must be > 0");
     }

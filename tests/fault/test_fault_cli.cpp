@@ -381,6 +381,20 @@ TEST(fault_cli, KeygenAndMissingKeyRefusesToSend) {
   EXPECT_TRUE(Has(r.err, "0640")) << r.err;
 }
 
+// ttl > 0 leaves the host: refused unless [hil] allow_lan = true, and then a warning.
+TEST(fault_cli, LanUrlNeedsAllowLanAndWarns) {
+  const std::string head = "[controller]\ns_rated_va = 1000.0\n[plant]\ngrid_v_rms = 50.0\ngrid_hz = 50.0\nts_s = 50e-6\n[hil]\n"
+                           "control_url = \"udpm://239.255.76.99:7997?ttl=1\"\nops_url = \"udpm://239.255.76.99:7998?ttl=0\"\n";
+  CliResult r = Cli({"--config", test::TempFile("lan.toml", head), "--dry-run", "sag", "a", "0.1pu"});
+  EXPECT_EQ(r.rc, kExitInput);
+  EXPECT_TRUE(Has(r.err, "control_url")) << r.err;
+  EXPECT_TRUE(Has(r.err, "allow_lan = true")) << r.err;
+  r = Cli({"--config", test::TempFile("lan_ok.toml", head + "allow_lan = true\n"), "--dry-run", "sag", "a", "0.1pu"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.err, "WARNING")) << r.err;
+  EXPECT_TRUE(Has(r.err, "ttl=1")) << r.err;
+}
+
 TEST(fault_cli, VirtualDryRunPrintsTheMessages) {
   const CliResult r = Cli({"--dry-run", "sag", "bc", "0.1pu", "--for", "1s", "--at", "+500ms"});
   EXPECT_EQ(r.rc, kExitOk) << r.err;

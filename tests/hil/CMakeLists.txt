@@ -75,3 +75,9 @@ add_test(NAME PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWithAFresh
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_plant_watchdog>)
 set_tests_properties(PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne
                      PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
+
+# Command authentication at start-up (docs/HIL.md "Security"): no key / an unprotected or short key /
+# ttl > 0 without [hil] allow_lan: svoc-rt and svoc-plant refuse to start (exit 2, message names the fix).
+add_test(NAME Security.ProcessesRefuseToStartWithoutAUsableKeyOrOnALanUrl
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/auth_startup_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Security.ProcessesRefuseToStartWithoutAUsableKeyOrOnALanUrl PROPERTIES LABELS unit TIMEOUT 120)
