@@ -3,14 +3,17 @@
 find_program(LCM_LOGGER lcm-logger REQUIRED)
 add_executable(test_hil_lcm test_hil_lcm.cpp)
 target_link_libraries(test_hil_lcm PRIVATE svoc_sim svoc_controller_config svoc_plant_config svoc_lcm_types
-                      GTest::gtest GTest::gtest_main)
+                      svoc_security GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_hil_lcm PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_LCM_LOGGER="${LCM_LOGGER}")
-add_dependencies(test_hil_lcm svoc-rt svoc-plant)
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_LCM_LOGGER="${LCM_LOGGER}"
+  SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
+add_dependencies(test_hil_lcm svoc-rt svoc-plant svoc-fault)
+# python_log_test.sh makes its key with svoc-fault keygen.
 svoc_target_options(test_hil_lcm)
 # The network namespace is the launcher: one ctest per gtest case, each in its own namespace.
 foreach(case LockStepRunOfAPaperScenarioEqualsTheInProcessSimulatorBitForBit
-             RuntimeSetpointsAreValidatedAndGridEventsAcknowledged)
+             RuntimeSetpointsAreValidatedAndGridEventsAcknowledged
+             ForgedReplayedAndTamperedCommandsAreRejectedCountedAndChangeNothing)
   add_test(NAME HilLcm.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_lcm> --gtest_filter=HilLcm.${case})
   set_tests_properties(HilLcm.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
@@ -44,7 +47,7 @@ target_compile_definitions(test_rt_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_S
 
 # Process-level faults over real LCM (netns): the plant killed mid-run, restarted, operator reset.
 add_executable(test_hil_faults test_hil_faults.cpp)
-target_link_libraries(test_hil_faults PRIVATE svoc_lcm_types GTest::gtest GTest::gtest_main)
+target_link_libraries(test_hil_faults PRIVATE svoc_lcm_types svoc_security GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_hil_faults PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>"
   SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
 add_dependencies(test_hil_faults svoc-rt svoc-plant svoc-fault)
@@ -72,3 +75,9 @@ add_test(NAME PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWithAFresh
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_plant_watchdog>)
 set_tests_properties(PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne
                      PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
+
+# Command authentication at start-up (docs/HIL.md "Security"): no key / an unprotected or short key /
+# ttl > 0 without [hil] allow_lan: svoc-rt and svoc-plant refuse to start (exit 2, message names the fix).
+add_test(NAME Security.ProcessesRefuseToStartWithoutAUsableKeyOrOnALanUrl
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/auth_startup_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Security.ProcessesRefuseToStartWithoutAUsableKeyOrOnALanUrl PROPERTIES LABELS unit TIMEOUT 120)
