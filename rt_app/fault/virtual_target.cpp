@@ -23,6 +23,7 @@
 #include <svoc_lcm/setpoint_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
+#include "control/protection.hpp"
 #include "fault/errors.hpp"
 #include "fault/target.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
@@ -337,20 +338,8 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
 }
 
 namespace {
-const char* TripName(int c) {
-  switch (c) {
-    case 0: return "none";
-    case 1: return "overcurrent";
-    case 2: return "dc-link undervoltage";
-    case 3: return "dc-link overvoltage";
-    case 4: return "PCC overvoltage";
-    case 5: return "loss of synchronism";
-    case 6: return "stale measurements";
-    case 7: return "measurement timeout";
-    case 8: return "RT overrun";
-    case 9: return "board";
-    default: return "unknown";
-  }
+const char* TripName(int c) {  // status_t.trip_cause / reset_ack_t.cleared_cause
+  return c >= 0 && c <= static_cast<int>(control::TripCause::kBoardTrip) ? control::TripCauseName(static_cast<control::TripCause>(c)) : "unknown";
 }
 }  // namespace
 
