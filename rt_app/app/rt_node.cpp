@@ -529,6 +529,14 @@ int RtNode::Run() {
     bool link_lost = false, streaming = false;
     std::int64_t last_meas_ns = 0;
     control::TripCause published_cause = control::TripCause::kNone;
+    auto set_inputs = [&](const io::Measurement& m) noexcept {
+      in.sample = m.sample;
+      in.t_s = m.t_s;
+      in.v_pcc_v = m.v_pcc_v;
+      in.i_inv_a = m.i_inv_a;
+      in.v_grid_v = m.v_grid_v;
+      in.v_dc_v = m.v_dc_v;
+    };
     auto publish_trip = [&]() noexcept {
       const control::Telemetry& t = ctrl.telemetry();
       im.ctrl_mode.store(static_cast<std::int8_t>(t.mode), std::memory_order_relaxed);
@@ -632,12 +640,7 @@ int RtNode::Run() {
         // holds its last outputs and counts it towards the stale-measurement trip (max_bad_samples
         // in a row: latched, gates off).
         Inc(im.duplicates);
-        in.sample = m.sample;
-        in.t_s = m.t_s;
-        in.v_pcc_v = m.v_pcc_v;
-        in.i_inv_a = m.i_inv_a;
-        in.v_grid_v = m.v_grid_v;
-        in.v_dc_v = m.v_dc_v;
+        set_inputs(m);
         ctrl.Step(in, &out);
         if (ctx.safe_state) out = control::ControllerOutputs{};
         io::Command c = im.last_cmd;
@@ -661,12 +664,7 @@ int RtNode::Run() {
         Inc(a.chk.ok() ? im.sp_accepted : im.sp_rejected);
         im.ack_q.TryPush(a);
       }
-      in.sample = m.sample;
-      in.t_s = m.t_s;
-      in.v_pcc_v = m.v_pcc_v;
-      in.i_inv_a = m.i_inv_a;
-      in.v_grid_v = m.v_grid_v;
-      in.v_dc_v = m.v_dc_v;
+      set_inputs(m);
       ctrl.Step(in, &out);
       if (ctx.safe_state) {  // the overrun policy tripped: latch it in the controller too
         out = control::ControllerOutputs{};
