@@ -76,11 +76,7 @@ struct Handlers {
         ack.error = security::AckError(r);
         sum->auth = verifier->counts();
         lcm->publish(ch::kGridEventAck, &ack);
-        char line[256];
-        std::snprintf(line, sizeof line, "svoc-plant: %s on %s REJECTED: %s (auth_counter %lld, seq %lld); nothing applied",
-                      decoded ? "grid event" : "message", channel.c_str(), security::ReasonName(r),
-                      static_cast<long long>(security::Verifier::CounterOf(data, size)), static_cast<long long>(ack.seq));
-        auth_log.Print(line);
+        auth_log.Print(security::DescribeRejection("svoc-plant", "grid event", decoded, channel, r, data, size, ack.seq, "nothing applied"));
         return;
       }
       sum->auth = verifier->counts();

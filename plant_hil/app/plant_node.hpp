@@ -11,6 +11,8 @@
 // Single-threaded; NOT real-time safe as a whole (LCM publishes allocate); the plant step is.
 #pragma once
 
+#include "io_drivers/board/board_protocol.hpp"
+
 #include <atomic>
 #include <cstdint>
 #include <string>
@@ -31,7 +33,7 @@ struct PlantNodeOptions {
   std::int64_t retransmit_ms = 100;
   double give_up_s = 10.0;
   double preroll_s = 0.3;
-  int cmd_miss_limit = 3;               // wall clock: gates off after this many samples without a command
+  int cmd_miss_limit = board::kCmdMissLimit;  // wall clock: gates off after this many samples without a command
                                         // (the board's N_miss, docs/BOARD_PROTOCOL.md)
   int fifo_priority = 0;
   std::vector<int> cpus;

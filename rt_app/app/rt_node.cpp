@@ -165,11 +165,7 @@ struct RtNode::Impl {
       if (r != security::Reason::kOk) {
         ack.error = security::AckError(r);
         ops->publish(ch::kResetAck, &ack);
-        char line[256];
-        std::snprintf(line, sizeof line, "svoc-rt: %s on %s REJECTED: %s (auth_counter %lld, seq %lld); nothing cleared",
-                      decoded ? "reset" : "message", channel.c_str(), security::ReasonName(r),
-                      static_cast<long long>(security::Verifier::CounterOf(data, size)), static_cast<long long>(ack.seq));
-        auth_log.Print(line);
+        auth_log.Print(security::DescribeRejection("svoc-rt", "reset", decoded, channel, r, data, size, ack.seq, "nothing cleared"));
         return;
       }
     }
@@ -201,12 +197,7 @@ struct RtNode::Impl {
         ack.error = security::AckError(r);
         ack.phase = -1;
         ops->publish(ch::kSetpointAck, &ack);
-        char line[256];
-        std::snprintf(line, sizeof line, "svoc-rt: %s on %s REJECTED: %s (auth_counter %lld, seq %lld); nothing applied",
-                      decoded ? "setpoint" : "message", channel.c_str(), security::ReasonName(r),
-                      static_cast<long long>(security::Verifier::CounterOf(data, size)),
-                      static_cast<long long>(ack.seq));
-        auth_log.Print(line);
+        auth_log.Print(security::DescribeRejection("svoc-rt", "setpoint", decoded, channel, r, data, size, ack.seq, "nothing applied"));
         return;
       }
     }

@@ -303,4 +303,13 @@ bool RateLimitedLog::Print(const std::string& line) {
   return true;
 }
 
+std::string DescribeRejection(const char* who, const char* what, bool decoded, const std::string& channel, Reason r,
+                              const std::uint8_t* data, std::size_t len, std::int64_t seq, const char* consequence) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%s: %s on %s REJECTED: %s (auth_counter %lld, seq %lld); %s", who,
+                decoded ? what : "message", channel.c_str(), ReasonName(r),
+                static_cast<long long>(Verifier::CounterOf(data, len)), static_cast<long long>(seq), consequence);
+  return line;
+}
+
 }  // namespace svoc::security

@@ -129,6 +129,12 @@ class Verifier {
 
 // At most `burst` lines per `interval_s` on stderr; the rest are counted and the next printed line
 // says how many were suppressed (a flood of forged commands cannot fill the log).
+// The one stderr line for a rejected command, e.g. "svoc-rt: setpoint on SVOC_SETPOINT REJECTED: bad mac
+// (auth_counter 1765..., seq 3); nothing applied". `what` names the message if it decoded, else
+// "message".
+std::string DescribeRejection(const char* who, const char* what, bool decoded, const std::string& channel, Reason r,
+                              const std::uint8_t* data, std::size_t len, std::int64_t seq, const char* consequence);
+
 class RateLimitedLog {
  public:
   explicit RateLimitedLog(int burst = 5, double interval_s = 10.0) : burst_(burst), interval_ns_(static_cast<std::int64_t>(interval_s * 1e9)) {}

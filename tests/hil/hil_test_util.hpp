@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -44,6 +45,14 @@ inline int Wait(const Child& c) {
   int st = 0;
   if (waitpid(c.pid, &st, 0) < 0) return -1;
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+// A fresh folder for one test's files: <tmp>/svoc_hil_<name>_<pid>.
+inline std::string TmpDir(const std::string& name) {
+  const std::string d = std::filesystem::temp_directory_path().string() + "/svoc_hil_" + name + "_" +
+                        std::to_string(getpid());
+  std::filesystem::create_directories(d);
+  return d;
 }
 
 inline std::string Slurp(const std::string& path) {

@@ -34,10 +34,11 @@ namespace {
 const std::string kOps = "udpm://239.255.76.67:7668?ttl=0";
 using Clock = std::chrono::steady_clock;
 
-std::string TmpDir(const std::string& tag) {
-  const std::string d = "/tmp/svoc_hil_faults_" + tag + "_" + std::to_string(getpid());
-  std::filesystem::create_directories(d);
-  UseTestKey(d);  // $SVOC_KEY_FILE: svoc-rt / svoc-plant verify, svoc-fault signs (docs/HIL.md "Security")
+// The test's folder, with its own key as $SVOC_KEY_FILE: svoc-rt / svoc-plant verify, svoc-fault
+// signs (docs/HIL.md "Security").
+std::string KeyedTmpDir(const std::string& tag) {
+  const std::string d = TmpDir("faults_" + tag);
+  UseTestKey(d);
   return d;
 }
 
@@ -66,7 +67,7 @@ int FaultReset(const std::string& dir, std::string* out) {
 }
 
 TEST(HilFaults, PlantKilledMidRunTripsTheControllerAndAResetResumesOnTheRestartedPlant) {
-  const std::string dir = TmpDir("kill");
+  const std::string dir = KeyedTmpDir("kill");
   const std::string scen = dir + "/steady.toml";
   {
     std::ofstream f(scen);
@@ -184,7 +185,7 @@ void RunWithLog(const std::string& dir, const std::string& log_path, std::string
 }
 
 TEST(HilFaults, AFullLogDiskLosesOnlyTheLogCountedAndReported) {
-  const std::string dir = TmpDir("full");
+  const std::string dir = KeyedTmpDir("full");
   std::string out;
   RunWithLog(dir, "/dev/full", &out);
   EXPECT_EQ(SummaryField(out, "log_written"), 0) << out;
@@ -196,7 +197,7 @@ TEST(HilFaults, AFullLogDiskLosesOnlyTheLogCountedAndReported) {
 }
 
 TEST(HilFaults, ASlowLogDiskLosesOnlyTheLogCountedAndReported) {
-  const std::string dir = TmpDir("slow");
+  const std::string dir = KeyedTmpDir("slow");
   const std::string fifo = dir + "/log.fifo";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   std::atomic<long long> read_bytes{0};

@@ -55,13 +55,6 @@ Params Load() {
   return p;
 }
 
-std::string TmpDir(const std::string& name) {
-  const std::string d = std::filesystem::temp_directory_path().string() + "/svoc_hil_" + name + "_" +
-                        std::to_string(getpid());
-  std::filesystem::create_directories(d);
-  return d;
-}
-
 struct HilRun {
   int rc_plant = -1, rc_rt = -1;
   std::string plant_out, rt_out;
