@@ -61,12 +61,14 @@ TEST(PlantWatchdog, GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne) {
   } rx;
   rx.bus = &bus;
   bus.subscribe("SVOC_MEAS", &Rx::OnMeas, &rx);
-  std::thread plant([&] { ps = plant_app::RunPlantNode(sc, pc.params, po, &stop); });
+  std::atomic<bool> done{false};
+  std::thread plant([&] {
+    ps = plant_app::RunPlantNode(sc, pc.params, po, &stop);
+    done = true;
+  });
+  // Until the plant has run its 1500 steps (stopping it earlier would be a failed run).
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!ps.ok && ps.error.empty() && std::chrono::steady_clock::now() < end) {
-    bus.handleTimeout(10);
-    if (!rx.status.empty() && rx.status.back().first >= 1499) break;
-  }
+  while (!done && std::chrono::steady_clock::now() < end) bus.handleTimeout(10);
   stop = true;
   plant.join();
   ASSERT_TRUE(ps.error.empty() || ps.ok) << ps.error;
@@ -77,7 +79,7 @@ TEST(PlantWatchdog, GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne) {
     const bool to = st & board::status::kTripCmdTimeout;
     if (!to) continue;
     if (first_timeout < 0 && k >= 500) first_timeout = k;
-    last_timeout = k;
+    if (first_timeout >= 0 && (last_timeout < 0 || k == last_timeout + 1)) last_timeout = k;  // the silence's run
     if (k < 500 || k > 1002) ++timeouts_outside;  // outside the silence (a late answer on this host)
   }
   // 503 exactly when the answers to 497..499 were in time; an answer that came a period late on a
@@ -85,7 +87,7 @@ TEST(PlantWatchdog, GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne) {
   EXPECT_GE(first_timeout, 501);
   EXPECT_LE(first_timeout, 503);
   EXPECT_GE(last_timeout, 999);
-  EXPECT_LE(last_timeout, 1003);  // back on with the first fresh command (answers 1000, or a late one)
+  EXPECT_LE(last_timeout, 1003);  // the run ends with the first fresh command (answers 1000, or a late one)
   EXPECT_LE(timeouts_outside, 5) << "late answers of the test process outside the silence";
   EXPECT_GE(ps.cmd_timeouts, 1u);
   EXPECT_GE(ps.cmd_timeout_samples, 495u);
