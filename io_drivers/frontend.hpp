@@ -41,6 +41,7 @@ struct FrontEndStats {
   std::uint64_t tx_dropped = 0;       // could not be sent (queue full, ENOBUFS)
   std::uint64_t decode_errors = 0;    // malformed / bad CRC / wrong length
   std::uint64_t counter_gaps = 0;     // sample counter jumped or went backwards
+  std::uint64_t fragments_dropped = 0;  // LCM: fragments of a message > 1 datagram, dropped unread
 };
 
 class FrontEnd {

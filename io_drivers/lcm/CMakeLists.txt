@@ -1,5 +1,10 @@
-# LCM front end (svoc-rt <-> svoc-plant over LCM udpm) - issue 4.
-add_library(svoc_io_lcm STATIC lcm_frontend.cpp)
+# LCM URLs: the one strict parser every tool uses (no dependencies; the config loaders link it too).
+add_library(svoc_lcm_url STATIC lcm_url.cpp)
+target_include_directories(svoc_lcm_url PUBLIC ${PROJECT_SOURCE_DIR})
+svoc_target_options(svoc_lcm_url)
+
+# LCM front end (svoc-rt <-> svoc-plant over LCM udpm) and the bounded udpm receive path.
+add_library(svoc_io_lcm STATIC lcm_frontend.cpp udpm_receiver.cpp)
 target_include_directories(svoc_io_lcm PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(svoc_io_lcm PUBLIC svoc_lcm_types svoc_runtime)
+target_link_libraries(svoc_io_lcm PUBLIC svoc_lcm_types svoc_runtime svoc_lcm_url)
 svoc_target_options(svoc_io_lcm)

@@ -10,6 +10,8 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "io_drivers/lcm/lcm_codec.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
+#include "io_drivers/lcm/udpm_receiver.hpp"
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/process_setup.hpp"
 
@@ -29,10 +31,22 @@ LcmFrontEnd::LcmFrontEnd(LcmFrontEndOptions o) : opt_(std::move(o)) {}
 LcmFrontEnd::~LcmFrontEnd() { Close(); }
 
 bool LcmFrontEnd::Open(std::string* error) {
-  lcm_ = std::make_unique<lcm::LCM>(opt_.url);
+  LcmUrl url;
+  std::string why;
+  if (!ParseLcmUrl(opt_.url, &url, &why) || !url.network()) {
+    if (error) *error = "LCM: \"" + opt_.url + "\": " + (why.empty() ? "the control bus must be a udpm:// bus" : why);
+    return false;
+  }
+  lcm_ = std::make_unique<lcm::LCM>(url.text);
   if (!lcm_->good()) {
-    if (error) *error = "LCM: cannot open " + opt_.url + " (no multicast route? run under scripts/netns.sh)";
+    if (error) *error = "LCM: cannot open " + url.text + " (no multicast route? run under scripts/netns.sh)";
     lcm_.reset();
+    return false;
+  }
+  receiver_ = std::make_unique<UdpmReceiver>(url);
+  if (!receiver_->Open(error)) {
+    lcm_.reset();
+    receiver_.reset();
     return false;
   }
   rx_efd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
@@ -42,7 +56,8 @@ bool LcmFrontEnd::Open(std::string* error) {
     Close();
     return false;
   }
-  lcm_->subscribe(opt_.measurement_channel, &LcmFrontEnd::OnMeasurement, this);
+  receiver_->Subscribe(opt_.measurement_channel,
+                       [this](const std::uint8_t* d, std::size_t n, std::string_view) { OnMeasurement(d, n); });
   stop_ = false;
   io_ = std::thread([this] { IoLoop(); });
   return true;
@@ -55,6 +70,7 @@ void LcmFrontEnd::Close() {
     io_.join();
   }
   lcm_.reset();
+  receiver_.reset();
   if (rx_efd_ >= 0) ::close(rx_efd_);
   if (tx_efd_ >= 0) ::close(tx_efd_);
   rx_efd_ = tx_efd_ = -1;
@@ -66,7 +82,7 @@ void LcmFrontEnd::IoLoop() {
   so.fifo_priority = opt_.io_fifo_priority;
   so.cpus = opt_.io_cpus;
   io_degraded_ = rt::SetupThread(so, "svoc-rt lcm i/o thread").degraded;
-  pollfd fds[2] = {{lcm_->getFileno(), POLLIN, 0}, {tx_efd_, POLLIN, 0}};
+  pollfd fds[2] = {{receiver_->fd(), POLLIN, 0}, {tx_efd_, POLLIN, 0}};
   while (!stop_.load()) {
     const int n = ::poll(fds, 2, 100);
     if (n < 0 && errno != EINTR) break;
@@ -75,7 +91,7 @@ void LcmFrontEnd::IoLoop() {
       Drain(tx_efd_);
       PublishQueued();
     }
-    if (fds[0].revents & POLLIN) lcm_->handle();
+    if (fds[0].revents & POLLIN) receiver_->Poll();
   }
   PublishQueued();  // whatever the RT thread queued last
 }
@@ -94,11 +110,11 @@ void LcmFrontEnd::PublishQueued() {
   }
 }
 
-void LcmFrontEnd::OnMeasurement(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+void LcmFrontEnd::OnMeasurement(const std::uint8_t* data, std::size_t size) {
   const std::int64_t now = rt::MonotonicNs();
   svoc_lcm::measurement_t msg{};
   Measurement m;
-  if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0 || !FromLcm(msg, &m)) {
+  if (msg.decode(data, 0, static_cast<int>(size)) < 0 || !FromLcm(msg, &m)) {
     decode_errors_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
@@ -146,6 +162,11 @@ const FrontEndStats& LcmFrontEnd::stats() const noexcept {
   snapshot_.tx_dropped = tx_q_.dropped() + publish_errors_.load(std::memory_order_relaxed);
   snapshot_.decode_errors = decode_errors_.load(std::memory_order_relaxed);
   snapshot_.counter_gaps = counter_gaps_.load(std::memory_order_relaxed);
+  if (receiver_) {
+    const UdpmReceiverStats r = receiver_->stats();
+    snapshot_.fragments_dropped = r.fragments_dropped;
+    snapshot_.decode_errors += r.malformed;
+  }
   return snapshot_;
 }
 

@@ -1,10 +1,12 @@
 // The LCM front end: svoc-rt <-> the virtual plant (svoc-plant) over LCM udpm, the first backend of
 // io_drivers/frontend.hpp.
 //
-// Threads: Open() starts one non-RT I/O thread that owns the lcm_t. It receives measurement_t on
-// SVOC_MEAS, decodes it, stamps the receive time (CLOCK_MONOTONIC) and pushes it into a bounded
+// Threads: Open() starts one non-RT I/O thread. It receives measurement_t on SVOC_MEAS through the
+// bounded receive path (udpm_receiver.hpp: never LCM's, which allocates whatever a forged fragment
+// header claims), decodes it, stamps the receive time (CLOCK_MONOTONIC) and pushes it into a bounded
 // SPSC queue, then signals an eventfd; it drains the command queue, encodes and publishes command_t
-// on SVOC_CMD whenever the RT thread signals (eventfd) that a command is queued.
+// on SVOC_CMD (lcm_t, publish only) whenever the RT thread signals (eventfd) that a command is queued.
+// The URL is parsed once (lcm_url.hpp); a malformed one fails Open().
 // The RT thread only touches the queues and the eventfds: it never calls LCM, never allocates.
 //
 // Read() returns the newest queued measurement; older queued ones are dropped and counted
@@ -26,10 +28,11 @@
 
 namespace lcm {
 class LCM;
-class ReceiveBuffer;
 }  // namespace lcm
 
 namespace svoc::io {
+
+class UdpmReceiver;
 
 struct LcmFrontEndOptions {
   std::string url = lcm_channels::kDefaultControlUrl;
@@ -58,11 +61,12 @@ class LcmFrontEnd final : public FrontEnd {
     Command c;
   };
   void IoLoop();
-  void OnMeasurement(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void OnMeasurement(const std::uint8_t* data, std::size_t size);
   void PublishQueued();
 
   LcmFrontEndOptions opt_;
-  std::unique_ptr<lcm::LCM> lcm_;
+  std::unique_ptr<lcm::LCM> lcm_;     // publish only
+  std::unique_ptr<UdpmReceiver> receiver_;  // SVOC_MEAS
   std::thread io_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint32_t> io_degraded_{0};

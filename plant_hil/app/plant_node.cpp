@@ -3,9 +3,11 @@
 #include <poll.h>
 #include <pthread.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include <lcm/lcm-cpp.hpp>
 #include <svoc_lcm/command_t.hpp>
@@ -14,10 +16,13 @@
 #include <svoc_lcm/measurement_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
+#include "command_guard.hpp"
 #include "grid_event_msg.hpp"
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
+#include "io_drivers/lcm/udpm_receiver.hpp"
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth.hpp"
@@ -26,263 +31,385 @@
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
 
+std::string PlantSummary::DescribeStop() const {
+  switch (stop) {
+    case app::StopCause::kEnd: return "the scenario's end (" + std::to_string(steps) + " samples)";
+    case app::StopCause::kSignal: return "signal " + app::SignalName(stop_signal);
+    case app::StopCause::kPeer:
+    case app::StopCause::kPeerSilent:
+    case app::StopCause::kFailed: return error;
+    case app::StopCause::kNone: break;
+  }
+  return "unknown";
+}
+
 namespace {
 
-// Receives commands and grid events (LCM thread = the plant's only thread).
-struct Handlers {
-  lcm::LCM* lcm = nullptr;
-  std::uint64_t waiting_for = 0;  // the sample whose command we wait for
-  bool have_cmd = false;          // lock-step: a command for waiting_for arrived
-  io::Command cmd{};              // newest command (wall clock: any sample)
-  bool any_cmd = false;
-  double ts_s = 50e-6;
-  sim::Scenario* lcm_events = nullptr;
-  std::uint64_t next_free_sample = 0;  // LCM events apply at >= this sample
-  PlantSummary* sum = nullptr;
-  bool quiet = false;
-  security::Verifier* verifier = nullptr;  // null: require_auth = false
-  security::RateLimitedLog auth_log;
-
-  void OnCommand(const lcm::ReceiveBuffer* rb, const std::string&) {
-    svoc_lcm::command_t m{};
-    io::Command c;
-    if (m.decode(rb->data, 0, rb->data_size) < 0 || !io::FromLcm(m, &c)) {
-      ++sum->decode_errors;
-      return;
-    }
-    cmd = c;
-    any_cmd = true;
-    if (c.sample == waiting_for) {
-      have_cmd = true;
-    } else {
-      ++sum->stale_commands;  // answer to an older (retransmitted) measurement
-    }
+// The plant as an LCM process: the buses, the handlers, the status, one run.
+class PlantNode {
+ public:
+  PlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o)
+      : o_(o), plant_(sc, pp, o.solver, o.preroll_s), lcm_player_(lcm_sc_), guard_(board::kTripCurrentA) {
+    ts_ = plant_.ts_s();
+    n_ = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts_));
   }
 
-  void OnGridEvent(const lcm::ReceiveBuffer* rb, const std::string& channel) {
-    svoc_lcm::grid_event_t e{};
-    svoc_lcm::grid_event_ack_t ack{};
-    ack.utime = io::UtimeNow();
-    const bool decoded = e.decode(rb->data, 0, rb->data_size) >= 0;
-    // Authenticate the raw bytes before anything of the message is used.
-    if (verifier) {
-      const auto* data = static_cast<const std::uint8_t*>(rb->data);
-      const auto size = static_cast<std::size_t>(rb->data_size);
-      const security::Reason r = verifier->Check(channel, data, size, security::UtimeNow());
-      if (r != security::Reason::kOk) {
-        ack.seq = decoded ? e.seq : -1;
-        ack.accepted = false;
-        ack.sample = -1;
-        ack.error = security::AckError(r);
-        sum->auth = verifier->counts();
-        lcm->publish(ch::kGridEventAck, &ack);
-        auth_log.Print(security::DescribeRejection("svoc-plant", "grid event", decoded, channel, r, data, size, ack.seq, "nothing applied"));
-        return;
-      }
-      sum->auth = verifier->counts();
-    }
-    if (!decoded) {
-      ++sum->decode_errors;
-      return;
-    }
-    ack.seq = e.seq;
-    const GridEventCheck chk = ApplyGridEvent(e, ts_s, next_free_sample, lcm_events, sum, &ack);
-    if (!quiet) {
-      if (chk.ok()) {
-        std::fprintf(stderr, "svoc-plant: grid event seq %lld accepted for sample %llu\n",
-                     static_cast<long long>(e.seq), static_cast<unsigned long long>(ack.sample));
-      } else {
-        std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq),
-                     chk.Describe().c_str());
-      }
-    }
-    lcm->publish(ch::kGridEventAck, &ack);
-  }
+  // The buses and the key; false with sum_.error if something is missing.
+  bool Open();
+  void Run(const std::atomic<bool>* stop, const std::atomic<int>* signal);
+  PlantSummary& summary() { return sum_; }
+
+ private:
+  void OnCommand(const std::uint8_t* data, std::size_t size);
+  void OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel);
+  void OnRtStatus(const std::uint8_t* data, std::size_t size, std::string_view channel);
+  // Waits up to timeout_ms for anything on either bus, then handles it.
+  void Pump(int timeout_ms);
+  void PublishMeasurement();
+  void PublishStatus(std::int8_t state);
+  plant::PlantInputs Inputs(const io::Command& c, bool gates);
+  // Ends the run: why, the last status (3 times: udp), the wall time.
+  void End(app::StopCause cause, const std::string& why);
+  void RunLockStep(const std::atomic<bool>* stop);
+  void RunWallClock(const std::atomic<bool>* stop);
+
+  PlantNodeOptions o_;
+  sim::ScenarioPlant plant_;
+  sim::Scenario lcm_sc_;  // grid events received over LCM
+  sim::GridEventPlayer lcm_player_;
+  CommandGuard guard_;
+  double ts_ = 50e-6;
+  std::uint64_t n_ = 0;
+  std::unique_ptr<lcm::LCM> bus_, ops_;  // publish only
+  std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
+  std::unique_ptr<security::Verifier> verifier_;  // null: require_auth = false
+  std::unique_ptr<security::Signer> signer_;
+  security::RateLimitedLog auth_log_;
+  PlantSummary sum_;
+  std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
+  // Lock-step: the sample whose command we wait for, and whether it came.
+  std::uint64_t waiting_for_ = 0;
+  bool have_cmd_ = false;
+  io::Command cmd_{};  // newest accepted command (wall clock: any sample)
+  bool any_cmd_ = false;
+  std::uint64_t next_free_sample_ = 0;  // LCM events apply at >= this sample
+  std::int64_t meas_seq_ = 0, status_seq_ = 0;
+  io::Measurement meas_;
+  // svoc-rt announced the end of its run (signed status), at its last answered sample.
+  bool peer_ended_ = false;
+  std::int64_t peer_sample_ = -1;
+  std::string peer_why_;
+  const std::atomic<int>* signal_ = nullptr;
 };
 
-}  // namespace
-
-PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o,
-                          const std::atomic<bool>* stop) {
-  PlantSummary sum;
-  rt::RtSetupOptions so;
-  so.lock_memory = o.fifo_priority > 0;
-  so.fifo_priority = o.fifo_priority;
-  so.cpus = o.cpus;
-  sum.degraded = rt::SetupProcess(so, "svoc-plant").degraded | rt::SetupThread(so, "svoc-plant").degraded;
-
-  sim::ScenarioPlant plant(sc, pp, o.solver, o.preroll_s);
-  sim::Scenario lcm_sc;  // grid events received over LCM
-  sim::GridEventPlayer lcm_player(lcm_sc);
-  const double ts = plant.ts_s();
-  const std::uint64_t n = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts));
-
-  lcm::LCM bus(o.control_url);
-  if (!bus.good()) {
-    sum.error = "LCM: cannot open " + o.control_url + " (no multicast route? run under scripts/netns.sh)";
-    return sum;
+bool PlantNode::Open() {
+  io::LcmUrl control, ops;
+  std::string why;
+  if (!io::ParseLcmUrl(o_.control_url, &control, &why) || !control.network()) {
+    sum_.error = "control bus \"" + o_.control_url + "\": " + (why.empty() ? "must be a udpm:// bus" : why);
+    return false;
   }
-  std::unique_ptr<lcm::LCM> ops;
-  if (!o.ops_url.empty()) {
-    ops = std::make_unique<lcm::LCM>(o.ops_url);
-    if (!ops->good()) {
-      sum.error = "LCM: cannot open the ops bus " + o.ops_url;
-      return sum;
+  bus_ = std::make_unique<lcm::LCM>(control.text);
+  bus_rx_ = std::make_unique<io::UdpmReceiver>(control);
+  if (!bus_->good() || !bus_rx_->Open(&why)) {
+    sum_.error = "LCM: cannot open " + control.text + " (no multicast route? run under scripts/netns.sh) " + why;
+    return false;
+  }
+  if (!o_.ops_url.empty()) {
+    if (!io::ParseLcmUrl(o_.ops_url, &ops, &why)) {
+      sum_.error = "ops bus \"" + o_.ops_url + "\": " + why;
+      return false;
+    }
+    ops_ = std::make_unique<lcm::LCM>(ops.text);
+    if (!ops_->good()) {
+      sum_.error = "LCM: cannot open the ops bus " + ops.text;
+      return false;
+    }
+    if (ops.network()) {
+      ops_rx_ = std::make_unique<io::UdpmReceiver>(ops);
+      if (!ops_rx_->Open(&why)) {
+        sum_.error = why;
+        return false;
+      }
     }
   }
-  std::unique_ptr<security::Verifier> verifier;
-  if (o.auth.key) {
-    verifier = std::make_unique<security::Verifier>(o.auth.key, o.auth.replay_window_s);
-  } else if (o.auth.require_auth && security::IsNetworkUrl(o.control_url)) {
-    sum.error = "[security] require_auth = true but no key is loaded (key file " + o.auth.key_file +
-                "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
-    return sum;
+  if (o_.auth.key) {
+    verifier_ = std::make_unique<security::Verifier>(o_.auth.key, o_.auth.replay_window_s, security::UtimeNow());
+    signer_ = std::make_unique<security::Signer>(o_.auth.key);
+  } else if (o_.auth.require_auth) {
+    sum_.error = "[security] require_auth = true but no key is loaded (key file " + o_.auth.key_file +
+                 "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
+    return false;
   }
-  Handlers h;
-  h.verifier = verifier.get();
-  h.lcm = &bus;
-  h.ts_s = ts;
-  h.lcm_events = &lcm_sc;
-  h.sum = &sum;
-  h.quiet = o.quiet;
-  bus.subscribe(ch::kCommand, &Handlers::OnCommand, &h);
-  bus.subscribe(ch::kGridEvent, &Handlers::OnGridEvent, &h);
+  bus_rx_->Subscribe(ch::kCommand, [this](const std::uint8_t* d, std::size_t n, std::string_view) { OnCommand(d, n); });
+  bus_rx_->Subscribe(ch::kGridEvent, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnGridEvent(d, n, c); });
+  if (ops_rx_) {
+    ops_rx_->Subscribe(ch::kStatusRt, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnRtStatus(d, n, c); });
+  }
+  return true;
+}
 
-  std::int64_t meas_seq = 0, status_seq = 0;
-  svoc_lcm::measurement_t mm{};
-  io::Measurement meas;
-  auto publish_meas = [&](const plant::PlantMeasurements& pm) {
-    meas.sample = pm.sample;
-    meas.t_s = pm.t_s;
-    meas.i_inv_a = pm.i_inv_a;
-    meas.v_pcc_v = pm.v_pcc_v;
-    meas.v_grid_v = pm.v_grid_v;
-    meas.v_dc_v = pm.v_dc_v;
-    io::ToLcm(meas, meas_seq++, &mm);
-    bus.publish(ch::kMeasurement, &mm);
-  };
-  auto status = [&](std::int8_t state) {
-    if (!ops) return;
-    svoc_lcm::status_t st{};
-    st.utime = io::UtimeNow();
-    st.seq = status_seq++;
-    st.role = 2;
-    st.state = state;
-    st.degraded = static_cast<std::int32_t>(sum.degraded);
-    st.clock = o.lockstep ? 0 : 1;
-    st.sample = static_cast<std::int64_t>(plant.sample());
-    st.t_s = static_cast<double>(plant.sample()) * ts;
-    st.cycles = static_cast<std::int64_t>(sum.steps);
-    st.rx = static_cast<std::int64_t>(sum.steps);
-    st.tx = meas_seq;
-    st.duplicates = static_cast<std::int64_t>(sum.retransmits);
-    st.decode_errors = static_cast<std::int64_t>(sum.decode_errors);
-    st.grid_events_applied = static_cast<std::int64_t>(sum.grid_events_applied);
-    st.grid_events_rejected = static_cast<std::int64_t>(sum.grid_events_rejected);
-    st.auth_rejected_unauthenticated = static_cast<std::int64_t>(sum.auth.unauthenticated);
-    st.auth_rejected_bad_mac = static_cast<std::int64_t>(sum.auth.bad_mac);
-    st.auth_rejected_replayed = static_cast<std::int64_t>(sum.auth.replayed);
-    st.auth_rejected_stale = static_cast<std::int64_t>(sum.auth.stale);
-    const rt::MemoryUse mu = rt::ReadMemoryUse();
-    st.rss_kb = mu.rss_kb;
-    st.rss_peak_kb = mu.rss_peak_kb;
-    ops->publish(ch::kStatusPlant, &st);
-  };
-  auto measure = [&]() {
-    const double t = static_cast<double>(plant.sample()) * ts;
-    lcm_player.Apply(t, plant.plant().grid());
-    return plant.Measure();
-  };
-  auto stopped = [&] { return stop && stop->load(); };
-
-  const auto wall0 = std::chrono::steady_clock::now();
-  std::int64_t next_status_ns = rt::MonotonicNs();
-  status(1);
-  if (o.lockstep) {
-    const std::int64_t give_up_ns = static_cast<std::int64_t>(o.give_up_s * 1e9);
-    while (plant.sample() < n && !stopped()) {
-      const std::uint64_t k = plant.sample();
-      h.waiting_for = k;
-      h.have_cmd = false;
-      h.next_free_sample = k + 1;
-      publish_meas(measure());
-      std::int64_t waited_since = rt::MonotonicNs();
-      std::int64_t resend_at = waited_since + o.retransmit_ms * 1'000'000;
-      while (!h.have_cmd && !stopped()) {
-        const std::int64_t now = rt::MonotonicNs();
-        if (now >= resend_at) {
-          if (now - waited_since > give_up_ns) {
-            sum.error = "svoc-rt did not answer sample " + std::to_string(k) + " for " + std::to_string(o.give_up_s) + " s";
-            status(4);
-            return sum;
-          }
-          ++sum.retransmits;
-          publish_meas(measure());  // same sample again (no events are due twice)
-          resend_at = now + o.retransmit_ms * 1'000'000;
-        }
-        const int ms = static_cast<int>(std::max<std::int64_t>(1, (resend_at - now) / 1'000'000));
-        bus.handleTimeout(ms);
-      }
-      if (!h.have_cmd) break;
-      const plant::StepStatus st = plant.Step({h.cmd.v_inv_ref_v, h.cmd.gates_enabled});
-      if (st != plant::StepStatus::kOk) {
-        sum.error = "t=" + std::to_string(static_cast<double>(k) * ts) + " s: plant step failed: " + plant::ToString(st);
-        status(4);
-        return sum;
-      }
-      ++sum.steps;
-      if ((sum.steps & 255) == 0) {
-        const std::int64_t now = rt::MonotonicNs();
-        if (now >= next_status_ns) {
-          status(1);
-          next_status_ns = now + 100'000'000;
-        }
-      }
-    }
+void PlantNode::OnCommand(const std::uint8_t* data, std::size_t size) {
+  svoc_lcm::command_t m{};
+  if (m.decode(data, 0, static_cast<int>(size)) < 0) {
+    ++sum_.decode_errors;
+    return;
+  }
+  io::Command c;
+  if (!guard_.Accept(m, &c)) return;  // counted: the last good command stays in force
+  cmd_ = c;
+  any_cmd_ = true;
+  if (c.sample == waiting_for_) {
+    have_cmd_ = true;
   } else {
-    pollfd fd{bus.getFileno(), POLLIN, 0};
-    bool cmd_stale = false;
-    std::int64_t deadline = rt::MonotonicNs();
-    publish_meas(measure());
-    while (plant.sample() < n && !stopped()) {
-      deadline += o.period_ns;
-      timespec tsd{static_cast<time_t>(deadline / 1'000'000'000), static_cast<long>(deadline % 1'000'000'000)};
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &tsd, nullptr);
-      h.next_free_sample = plant.sample() + 1;
-      while (::poll(&fd, 1, 0) > 0) bus.handle();
-      // Command watchdog, as on the gate-driver board: the command answering measurement k is due
-      // before step k; after cmd_miss_limit samples without one the gates are off (not latched: the
-      // next fresh command, from a restarted svoc-rt that synchronises with its gates off, re-enables
-      // them) and measurement_t.board_status says CMD_TIMEOUT.
-      const std::uint64_t k_now = plant.sample();
-      const bool stale = !h.any_cmd || k_now >= h.cmd.sample + static_cast<std::uint64_t>(o.cmd_miss_limit);
-      if (stale && h.any_cmd) {
-        if (!cmd_stale) ++sum.cmd_timeouts;
-        ++sum.cmd_timeout_samples;
+    ++sum_.stale_commands;  // answer to an older (retransmitted) measurement
+  }
+}
+
+void PlantNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel) {
+  svoc_lcm::grid_event_t e{};
+  svoc_lcm::grid_event_ack_t ack{};
+  ack.utime = io::UtimeNow();
+  const bool decoded = e.decode(data, 0, static_cast<int>(size)) >= 0;
+  // Authenticate the raw bytes before anything of the message is used.
+  if (verifier_) {
+    const security::Reason r = verifier_->CheckAs<svoc_lcm::grid_event_t>(channel, data, size, security::UtimeNow());
+    sum_.auth = verifier_->counts();
+    if (r != security::Reason::kOk) {
+      ack.seq = decoded ? e.seq : -1;
+      ack.accepted = false;
+      ack.sample = -1;
+      ack.error = security::AckError(r);
+      bus_->publish(ch::kGridEventAck, &ack);
+      auth_log_.Print(security::DescribeRejection("svoc-plant", "grid event", decoded, std::string(channel), r, data, size,
+                                                  ack.seq, "nothing applied"));
+      return;
+    }
+  }
+  if (!decoded) {
+    ++sum_.decode_errors;
+    return;
+  }
+  ack.seq = e.seq;
+  const GridEventCheck chk = ApplyGridEvent(e, ts_, next_free_sample_, &lcm_sc_, &sum_, &ack);
+  if (!o_.quiet) {
+    if (chk.ok()) {
+      std::fprintf(stderr, "svoc-plant: grid event seq %lld accepted for sample %llu\n", static_cast<long long>(e.seq),
+                   static_cast<unsigned long long>(ack.sample));
+    } else {
+      std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq),
+                   chk.Describe().c_str());
+    }
+  }
+  bus_->publish(ch::kGridEventAck, &ack);
+}
+
+// SVOC_STATUS_RT: svoc-rt's signed announcement of the end of its run ends this one (run_end.hpp).
+void PlantNode::OnRtStatus(const std::uint8_t* data, std::size_t size, std::string_view channel) {
+  const app::PeerStatus p = app::JudgePeerStatus(verifier_.get(), channel, data, size);
+  if (verifier_) sum_.auth = verifier_->counts();
+  if (!p.Trusted()) {
+    if (!p.decoded) ++sum_.decode_errors;
+    if (p.auth != security::Reason::kOk) {
+      auth_log_.Print(security::DescribeRejection("svoc-plant", "status", p.decoded, std::string(channel), p.auth, data,
+                                                  size, p.decoded ? p.st.seq : -1, "ignored"));
+    }
+    return;
+  }
+  if (p.Ended(1) && !peer_ended_) {
+    peer_ended_ = true;
+    peer_sample_ = p.st.sample;
+    peer_why_ = p.Describe("svoc-rt");
+  }
+}
+
+void PlantNode::Pump(int timeout_ms) {
+  pollfd fds[2] = {{bus_rx_->fd(), POLLIN, 0}, {ops_rx_ ? ops_rx_->fd() : -1, POLLIN, 0}};
+  if (::poll(fds, 2, timeout_ms) <= 0) return;
+  if (fds[0].revents & POLLIN) bus_rx_->Poll();
+  if (fds[1].revents & POLLIN) ops_rx_->Poll();
+}
+
+void PlantNode::PublishMeasurement() {
+  const double t = static_cast<double>(plant_.sample()) * ts_;
+  lcm_player_.Apply(t, plant_.plant().grid());
+  const plant::PlantMeasurements pm = plant_.Measure();
+  meas_.sample = pm.sample;
+  meas_.t_s = pm.t_s;
+  meas_.i_inv_a = pm.i_inv_a;
+  meas_.v_pcc_v = pm.v_pcc_v;
+  meas_.v_grid_v = pm.v_grid_v;
+  meas_.v_dc_v = pm.v_dc_v;
+  // The board's protections on this sample's currents (a latched overcurrent trip shows here).
+  meas_.board_status = (meas_.board_status & board::status::kTripCmdTimeout) | guard_.BoardStatus(pm.i_inv_a);
+  svoc_lcm::measurement_t mm{};
+  io::ToLcm(meas_, meas_seq_++, &mm);
+  bus_->publish(ch::kMeasurement, &mm);
+}
+
+void PlantNode::PublishStatus(std::int8_t state) {
+  if (!ops_) return;
+  svoc_lcm::status_t st{};
+  st.utime = io::UtimeNow();
+  st.seq = status_seq_++;
+  st.role = 2;
+  st.state = state;
+  st.degraded = static_cast<std::int32_t>(sum_.degraded);
+  st.clock = o_.lockstep ? 0 : 1;
+  st.sample = static_cast<std::int64_t>(plant_.sample());
+  st.t_s = static_cast<double>(plant_.sample()) * ts_;
+  st.cycles = static_cast<std::int64_t>(sum_.steps);
+  st.rx = static_cast<std::int64_t>(sum_.steps);
+  st.tx = meas_seq_;
+  st.duplicates = static_cast<std::int64_t>(sum_.retransmits);
+  st.decode_errors = static_cast<std::int64_t>(sum_.decode_errors);
+  st.grid_events_applied = static_cast<std::int64_t>(sum_.grid_events_applied);
+  st.grid_events_rejected = static_cast<std::int64_t>(sum_.grid_events_rejected);
+  st.auth_rejected_unauthenticated = static_cast<std::int64_t>(sum_.auth.unauthenticated);
+  st.auth_rejected_bad_mac = static_cast<std::int64_t>(sum_.auth.bad_mac);
+  st.auth_rejected_replayed = static_cast<std::int64_t>(sum_.auth.replayed);
+  st.auth_rejected_stale = static_cast<std::int64_t>(sum_.auth.stale);
+  st.commands_rejected = static_cast<std::int64_t>(guard_.rejected());
+  st.tripped = guard_.latched();
+  st.lcm_fragments_dropped = static_cast<std::int64_t>(bus_rx_->stats().fragments_dropped +
+                                                       (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0));
+  st.stop_cause = static_cast<std::int8_t>(sum_.stop);
+  st.stop_signal = sum_.stop_signal;
+  const rt::MemoryUse mu = rt::ReadMemoryUse();
+  st.rss_kb = mu.rss_kb;
+  st.rss_peak_kb = mu.rss_peak_kb;
+  if (signer_) signer_->Sign(ch::kStatusPlant, &st);
+  ops_->publish(ch::kStatusPlant, &st);
+}
+
+plant::PlantInputs PlantNode::Inputs(const io::Command& c, bool gates) {
+  return plant::PlantInputs{c.v_inv_ref_v, guard_.Gate(gates && c.gates_enabled)};
+}
+
+void PlantNode::End(app::StopCause cause, const std::string& why) {
+  sum_.stop = cause;
+  if (cause == app::StopCause::kSignal && signal_) sum_.stop_signal = signal_->load();
+  sum_.ok = cause == app::StopCause::kEnd;
+  if (!sum_.ok) sum_.error = why;
+  sum_.commands_rejected = guard_.rejected();
+  sum_.oc_trips = guard_.trips();
+  sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
+  sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? 3 : 4);  // end of run (repeated: udp)
+}
+
+void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
+  const std::int64_t give_up_ns = static_cast<std::int64_t>(o_.give_up_s * 1e9);
+  const std::int64_t retransmit_ns = o_.retransmit_ms * 1'000'000;
+  std::int64_t next_status_ns = rt::MonotonicNs();
+  while (plant_.sample() < n_) {
+    const std::uint64_t k = plant_.sample();
+    waiting_for_ = k;
+    have_cmd_ = false;
+    next_free_sample_ = k + 1;
+    PublishMeasurement();
+    const std::int64_t waited_since = rt::MonotonicNs();
+    std::int64_t resend_at = waited_since + retransmit_ns;
+    while (!have_cmd_) {
+      if (stop && stop->load()) return End(app::StopCause::kSignal, "");
+      const std::int64_t now = rt::MonotonicNs();
+      // svoc-rt announced its end: nothing more will answer sample k unless it already had (then the
+      // command is on its way; give it one retransmission period).
+      if (peer_ended_ && (peer_sample_ < static_cast<std::int64_t>(k) || now - waited_since > retransmit_ns)) {
+        return End(app::StopCause::kPeer, peer_why_ + " before the scenario's end (sample " + std::to_string(k) + " of " +
+                                              std::to_string(n_) + ")");
       }
-      cmd_stale = stale && h.any_cmd;
-      meas.board_status = cmd_stale ? board::status::kTripCmdTimeout : 0u;
-      const plant::PlantInputs in = !stale ? plant::PlantInputs{h.cmd.v_inv_ref_v, h.cmd.gates_enabled}
-                                           : plant::PlantInputs{{0.0, 0.0, 0.0}, false};
-      if (plant.Step(in) != plant::StepStatus::kOk) {
-        sum.error = "plant step failed";
-        status(4);
-        return sum;
+      if (now >= resend_at) {
+        if (now - waited_since > give_up_ns) {
+          return End(app::StopCause::kPeerSilent, "svoc-rt did not answer sample " + std::to_string(k) + " for " +
+                                                      std::to_string(o_.give_up_s) + " s");
+        }
+        ++sum_.retransmits;
+        PublishMeasurement();  // same sample again (no events are due twice)
+        resend_at = now + retransmit_ns;
       }
-      ++sum.steps;
-      publish_meas(measure());
+      Pump(static_cast<int>(std::clamp<std::int64_t>((resend_at - now) / 1'000'000, 1, 10)));
+    }
+    const plant::StepStatus st = plant_.Step(Inputs(cmd_, true));
+    if (st != plant::StepStatus::kOk) {
+      return End(app::StopCause::kFailed, "t=" + std::to_string(static_cast<double>(k) * ts_) +
+                                              " s: plant step failed: " + plant::ToString(st));
+    }
+    ++sum_.steps;
+    if ((sum_.steps & 255) == 0) {
       const std::int64_t now = rt::MonotonicNs();
       if (now >= next_status_ns) {
-        status(1);
+        PublishStatus(1);
         next_status_ns = now + 100'000'000;
       }
     }
   }
-  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  sum.ok = plant.sample() >= n;
-  if (!sum.ok && sum.error.empty()) sum.error = "stopped at sample " + std::to_string(plant.sample());
-  for (int i = 0; i < 3; ++i) status(sum.ok ? 3 : 4);  // end of run (repeated: udp)
-  return sum;
+  End(app::StopCause::kEnd, "");
+}
+
+void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
+  bool cmd_stale = false;
+  std::int64_t deadline = rt::MonotonicNs(), next_status_ns = deadline;
+  PublishMeasurement();
+  while (plant_.sample() < n_) {
+    if (stop && stop->load()) return End(app::StopCause::kSignal, "");
+    if (peer_ended_) return End(app::StopCause::kPeer, peer_why_ + " before the scenario's end");
+    deadline += o_.period_ns;
+    timespec tsd{static_cast<time_t>(deadline / 1'000'000'000), static_cast<long>(deadline % 1'000'000'000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &tsd, nullptr);
+    next_free_sample_ = plant_.sample() + 1;
+    bus_rx_->Poll();
+    if (ops_rx_) ops_rx_->Poll();
+    // Command watchdog, as on the gate-driver board: the command answering measurement k is due
+    // before step k; after cmd_miss_limit samples without one the gates are off (not latched: the
+    // next fresh command, from a restarted svoc-rt that synchronises with its gates off, re-enables
+    // them) and measurement_t.board_status says CMD_TIMEOUT.
+    const std::uint64_t k_now = plant_.sample();
+    const bool stale = !any_cmd_ || k_now >= cmd_.sample + static_cast<std::uint64_t>(o_.cmd_miss_limit);
+    if (stale && any_cmd_) {
+      if (!cmd_stale) ++sum_.cmd_timeouts;
+      ++sum_.cmd_timeout_samples;
+    }
+    cmd_stale = stale && any_cmd_;
+    meas_.board_status = cmd_stale ? board::status::kTripCmdTimeout : 0u;
+    const plant::PlantInputs in = !stale ? Inputs(cmd_, true) : plant::PlantInputs{{0.0, 0.0, 0.0}, false};
+    if (plant_.Step(in) != plant::StepStatus::kOk) return End(app::StopCause::kFailed, "plant step failed");
+    ++sum_.steps;
+    PublishMeasurement();
+    const std::int64_t now = rt::MonotonicNs();
+    if (now >= next_status_ns) {
+      PublishStatus(1);
+      next_status_ns = now + 100'000'000;
+    }
+  }
+  End(app::StopCause::kEnd, "");
+}
+
+void PlantNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* signal) {
+  wall0_ = std::chrono::steady_clock::now();
+  signal_ = signal;
+  PublishStatus(1);
+  if (o_.lockstep) {
+    RunLockStep(stop);
+  } else {
+    RunWallClock(stop);
+  }
+}
+
+}  // namespace
+
+PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o,
+                          const std::atomic<bool>* stop, const std::atomic<int>* signal) {
+  rt::RtSetupOptions so;
+  so.lock_memory = o.fifo_priority > 0;
+  so.fifo_priority = o.fifo_priority;
+  so.cpus = o.cpus;
+  const std::uint32_t degraded = rt::SetupProcess(so, "svoc-plant").degraded | rt::SetupThread(so, "svoc-plant").degraded;
+  PlantNode node(sc, pp, o);
+  node.summary().degraded = degraded;
+  if (!node.Open()) return node.summary();
+  node.Run(stop, signal);
+  return node.summary();
 }
 
 }  // namespace svoc::plant_app

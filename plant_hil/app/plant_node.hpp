@@ -7,7 +7,12 @@
 // Wall clock: every period_ns, one step with the newest command (held), then publish.
 // Grid events also arrive over LCM (SVOC_GRID_EVENT, HMAC-checked, answered on SVOC_GRID_EVENT_ACK), applied at
 // the first sample >= their at_sample (before the scenario's own events of that sample).
-// Ends after `steps` samples with status_t state = finished on SVOC_STATUS_PLANT (ops bus).
+// Ends after `steps` samples with status_t state = finished on SVOC_STATUS_PLANT (ops bus); ends
+// early (state failed) when svoc-rt announces the end of its run in a signed SVOC_STATUS_RT
+// (app/run_end.hpp), on a signal, when svoc-rt stays silent for give_up_s, or when a step fails; it
+// always says which (PlantSummary::DescribeStop, status_t.stop_cause). Its own status is signed.
+// Received through the bounded LCM receive path (io_drivers/lcm/udpm_receiver.hpp); commands pass the
+// board's checks first (command_guard.hpp: non-finite ones rejected, overcurrent trip).
 // Single-threaded; NOT real-time safe as a whole (LCM publishes allocate); the plant step is.
 #pragma once
 
@@ -18,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "app/run_end.hpp"
 #include "model/plant_types.hpp"
 #include "security/auth_config.hpp"
 #include "sim/scenario.hpp"
@@ -48,15 +54,22 @@ struct PlantSummary {
   std::uint64_t grid_events_applied = 0, grid_events_rejected = 0;  // rejected: range checks (not auth)
   std::uint64_t cmd_timeouts = 0;       // wall clock: times the command watchdog disabled the gates
   std::uint64_t cmd_timeout_samples = 0;  // samples stepped with the gates off by the watchdog
-  security::AuthCounts auth;  // grid events by authentication result
+  security::AuthCounts auth;  // grid events and svoc-rt's status by authentication result
+  std::uint64_t commands_rejected = 0;  // non-finite reference / negative sample: never applied
+  std::uint64_t oc_trips = 0;           // the plant's own overcurrent trip (the board's I_trip)
+  std::uint64_t fragments_dropped = 0;  // LCM fragments dropped unread (control + ops bus)
   double wall_s = 0.0;
   std::uint32_t degraded = 0;
   bool ok = false;
   std::string error;
+  app::StopCause stop = app::StopCause::kNone;  // why the run ended
+  int stop_signal = 0;
+  std::string DescribeStop() const;  // the "run ended:" text
 };
 
-// Runs to the end (or until *stop). Throws config::ConfigError for an impossible scenario.
+// Runs to the end (or until *stop; *signal, if given, names the signal that set it). Throws
+// config::ConfigError for an impossible scenario.
 PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o,
-                          const std::atomic<bool>* stop = nullptr);
+                          const std::atomic<bool>* stop = nullptr, const std::atomic<int>* signal = nullptr);
 
 }  // namespace svoc::plant_app

@@ -10,6 +10,7 @@
 
 #include "app/hil_config.hpp"
 #include "config/config_reader.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
 #include "model/plant_config.hpp"
 #include "plant_node.hpp"
 #include "runtime/process_setup.hpp"
@@ -19,7 +20,11 @@
 namespace {
 using namespace svoc;
 std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop = true; }
+std::atomic<int> g_signal{0};
+void OnSignal(int sig) {
+  g_signal = sig;
+  g_stop = true;
+}
 
 int Main(int argc, char** argv) {
   CLI::App cli{"svoc-plant: the virtual plant (LCL network, RL load, grid emulator) on LCM"};
@@ -33,7 +38,8 @@ int Main(int argc, char** argv) {
   cli.add_option("-s,--scenario", scenario_path, "scenario (load, grid events, duration)")->required()->check(CLI::ExistingFile);
   cli.add_option("--clock", clock, "default: [hil] plant_clock")->check(CLI::IsMember({"lockstep", "wallclock"}));
   cli.add_option("--solver", solver, "default: [plant] solver")->check(CLI::IsMember({"arkode", "exact"}));
-  cli.add_option("--steps", steps, "run N samples instead of the scenario's duration");
+  cli.add_option("--steps", steps, "run N samples instead of the scenario's duration, 1 .. 2^62")
+      ->check(CLI::Range(1.0, 4.611686018427388e18));
   cli.add_option("--priority", priority, "SCHED_FIFO priority (0 = none; default [hil] plant_fifo_priority)")->check(CLI::Range(0, 99));
   cli.add_option("--cpus", cpus, "CPU list (default [hil] plant_cpus; \"none\" = no pinning)");
   cli.add_option("--key-file", key_file, "command authentication key (default: $SVOC_KEY_FILE, else [security] key_file; "
@@ -100,19 +106,24 @@ int Main(int argc, char** argv) {
               << " are accepted from anyone on the bus, unauthenticated\n";
   }
   for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] control_url", o.control_url}, {"[hil] ops_url", o.ops_url}}) {
-    const std::string w = security::LanWarning("svoc-plant", key, url);
-    if (!w.empty()) std::cerr << w << "\n";
+    if (io::LcmUrl u; io::ParseLcmUrl(url, &u, nullptr)) {
+      const std::string w = security::LanWarning("svoc-plant", key, u);
+      if (!w.empty()) std::cerr << w << "\n";
+    }
   }
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, OnSignal);
   try {
-    const plant_app::PlantSummary s = plant_app::RunPlantNode(sc, pc.params, o, &g_stop);
+    const plant_app::PlantSummary s = plant_app::RunPlantNode(sc, pc.params, o, &g_stop, &g_signal);
+    if (s.stop != app::StopCause::kNone) std::printf("svoc-plant: run ended: %s\n", s.DescribeStop().c_str());
     std::printf("svoc-plant: summary steps=%llu wall_s=%.3f steps_per_s=%.0f retransmits=%llu stale_commands=%llu "
-                "grid_events=%llu rejected=%llu auth_rejected=%llu cmd_timeouts=%llu solver=%s degraded=%s%s%s\n",
+                "grid_events=%llu rejected=%llu auth_rejected=%llu cmd_timeouts=%llu commands_rejected=%llu "
+                "oc_trips=%llu fragments_dropped=%llu solver=%s degraded=%s%s%s\n",
                 (unsigned long long)s.steps, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0,
                 (unsigned long long)s.retransmits, (unsigned long long)s.stale_commands,
                 (unsigned long long)s.grid_events_applied, (unsigned long long)s.grid_events_rejected,
                 (unsigned long long)s.auth.rejected(), (unsigned long long)s.cmd_timeouts,
+                (unsigned long long)s.commands_rejected, (unsigned long long)s.oc_trips,
+                (unsigned long long)s.fragments_dropped,
                 o.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode", rt::DescribeDegraded(s.degraded).c_str(),
                 s.ok ? "" : " error=", s.error.c_str());
     return s.ok ? 0 : 1;

@@ -43,21 +43,12 @@ RtConfig LoadRtConfig(config::TableReader& r) {
 
 HilConfig LoadHilConfig(config::TableReader& r) {
   HilConfig c;
-  c.control_url = r.String("control_url");
-  c.ops_url = r.String("ops_url");
   c.allow_lan = r.Bool("allow_lan");
-  for (const auto* key : {"control_url", "ops_url"}) {
-    const std::string& u = std::string_view(key) == "control_url" ? c.control_url : c.ops_url;
-    const int ttl = security::UdpmTtl(u);
-    if (ttl == -2) r.Fail(key, "the ttl of \"" + u + "\" is not a number 0..255");
-    if (ttl > 255) r.Fail(key, "ttl " + std::to_string(ttl) + " of \"" + u + "\" is outside 0..255");
-    if (ttl > 0 && !c.allow_lan) {
-      r.Fail(key, "\"" + u + "\" has ttl=" + std::to_string(ttl) +
-                      ": LCM traffic would leave this host. Crossing the LAN is an explicit choice: set [hil] "
-                      "allow_lan = true (and read docs/HIL.md \"Security\"), or use ttl=0");
-    }
-  }
-  if (c.control_url == c.ops_url) r.Fail("ops_url", "must differ from control_url (keeps telemetry off the 20 kHz loop)");
+  // Parsed once (io_drivers/lcm/lcm_url.hpp); every process is given the canonical text, so what was
+  // checked here is what LCM uses.
+  const security::BusUrls b = security::CheckHilBusUrls(r, "control_url", "ops_url", c.allow_lan);
+  c.control_url = b.control.text;
+  c.ops_url = b.ops.text;
   c.plant_clock = r.String("plant_clock", {"lockstep", "wallclock"});
   c.plant_fifo_priority = static_cast<int>(r.Integer("plant_fifo_priority", 0, 99));
   c.plant_cpus = Cpus(r, "plant_cpus");

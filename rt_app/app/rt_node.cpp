@@ -21,9 +21,12 @@
 #include <svoc_lcm/telemetry_t.hpp>
 
 #include "app/log_writer.hpp"
+#include "app/sample_stream.hpp"
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
+#include "io_drivers/lcm/udpm_receiver.hpp"
 #include "runtime/spsc_queue.hpp"
 #include "security/auth.hpp"
 #include "sim/scenario_player.hpp"
@@ -128,7 +131,8 @@ struct RtNode::Impl {
   rt::SpscQueue<SetpointAck, 64> ack_q;
   rt::SpscQueue<ResetRequest, 16> reset_q;
   rt::SpscQueue<ResetAck, 16> reset_ack_q;
-  std::unique_ptr<lcm::LCM> ops;
+  std::unique_ptr<lcm::LCM> ops;              // publish only (telemetry, status, acks)
+  std::unique_ptr<io::UdpmReceiver> ops_rx;   // setpoints, resets, the plant's status
   std::thread service;
   std::atomic<bool> rt_done{false};
   std::atomic<std::int8_t> state{0};  // status_t.state
@@ -144,24 +148,44 @@ struct RtNode::Impl {
   std::atomic<double> trip_value{0.0}, trip_limit{0.0};
   std::atomic<std::int64_t> trip_sample{0};
   std::atomic<std::uint64_t> ops_decode_errors{0};  // service thread: malformed setpoints
+  std::atomic<std::uint64_t> fe_frags{0}, meas_rejected{0};  // RT thread
   // Command authentication (service thread only; counts read by status and the summary).
   std::unique_ptr<security::Verifier> verifier;
+  std::unique_ptr<security::Signer> signer;  // SVOC_STATUS_RT (the plant trusts its end-of-run only signed)
   security::RateLimitedLog auth_log;
   security::AuthCounts AuthCounts() const { return verifier ? verifier->counts() : security::AuthCounts{}; }
+  std::string stop_detail;  // service thread; read after it is joined
+  RtNode* node = nullptr;
+
+  // SVOC_STATUS_PLANT (only wired to the LCM plant): the plant's signed announcement of the end of its
+  // run stops this one (run_end.hpp); anything unauthenticated is rejected, counted, changes nothing.
+  void OnPlantStatus(const std::uint8_t* data, std::size_t size, std::string_view channel) {
+    const PeerStatus p = JudgePeerStatus(verifier.get(), channel, data, size);
+    if (!p.Trusted()) {
+      if (!p.decoded) Inc(ops_decode_errors);
+      if (p.auth != security::Reason::kOk) {
+        auth_log.Print(security::DescribeRejection("svoc-rt", "status", p.decoded, std::string(channel), p.auth, data, size,
+                                                   p.decoded ? p.st.seq : -1, "ignored"));
+      }
+      return;
+    }
+    if (p.Ended(2)) {
+      const std::string why = p.Describe("svoc-plant");
+      if (node->RequestStop(StopCause::kPeer)) stop_detail = why;
+    }
+  }
 
   // SVOC_RESET, on the service thread: authenticated like a setpoint (a forged reset would clear a
   // protection trip), then queued for the RT thread.
-  void OnReset(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+  void OnReset(const std::uint8_t* data, std::size_t size, const std::string& channel) {
     svoc_lcm::reset_t msg{};
-    const auto* data = static_cast<const std::uint8_t*>(rb->data);
-    const auto size = static_cast<std::size_t>(rb->data_size);
-    const bool decoded = msg.decode(rb->data, 0, rb->data_size) >= 0;
+    const bool decoded = msg.decode(data, 0, static_cast<int>(size)) >= 0;
     svoc_lcm::reset_ack_t ack{};
     ack.utime = io::UtimeNow();
     ack.seq = decoded ? msg.seq : -1;
     ack.sample = -1;
     if (verifier) {
-      const security::Reason r = verifier->Check(channel, data, size, security::UtimeNow());
+      const security::Reason r = verifier->CheckAs<svoc_lcm::reset_t>(channel, data, size, security::UtimeNow());
       if (r != security::Reason::kOk) {
         ack.error = security::AckError(r);
         ops->publish(ch::kResetAck, &ack);
@@ -181,13 +205,11 @@ struct RtNode::Impl {
 
   // SVOC_SETPOINT, on the service thread: authenticate the raw bytes, then decode, then queue for
   // the RT thread. A rejected one is acked with the reason and never reaches the controller.
-  void OnSetpoint(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+  void OnSetpoint(const std::uint8_t* data, std::size_t size, const std::string& channel) {
     svoc_lcm::setpoint_t msg{};
-    const auto* data = static_cast<const std::uint8_t*>(rb->data);
-    const auto size = static_cast<std::size_t>(rb->data_size);
-    const bool decoded = msg.decode(rb->data, 0, rb->data_size) >= 0;
+    const bool decoded = msg.decode(data, 0, static_cast<int>(size)) >= 0;
     if (verifier) {
-      const security::Reason r = verifier->Check(channel, data, size, security::UtimeNow());
+      const security::Reason r = verifier->CheckAs<svoc_lcm::setpoint_t>(channel, data, size, security::UtimeNow());
       if (r != security::Reason::kOk) {
         svoc_lcm::setpoint_ack_t ack{};
         ack.utime = io::UtimeNow();
@@ -272,34 +294,49 @@ bool RtNode::Start(std::string* error) {
     impl_->log = std::make_unique<LogWriter>(static_cast<std::size_t>(opt_.rt.log_queue_batches), slot);
     if (!impl_->log->Open(opt_.log_path, error)) return false;
   }
-  if (!opt_.ops_url.empty()) {
-    impl_->ops = std::make_unique<lcm::LCM>(opt_.ops_url);
-    if (!impl_->ops->good()) {
-      if (error) *error = "LCM: cannot open the ops bus " + opt_.ops_url + " (run under scripts/netns.sh?)";
-      return false;
+  if (!opt_.ops_url.empty() && !OpenOpsBus(error)) return false;
+  return true;
+}
+
+// The ops bus: LCM publishes; the bounded receive path (udpm_receiver.hpp) takes the commands and
+// (LCM plant only) the plant's status; memq:// (in-process) receives nothing from anyone.
+bool RtNode::OpenOpsBus(std::string* error) {
+  Impl& im = *impl_;
+  io::LcmUrl url;
+  std::string why;
+  if (!io::ParseLcmUrl(opt_.ops_url, &url, &why)) {
+    if (error) *error = "ops bus \"" + opt_.ops_url + "\": " + why;
+    return false;
+  }
+  im.ops = std::make_unique<lcm::LCM>(url.text);
+  if (!im.ops->good()) {
+    if (error) *error = "LCM: cannot open the ops bus " + url.text + " (run under scripts/netns.sh?)";
+    return false;
+  }
+  im.node = this;
+  if (opt_.auth.key) {
+    im.verifier = std::make_unique<security::Verifier>(opt_.auth.key, opt_.auth.replay_window_s, security::UtimeNow());
+    im.signer = std::make_unique<security::Signer>(opt_.auth.key);
+  } else if (opt_.auth.require_auth && url.network()) {
+    if (error) {
+      *error = "[security] require_auth = true but no key is loaded (key file " + opt_.auth.key_file +
+               "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
     }
-    if (opt_.auth.key) {
-      impl_->verifier = std::make_unique<security::Verifier>(opt_.auth.key, opt_.auth.replay_window_s);
-    } else if (opt_.auth.require_auth && security::IsNetworkUrl(opt_.ops_url)) {
-      if (error) {
-        *error = "[security] require_auth = true but no key is loaded (key file " + opt_.auth.key_file +
-                 "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
-      }
-      return false;
-    }
-    Impl* im = impl_.get();
-    impl_->ops->subscribeFunction(
-        ch::kSetpoint, +[](const lcm::ReceiveBuffer* rb, const std::string& channel, Impl* self) { self->OnSetpoint(rb, channel); },
-        im);
-    impl_->ops->subscribeFunction(
-        ch::kReset, +[](const lcm::ReceiveBuffer* rb, const std::string& channel, Impl* self) { self->OnReset(rb, channel); },
-        im);
-    impl_->ops->subscribeFunction(
-        ch::kStatusPlant,
-        +[](const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::status_t* msg, std::atomic<bool>* stop) {
-          if (msg->state == 3 || msg->state == 4) stop->store(true);  // plant finished / failed
-        },
-        &stop_);
+    return false;
+  }
+  if (!url.network()) return true;
+  im.ops_rx = std::make_unique<io::UdpmReceiver>(url);
+  if (!im.ops_rx->Open(error)) return false;
+  im.ops_rx->Subscribe(ch::kSetpoint, [&im](const std::uint8_t* d, std::size_t n, std::string_view c) {
+    im.OnSetpoint(d, n, std::string(c));
+  });
+  im.ops_rx->Subscribe(ch::kReset, [&im](const std::uint8_t* d, std::size_t n, std::string_view c) {
+    im.OnReset(d, n, std::string(c));
+  });
+  if (opt_.plant_status) {
+    im.ops_rx->Subscribe(ch::kStatusPlant, [&im](const std::uint8_t* d, std::size_t n, std::string_view c) {
+      im.OnPlantStatus(d, n, c);
+    });
   }
   return true;
 }
@@ -334,7 +371,6 @@ int RtNode::Run() {
       };
       const auto period = std::chrono::duration<double>(1.0 / opt_.rt.status_hz);
       auto next_status = std::chrono::steady_clock::now();
-      pollfd fd{im.ops->getFileno(), POLLIN, 0};
       auto publish_status = [&] {
         st = svoc_lcm::status_t{};
         st.utime = io::UtimeNow();
@@ -391,6 +427,13 @@ int RtNode::Run() {
         st.auth_rejected_bad_mac = static_cast<std::int64_t>(ac.bad_mac);
         st.auth_rejected_replayed = static_cast<std::int64_t>(ac.replayed);
         st.auth_rejected_stale = static_cast<std::int64_t>(ac.stale);
+        st.lcm_fragments_dropped = static_cast<std::int64_t>(im.fe_frags.load() + (im.ops_rx ? im.ops_rx->stats().fragments_dropped : 0));
+        st.meas_rejected = static_cast<std::int64_t>(im.meas_rejected.load());
+        if (st.state >= 3) {
+          st.stop_cause = stop_cause_.load();
+          st.stop_signal = stop_signal_.load();
+        }
+        if (im.signer) im.signer->Sign(ch::kStatusRt, &st);
         im.ops->publish(ch::kStatusRt, &st);
         im.Log(ch::kStatusRt, st);
         if (st.trip_cause != printed_cause) {
@@ -460,7 +503,11 @@ int RtNode::Run() {
         }
       };
       while (!im.rt_done.load()) {
-        if (::poll(&fd, 1, 1) > 0) im.ops->handle();
+        if (im.ops_rx) {
+          im.ops_rx->Wait(1);
+        } else {
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
         drain();
         if (batch->count && ++idle_polls > 50) flush();  // a slow run: hold samples <= ~50 ms
         if (std::chrono::steady_clock::now() >= next_status) {
@@ -470,7 +517,7 @@ int RtNode::Run() {
       }
       drain();
       flush();
-      publish_status();  // final: state finished / failed
+      for (int i = 0; i < 3; ++i) publish_status();  // final: state finished / failed, why (repeated: udp)
       if (publish_errors) std::fprintf(stderr, "svoc-rt: %llu telemetry publishes failed\n", (unsigned long long)publish_errors);
     });
   }
@@ -489,10 +536,12 @@ int RtNode::Run() {
     pthread_setname_np(pthread_self(), "svoc-rt-loop");
     thread_degraded = rt::SetupThread(so, "svoc-rt").degraded;
     degraded_ |= thread_degraded;
+    if (opt_.on_started) opt_.on_started(degraded_.load());
     if (opt_.hardware && degraded_.load() != 0 && !opt_.rt.accept_degraded) {
       std::fprintf(stderr, "svoc-rt: REFUSING to drive hardware on a degraded run (%s); set [rt] accept_degraded = true to override\n",
                    rt::DescribeDegraded(degraded_.load()).c_str());
       exit = rt::RunExit::kStalled;
+      RequestStop(StopCause::kFailed);
       return;
     }
     im.state = 1;
@@ -604,17 +653,21 @@ int RtNode::Run() {
         }
         return;
       }
+      const auto last = static_cast<std::uint64_t>(im.last_sample.load(std::memory_order_relaxed));
+      const SampleVerdict verdict = ClassifySample(!streaming || link_lost, im.have_last, last, m.sample, stream_restart_samples);
+      if (verdict == SampleVerdict::kJumpedAhead) {  // refused: not stepped, not even fed to the watchdog
+        Inc(im.meas_rejected);
+        return;
+      }
       ctx.input_stamp_ns = m.rx_time_ns;
       no_meas_periods = 0;
       last_meas_ns = m.rx_time_ns ? m.rx_time_ns : rt::MonotonicNs();
-      const auto last = static_cast<std::uint64_t>(im.last_sample.load(std::memory_order_relaxed));
-      if (!streaming || link_lost) {  // a new measurement stream
+      if (verdict == SampleVerdict::kNewStream) {
         Inc(im.sessions);
         streaming = true;
         link_lost = false;
         im.have_last = false;
-      } else if (im.have_last && m.sample + stream_restart_samples < last) {
-        // The counter jumped far back: the sender restarted (faster than the watchdog could see).
+      } else if (verdict == SampleVerdict::kJumpedBack) {  // the sender restarted faster than the watchdog
         trip(control::TripCause::kStaleMeasurements, static_cast<double>(last - m.sample), static_cast<double>(stream_restart_samples));
         Inc(im.sessions);
         im.have_last = false;
@@ -625,7 +678,7 @@ int RtNode::Run() {
       if ((m.board_status & board::status::kTripLatched) && !ctrl.telemetry().trip.tripped()) {
         trip(control::TripCause::kBoardTrip, static_cast<double>(m.board_status), 0.0);
       }
-      if (im.have_last && m.sample <= last) {
+      if (verdict == SampleVerdict::kRepeat) {
         // A repeated / slightly out-of-order sample (an LCM retransmission, a reordered frame, or a
         // board whose sample counter is stuck): answered again, but through the controller, which
         // holds its last outputs and counts it towards the stale-measurement trip (max_bad_samples
@@ -707,7 +760,8 @@ int RtNode::Run() {
       im.fe_tx_dropped.store(fs.tx_dropped, std::memory_order_relaxed);
       im.fe_decode.store(fs.decode_errors, std::memory_order_relaxed);
       im.fe_gaps.store(fs.counter_gaps, std::memory_order_relaxed);
-      if (stop_after && im.samples >= stop_after) ctx.stop = true;
+      im.fe_frags.store(fs.fragments_dropped, std::memory_order_relaxed);
+      ctx.stop = ReachedEnd(im.samples, stop_after);
     }, on_timeout);
     if (opt_.on_rt_end) opt_.on_rt_end();
   });
@@ -716,6 +770,7 @@ int RtNode::Run() {
 
   const auto& rs = runner_->stats();
   const bool failed = exit == rt::RunExit::kStalled || (stop_after && im.samples < stop_after);
+  SettleStopCause(exit, stop_after && im.samples >= stop_after);
   im.state = failed ? 4 : 3;
   im.rt_done = true;
   if (im.service.joinable()) im.service.join();
@@ -745,7 +800,47 @@ int RtNode::Run() {
     summary_.logging = true;
   }
   summary_.exit = exit;
+  summary_.meas_rejected = im.meas_rejected.load();
+  summary_.fragments_dropped = summary_.fe.fragments_dropped + (im.ops_rx ? im.ops_rx->stats().fragments_dropped : 0);
+  summary_.stop = static_cast<StopCause>(stop_cause_.load());
+  summary_.stop_signal = stop_signal_.load();
+  summary_.stop_detail = im.stop_detail;
+  if (summary_.stop == StopCause::kPeerSilent) {
+    summary_.stop_detail = "no measurement for " + std::to_string(opt_.rt.max_consecutive_stalls) + " waits of " +
+                           std::to_string(opt_.rt.lockstep_timeout_ms) + " ms (the plant / board went silent)";
+  } else if (summary_.stop == StopCause::kEnd) {
+    summary_.stop_detail = std::to_string(im.samples) + " samples";
+  } else if (summary_.stop == StopCause::kFailed) {
+    summary_.stop_detail = "refused to drive hardware on a degraded run";
+  }
   return failed ? 1 : 0;
+}
+
+// The loop stepped its last sample (stop_after; 0 = no limit): the run ends, and that is why.
+bool RtNode::ReachedEnd(std::uint64_t samples, std::uint64_t stop_after) noexcept {
+  if (stop_after == 0 || samples < stop_after) return false;
+  RequestStop(StopCause::kEnd);
+  return true;
+}
+
+// Why the run ended, if nothing said so yet (the loop at stop_after, a signal or the plant's
+// announcement already did).
+void RtNode::SettleStopCause(rt::RunExit exit, bool reached_end) noexcept {
+  if (reached_end) RequestStop(StopCause::kEnd);
+  if (exit == rt::RunExit::kStalled) RequestStop(StopCause::kPeerSilent);
+  RequestStop(StopCause::kEnd);  // stopped with no cause given: the caller's (e.g. a test hook's) end
+}
+
+std::string RtSummary::DescribeStop() const {
+  switch (stop) {
+    case StopCause::kEnd: return "the scenario's end (" + stop_detail + ")";
+    case StopCause::kPeer: return stop_detail;
+    case StopCause::kSignal: return "signal " + SignalName(stop_signal);
+    case StopCause::kPeerSilent:
+    case StopCause::kFailed: return stop_detail;
+    case StopCause::kNone: break;
+  }
+  return "unknown";
 }
 
 const control::Telemetry& RtNode::controller_telemetry() const { return impl_->ctrl->telemetry(); }

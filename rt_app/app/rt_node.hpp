@@ -23,6 +23,7 @@
 
 #include "app/hil_config.hpp"
 #include "app/log_writer.hpp"
+#include "app/run_end.hpp"
 #include "control/controller.hpp"
 #include "io_drivers/frontend.hpp"
 #include "runtime/cyclic_runner.hpp"
@@ -37,6 +38,9 @@ struct RtNodeOptions {
   control::ControllerParams cp;
   RtConfig rt;
   std::string ops_url;                 // empty: no ops bus (no telemetry, status or setpoints)
+  // The front end is the LCM plant (svoc-plant): its signed status on the ops bus may end the run
+  // (run_end.hpp). False (board link, loopback): SVOC_STATUS_PLANT is not even received.
+  bool plant_status = false;
   const sim::Scenario* scenario = nullptr;  // initial setpoint + setpoint events by sample
   std::uint64_t stop_after_samples = 0;     // stop after this many samples (0: at the plant's end of run / signal)
   std::string log_path;                // non-empty: also write SVOC_TELEM_FULL batches and status to
@@ -46,6 +50,9 @@ struct RtNodeOptions {
   // Command authentication of SVOC_SETPOINT on the ops bus (docs/HIL.md "Security"): with
   // auth.require_auth, Start() fails without auth.key (unless the ops bus is memq:// or absent).
   security::AuthSetup auth;
+  // Called on the RT thread once it is set up (SCHED_FIFO, affinity, stack), before the loop starts,
+  // with the run's degradation flags (runtime/process_setup.hpp): the start line says what it got.
+  std::function<void(std::uint32_t degraded)> on_started;
   // Test hooks, called on the RT thread right before / after the cyclic loop.
   std::function<void()> on_rt_start, on_rt_end;
 };
@@ -63,6 +70,12 @@ struct RtSummary {
   bool logging = false;                 // --log was given
   LogWriterStats log{};
   rt::RunExit exit = rt::RunExit::kStopped;
+  std::uint64_t meas_rejected = 0;      // measurements too far ahead of the stream: never stepped
+  std::uint64_t fragments_dropped = 0;  // LCM fragments dropped unread (control + ops bus)
+  StopCause stop = StopCause::kNone;    // why the run ended
+  int stop_signal = 0;
+  std::string stop_detail;              // e.g. the peer's announcement
+  std::string DescribeStop() const;     // the "run ended:" text
 };
 
 class RtNode {
@@ -75,7 +88,14 @@ class RtNode {
   // Runs the RT thread to the end, then drains telemetry and publishes the final status.
   // Returns 0 ok, 1 failed (stalled / tripped / hardware refused).
   int Run();
-  void RequestStop() noexcept { stop_.store(true); }
+  // Async-signal-safe. The first cause given is the one reported (returns true for it).
+  bool RequestStop(StopCause cause = StopCause::kSignal, int signal = 0) noexcept {
+    std::int8_t none = 0;
+    const bool first = stop_cause_.compare_exchange_strong(none, static_cast<std::int8_t>(cause));
+    if (first) stop_signal_.store(signal);
+    stop_.store(true);
+    return first;
+  }
   const rt::CyclicRunner& runner() const { return *runner_; }
   const RtSummary& summary() const { return summary_; }
   std::uint32_t degraded() const { return degraded_.load(); }
@@ -84,12 +104,17 @@ class RtNode {
 
  private:
   struct Impl;
+  bool OpenOpsBus(std::string* error);
+  void SettleStopCause(rt::RunExit exit, bool reached_end) noexcept;
+  bool ReachedEnd(std::uint64_t samples, std::uint64_t stop_after) noexcept;
   RtNodeOptions opt_;
   io::FrontEnd* fe_;
   std::unique_ptr<Impl> impl_;
   std::unique_ptr<rt::CycleClock> clock_;
   std::unique_ptr<rt::CyclicRunner> runner_;
   std::atomic<bool> stop_{false};
+  std::atomic<std::int8_t> stop_cause_{0};
+  std::atomic<int> stop_signal_{0};
   std::atomic<std::uint32_t> degraded_{0};
   RtSummary summary_;
 };

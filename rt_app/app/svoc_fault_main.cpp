@@ -8,11 +8,16 @@
 #include "fault/target.hpp"
 
 namespace {
-extern "C" void OnSigint(int) { svoc::fault::InterruptFlag().store(true); }
+extern "C" void OnInterrupt(int sig) {
+  svoc::fault::InterruptSignal().store(sig);
+  svoc::fault::InterruptFlag().store(true);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, OnSigint);   // a running plan stops and the SCPI target restores nominal
+  // Ctrl-C, `timeout` / systemctl stop (SIGTERM), a closed terminal or dropped ssh (SIGHUP), Ctrl-backslash
+  // (SIGQUIT): a running plan stops and the SCPI target restores nominal, with the message saying so.
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) std::signal(sig, OnInterrupt);
   std::signal(SIGPIPE, SIG_IGN);   // a dropped connection is an error, not a kill
   std::vector<std::string> args(argv + 1, argv + argc);
   return svoc::fault::RunCli(args, std::cout, std::cerr, SVOC_SOURCE_DIR);

@@ -8,7 +8,9 @@
 // Exit codes: 0 ok, 1 run failed (stalled, refused, plant failed), 2 bad arguments / config.
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
@@ -20,6 +22,7 @@
 #include "control/protection.hpp"
 #include "can_frontend.hpp"
 #include "io_drivers/lcm/lcm_frontend.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
 #include "serial_frontend.hpp"
 #include "io_drivers/loopback/loopback_frontend.hpp"
 #include "model/plant_config.hpp"
@@ -31,8 +34,8 @@ namespace {
 
 using namespace svoc;
 std::atomic<app::RtNode*> g_node{nullptr};
-void OnSignal(int) {
-  if (auto* n = g_node.load()) n->RequestStop();
+void OnSignal(int sig) {
+  if (auto* n = g_node.load()) n->RequestStop(app::StopCause::kSignal, sig);
 }
 
 int Main(int argc, char** argv) {
@@ -74,7 +77,8 @@ int Main(int argc, char** argv) {
   cli.add_option("-s,--scenario", scenario_path, "scenario: initial setpoint and setpoint events by sample; stops at its end")
       ->check(CLI::ExistingFile);
   cli.add_option("--period-ns", period_ns, "wall-clock period (default [rt] period_ns)")->check(CLI::Range(10000, 10000000));
-  cli.add_option("--steps", steps, "stop after N samples (overrides the scenario's length)");
+  cli.add_option("--steps", steps, "stop after N samples (overrides the scenario's length), 1 .. 2^62")
+      ->check(CLI::Range(1.0, 4.611686018427388e18));
   cli.add_option("--priority", priority, "SCHED_FIFO priority of the loop (0 = none; default [rt] fifo_priority, lock-step: lockstep_fifo_priority)")
       ->check(CLI::Range(0, 99));
   cli.add_option("--cpus", cpus, "CPU list of the loop thread (default [rt] cpus; \"none\" = no pinning)");
@@ -142,12 +146,22 @@ int Main(int argc, char** argv) {
   if (no_mlock) o.rt.lock_memory = false;
   control::ParseControllerKind(controller, &o.kind);
   o.ops_url = frontend == "loopback" ? "" : hil.ops_url;  // the board links keep the operator's ops bus
-  if (!ops_url.empty()) o.ops_url = ops_url;
-  if (security::UdpmTtl(o.ops_url) > 0 && !hil.allow_lan) {
-    std::cerr << "svoc-rt: --ops-url " << o.ops_url << " has ttl > 0: traffic would leave this host; set [hil] allow_lan = true "
-                 "in " << config_path << " to cross the LAN (docs/HIL.md \"Security\")\n";
-    return 2;
+  io::LcmUrl ops_parsed, control_parsed;
+  if (!ops_url.empty()) {  // the same checks as the [hil] table's (security::CheckBusUrl)
+    const std::string why = security::CheckBusUrl(ops_url, hil.allow_lan, &ops_parsed);
+    if (!why.empty()) {
+      std::cerr << "svoc-rt: --ops-url " << why << " (" << config_path << ")\n";
+      return 2;
+    }
+    (void)io::ParseLcmUrl(hil.control_url, &control_parsed, nullptr);
+    if (frontend == "lcm" && ops_parsed.SameBus(control_parsed)) {
+      std::cerr << "svoc-rt: --ops-url " << ops_url << " is the control bus ([hil] control_url = " << hil.control_url
+                << "): the ops bus must differ in group or port\n";
+      return 2;
+    }
+    o.ops_url = ops_parsed.text;
   }
+  o.plant_status = frontend == "lcm";
   o.quiet = quiet;
   o.log_path = o_log;
   if (!scenario_path.empty()) {
@@ -218,7 +232,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "svoc-rt: ARMED: driving real hardware on %s\n", (frontend == "can" ? can_if : serial_dev).c_str());
   }
   // Commands on a networked ops bus must be signed ([security] require_auth): no key, no start.
-  if (security::IsNetworkUrl(o.ops_url)) {
+  if (io::LcmUrl u; !o.ops_url.empty() && io::ParseLcmUrl(o.ops_url, &u, nullptr) && u.network()) {
     try {
       o.auth = security::LoadAuthSetup(key_file, sec);
     } catch (const security::AuthError& e) {
@@ -232,13 +246,33 @@ int Main(int argc, char** argv) {
   }
   for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] ops_url", o.ops_url},
                                  {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}}) {
-    const std::string w = security::LanWarning("svoc-rt", key, url);
-    if (!w.empty()) std::cerr << w << "\n";
+    if (io::LcmUrl u; io::ParseLcmUrl(url, &u, nullptr)) {
+      const std::string w = security::LanWarning("svoc-rt", key, u);
+      if (!w.empty()) std::cerr << w << "\n";
+    }
+  }
+  // --histogram: opened before the run, so an unwritable path is refused before anything runs.
+  std::FILE* histogram = nullptr;
+  if (!histogram_path.empty()) {
+    histogram = std::fopen(histogram_path.c_str(), "w");
+    if (!histogram) {
+      std::cerr << "svoc-rt: --histogram " << histogram_path << ": cannot write: " << std::strerror(errno) << "\n";
+      return 2;
+    }
   }
   std::string err;
   if (!fe->Open(&err)) {
     std::cerr << "svoc-rt: front end " << fe->name() << ": " << err << "\n";
     return 1;
+  }
+  if (!quiet) {  // printed by the RT thread once it is set up: the degradation is what it really got
+    const std::string fe_name = fe->name();
+    o.on_started = [controller, clock = o.rt.clock, fe_name, fifo = o.rt.fifo_priority, cpus](std::uint32_t degraded) {
+      const bool fifo_refused = (degraded & rt::kDegradedFifo) != 0;
+      std::fprintf(stderr, "svoc-rt: %s controller, %s clock, front end %s, FIFO %d%s cpus [%s], degraded: %s\n",
+                   controller.c_str(), clock.c_str(), fe_name.c_str(), fifo, fifo_refused ? " REFUSED (SCHED_OTHER)" : "",
+                   cpus.c_str(), rt::DescribeDegraded(degraded).c_str());
+    };
   }
   app::RtNode node(o, *fe);
   if (!node.Start(&err)) {
@@ -246,16 +280,11 @@ int Main(int argc, char** argv) {
     return 1;
   }
   g_node = &node;
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  if (!quiet) {
-    std::fprintf(stderr, "svoc-rt: %s controller, %s clock, front end %s, FIFO %d cpus [%s], degraded: %s\n",
-                 controller.c_str(), o.rt.clock.c_str(), fe->name(), o.rt.fifo_priority, cpus.c_str(),
-                 rt::DescribeDegraded(node.degraded()).c_str());
-  }
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, OnSignal);
   const int rc = node.Run();
   g_node = nullptr;
   fe->Close();
+  std::printf("svoc-rt: run ended: %s\n", node.summary().DescribeStop().c_str());
 
   const app::RtSummary& s = node.summary();
   const auto& lat = node.runner().latency();
@@ -318,10 +347,11 @@ int Main(int argc, char** argv) {
                 (unsigned long long)l.heartbeats_rx, (unsigned long long)l.faults_rx,
                 static_cast<unsigned>(l.last_fault.code));
   }
-  if (!histogram_path.empty()) {
-    if (std::FILE* f = std::fopen(histogram_path.c_str(), "w")) {
-      lat.WriteCyclictest(f);
-      std::fclose(f);
+  if (histogram) {
+    lat.WriteCyclictest(histogram);
+    if (std::ferror(histogram) || std::fclose(histogram) != 0) {
+      std::fprintf(stderr, "svoc-rt: --histogram %s: write failed: %s\n", histogram_path.c_str(), std::strerror(errno));
+      return rc == 0 ? 1 : rc;
     }
   }
   return rc;

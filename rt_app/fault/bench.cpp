@@ -159,14 +159,39 @@ void CheckLimits(const Plan& plan, const BenchLimits& lim, double nominal_hz) {
   }
 }
 
-void CheckAndRecordRate(const Plan& plan, const BenchLimits& lim, double now_epoch_s) {
-  std::vector<double> past;
+namespace {
+
+std::vector<double> ReadHistory(const std::string& file) {
+  std::vector<double> v;
+  std::ifstream in(file);
+  double t;
+  while (in >> t) v.push_back(t);
+  return v;
+}
+
+// Rewrites the history whole (temporary file + rename: never half a history).
+bool WriteHistory(const std::string& file, const std::vector<double>& times) {
+  std::error_code ec;
+  std::filesystem::create_directories(std::filesystem::path(file).parent_path(), ec);
+  const std::string tmp = file + ".tmp";
   {
-    std::ifstream in(lim.history_file);
-    double t;
-    while (in >> t)
-      if (t > now_epoch_s - 60.0) past.push_back(t);
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) return false;
+    out.precision(17);
+    for (double t : times) out << t << "\n";
+    out.flush();
+    if (!out) return false;
   }
+  std::filesystem::rename(tmp, file, ec);
+  return !ec;
+}
+
+}  // namespace
+
+RateReservation CheckAndRecordRate(const Plan& plan, const BenchLimits& lim, double now_epoch_s) {
+  std::vector<double> past;
+  for (double t : ReadHistory(lim.history_file))
+    if (t > now_epoch_s - 60.0) past.push_back(t);
   std::vector<double> all = past;
   std::vector<double> mine;
   for (const auto& e : plan.grid) mine.push_back(now_epoch_s + plan.start_delay_s + e.t_s);
@@ -180,12 +205,20 @@ void CheckAndRecordRate(const Plan& plan, const BenchLimits& lim, double now_epo
                   " sent by earlier commands in the last minute (" + lim.history_file + ") > " +
                   std::to_string(lim.max_events_per_minute) + "; wait and retry");
   }
-  std::error_code ec;
-  std::filesystem::create_directories(std::filesystem::path(lim.history_file).parent_path(), ec);
-  std::ofstream out(lim.history_file, std::ios::trunc);
-  if (!out) throw InputError("cannot write the event history " + lim.history_file + " (limits.history_file); nothing sent");
-  out.precision(17);
-  for (double t : all) out << t << "\n";
+  if (!WriteHistory(lim.history_file, all)) {
+    throw InputError("cannot write the event history " + lim.history_file + " (limits.history_file); nothing sent");
+  }
+  return RateReservation(lim.history_file, mine);
+}
+
+void RateReservation::Release() {
+  std::vector<double> kept = ReadHistory(file_);
+  for (double t : times_) {
+    const auto it = std::find(kept.begin(), kept.end(), t);
+    if (it != kept.end()) kept.erase(it);
+  }
+  (void)WriteHistory(file_, kept);
+  times_.clear();
 }
 
 }  // namespace svoc::fault

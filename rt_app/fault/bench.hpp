@@ -12,7 +12,7 @@ namespace svoc::fault {
 
 struct BenchTarget {
   std::string kind = "scpi-tcp";     // "scpi-tcp" | "scpi-serial"
-  std::string host = "192.168.1.50";
+  std::string host;                  // none by default: the operator names the bench's source
   int port = 5025;
   std::string device = "/dev/ttyUSB0";
   int baud = 9600;
@@ -45,10 +45,24 @@ Bench LoadBench(const std::string& path);
 // Every check of the limits against the plan; throws InputError ("limit violation ...") on the first.
 void CheckLimits(const Plan& plan, const BenchLimits& lim, double nominal_hz);
 
+// The plan's events recorded in the history by CheckAndRecordRate. Release() takes them out again when
+// nothing reached the source (refused connection, wrong instrument, a failure before the first event
+// step): the history counts only commands that were sent.
+class RateReservation {
+ public:
+  RateReservation(std::string history_file, std::vector<double> times)
+      : file_(std::move(history_file)), times_(std::move(times)) {}
+  void Release();
+
+ private:
+  std::string file_;
+  std::vector<double> times_;
+};
+
 // max_events_per_minute across commands: the plan's events (at now + start delay + t) together with
 // the events of earlier commands in lim.history_file must not exceed the limit in any 60 s window.
-// Throws InputError; on success appends the plan's event times to the history (before sending: an
-// event that then fails to go out still counts, which errs on the safe side).
-void CheckAndRecordRate(const Plan& plan, const BenchLimits& lim, double now_epoch_s);
+// Throws InputError; on success appends the plan's event times to the history before sending (an event
+// that fails to go out after the first one was sent still counts, which errs on the safe side).
+RateReservation CheckAndRecordRate(const Plan& plan, const BenchLimits& lim, double now_epoch_s);
 
 }  // namespace svoc::fault

@@ -19,6 +19,7 @@
 #include "fault/target.hpp"
 #include "fault/units.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
 #include "security/auth.hpp"
 #include "security/auth_config.hpp"
 #include "sim/scenario.hpp"
@@ -37,6 +38,7 @@ struct Options {
   std::string target = "virtual";
   std::string host, device, profile, bench, config, scenarios, timeout = "2s";
   int port = 0, baud = 0;
+  bool host_given = false, device_given = false;  // --host / --device on the command line (even if empty)
   bool arm = false, dry_run = false, no_follow = false;
   // sag
   std::string phases, residual, for_, ramp = "0ms", jump, freq, at = "now";
@@ -86,18 +88,13 @@ PlantTable ReadSvocToml(const std::string& path) {
     t.ts_s = pr.Number("ts_s", 1e-6, 1e-2, "s");
     if (const toml::table* hil = root["hil"].as_table()) {  // optional: the LCM buses
       config::TableReader hr(*hil, path, "hil");
-      t.control_url = hr.StringOr("control_url", t.control_url);
-      t.ops_url = hr.StringOr("ops_url", t.ops_url);
       t.allow_lan = hr.BoolOr("allow_lan", false);
-      for (const auto* key : {"control_url", "ops_url"}) {
-        const std::string& u = std::string_view(key) == "control_url" ? t.control_url : t.ops_url;
-        const int ttl = security::UdpmTtl(u);
-        if (ttl == -2) hr.Fail(key, "the ttl of \"" + u + "\" is not a number 0..255");
-        if (ttl > 0 && !t.allow_lan) {
-          hr.Fail(key, "\"" + u + "\" has ttl=" + std::to_string(ttl) +
-                           ": LCM traffic would leave this host. Crossing the LAN is an explicit choice: set [hil] "
-                           "allow_lan = true (docs/HIL.md \"Security\"), or use ttl=0");
-        }
+      // The [hil] table as every process reads it (security::CheckHilBusUrls): one parser, the
+      // canonical URLs go to LCM.
+      if (hr.Has("control_url") || hr.Has("ops_url")) {
+        const security::BusUrls b = security::CheckHilBusUrls(hr, "control_url", "ops_url", t.allow_lan);
+        t.control_url = b.control.text;
+        t.ops_url = b.ops.text;
       }
     }
     if (const toml::table* sec = root["security"].as_table()) {  // optional: command authentication
@@ -176,13 +173,23 @@ class Runner {
       }
       timeout_s_ = o_.timeout == "2s" ? bench_->target.timeout_s : ParseDurationS("--timeout", o_.timeout, nominal_.hz);
       if (timeout_s_ <= 0) throw InputError("argument --timeout: must be > 0");
+      const bool tcp = o_.target == "scpi-tcp";
+      const std::string& given = tcp ? o_.host : o_.device;
+      if ((tcp ? o_.host_given : o_.device_given) && given.empty()) {
+        throw InputError(std::string("argument ") + (tcp ? "--host" : "--device") + ": empty; give the source's " +
+                         (tcp ? "network address" : "serial device") + " (an empty value never falls back to " +
+                         bench_->limits.file + ")");
+      }
+      address_ = !given.empty() ? given : tcp ? bench_->target.host : bench_->target.device;
     } else {
       table_ = ReadSvocToml(o_.config);
       nominal_ = table_->nominal;
       for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] control_url", table_->control_url},
                                      {"[hil] ops_url", table_->ops_url}}) {
-        const std::string w = security::LanWarning("svoc-fault", key, url);
-        if (!w.empty()) err_ << w << "\n";
+        if (io::LcmUrl u; io::ParseLcmUrl(url, &u, nullptr)) {
+          const std::string w = security::LanWarning("svoc-fault", key, u);
+          if (!w.empty()) err_ << w << "\n";
+        }
       }
       timeout_s_ = ParseDurationS("--timeout", o_.timeout, nominal_.hz);
       if (timeout_s_ <= 0) throw InputError("argument --timeout: must be > 0");
@@ -192,18 +199,23 @@ class Runner {
   int Events(const Plan& plan) {
     if (Real()) {
       CheckLimits(plan, bench_->limits, nominal_.hz);
-      const auto steps = CompileScpi(*profile_, plan, nominal_.v_rms, nominal_.hz);  // may throw InputError
+      const auto steps = CompileScpi(*profile_, plan, nominal_.v_rms, nominal_.hz, OpenHold());  // may throw InputError
       if (o_.dry_run) {
         PrintScpiDryRun(plan, steps);
         return kExitOk;
       }
       if (!o_.arm) return NotArmed();
-      CheckAndRecordRate(plan, bench_->limits,
-                         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+      RateReservation rate = CheckAndRecordRate(
+          plan, bench_->limits, std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
       auto t = MakeScpi();
-      const std::string who = t->Identify();
-      out_ << "target: " << who << "\n";
-      t->SendEvents(plan, out_);
+      try {
+        const std::string who = t->Identify();
+        out_ << "target: " << who << "\n";
+        t->SendEvents(plan, out_);
+      } catch (const TargetError&) {
+        if (!t->sent_events()) rate.Release();  // nothing reached the source: it does not count
+        throw;
+      }
       return kExitOk;
     }
     if (o_.dry_run) {
@@ -277,13 +289,27 @@ class Runner {
   const Options& opt() const { return o_; }
 
  private:
+  // The real target's address (checked before connecting): none at all is an error (the shipped bench
+  // file names no address: the operator writes the bench's own). Throws InputError (exit 2, nothing sent).
+  const std::string& Address() const {
+    if (address_.empty()) {
+      const bool tcp = o_.target == "scpi-tcp";
+      throw InputError(std::string("no ") + (tcp ? "SCPI host: give --host HOST" : "serial device: give --device DEV") +
+                       " or set [target] " + (tcp ? "host" : "device") + " in " + bench_->limits.file + "; nothing sent");
+    }
+    return address_;
+  }
+
+  // An open-ended sag (the bench allows it) is still ended by the source after max_duration_s.
+  double OpenHold() const { return bench_->limits.allow_open_ended ? bench_->limits.max_duration_s : 0.0; }
+
   std::string Where() const {
     std::ostringstream os;
-    os << "target " << o_.target << " ";
+    os << "target " << o_.target << " " << (address_.empty() ? std::string("(no address set)") : address_);
     if (o_.target == "scpi-tcp") {
-      os << (o_.host.empty() ? bench_->target.host : o_.host) << ":" << (o_.port ? o_.port : bench_->target.port);
+      os << ":" << (o_.port ? o_.port : bench_->target.port);
     } else {
-      os << (o_.device.empty() ? bench_->target.device : o_.device) << " @" << (o_.baud ? o_.baud : bench_->target.baud);
+      os << " @" << (o_.baud ? o_.baud : bench_->target.baud);
     }
     const std::string term = profile_->terminator == "\n" ? "LF" : profile_->terminator == "\r\n" ? "CRLF" : "CR";
     os << ", profile " << profile_->name << " (" << profile_->file << "), every line ends with " << term;
@@ -338,16 +364,18 @@ class Runner {
   std::unique_ptr<ScpiTarget> MakeScpi() {
     LinkFactory f;
     if (o_.target == "scpi-tcp") {
-      const std::string host = o_.host.empty() ? bench_->target.host : o_.host;
+      const std::string host = Address();
       const int port = o_.port ? o_.port : bench_->target.port;
       const double to = timeout_s_;
       f = [host, port, to] { return OpenTcp(host, port, to); };
     } else {
-      const std::string dev = o_.device.empty() ? bench_->target.device : o_.device;
+      const std::string dev = Address();
       const int baud = o_.baud ? o_.baud : bench_->target.baud;
       f = [dev, baud] { return OpenSerial(dev, baud); };
     }
-    return std::make_unique<ScpiTarget>(*profile_, f, nominal_.v_rms, nominal_.hz, timeout_s_);
+    auto t = std::make_unique<ScpiTarget>(*profile_, f, nominal_.v_rms, nominal_.hz, timeout_s_);
+    t->set_open_hold_s(OpenHold());
+    return t;
   }
 
   void PrintEvents(const Plan& plan) {
@@ -421,6 +449,7 @@ class Runner {
   std::optional<PlantTable> table_;
   Nominal nominal_;
   double timeout_s_ = 2.0;
+  std::string address_;  // real target: host or device
 };
 
 int CmdList(const Options& o, std::ostream& out, std::ostream& err) {
@@ -472,6 +501,26 @@ std::array<double, 3> PerPhase(const std::string& arg, const std::string& s, boo
                      (reactive ? "100var,0var,0var" : "200W,200W,200W") + ")");
   }
   return v;
+}
+
+// The first word of the command line that is neither an option nor an option's value, if it is not
+// a subcommand: "unknown subcommand ..." (CLI11 alone says "A subcommand is required"). "" otherwise.
+std::string UnknownSubcommand(const CLI::App& app, const std::vector<std::string>& args) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.rfind("-", 0) == 0) {
+      const CLI::Option* opt = a.find('=') == std::string::npos ? app.get_option_no_throw(a) : nullptr;
+      if (opt && opt->get_type_size() > 0) ++i;  // its value
+      continue;
+    }
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      if (sub->check_name(a)) return "";
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    return "unknown subcommand \"" + a + "\" (allowed: " + names + ", fault; svoc-fault --help)";
+  }
+  return "";
 }
 
 }  // namespace
@@ -568,9 +617,16 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
     (void)app.exit(e, out, err);
     return kExitOk;
   } catch (const CLI::ParseError& e) {  // malformed command line: exit 2, nothing sent
-    (void)app.exit(e, out, err);
+    const std::string unknown = UnknownSubcommand(app, args);
+    if (!unknown.empty()) {
+      err << "svoc-fault: " << unknown << "\n";
+    } else {
+      (void)app.exit(e, out, err);
+    }
     return kExitInput;
   }
+  o.host_given = app.count("--host") > 0;
+  o.device_given = app.count("--device") > 0;
 
   try {
     if (*list) return CmdList(o, out, err);

@@ -15,6 +15,7 @@
 #include <cstring>
 
 #include "fault/errors.hpp"
+#include "fault/target.hpp"
 
 namespace svoc::fault {
 namespace {
@@ -53,8 +54,20 @@ class FdLink : public Link {
     for (;;) {
       std::string line;
       if (TakeLine(&buf_, &line)) return line;
+      if (buf_.size() > kMaxReplyBytes) {
+        const std::string head = buf_.substr(0, 40);
+        buf_.clear();
+        throw TargetError(what_ + ": reply longer than " + std::to_string(kMaxReplyBytes) + " bytes without a line end (" +
+                          Printable(head) + "...): not an answer of this profile's instrument");
+      }
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) throw TargetError(what_ + ": no reply within " + std::to_string(timeout_s) + " s");
+      if (left.count() <= 0) {
+        if (!buf_.empty()) {
+          throw TargetError(what_ + ": incomplete reply within " + std::to_string(timeout_s) + " s (" +
+                            std::to_string(buf_.size()) + " bytes, no line end: \"" + Printable(buf_.substr(0, 40)) + "\")");
+        }
+        throw TargetError(what_ + ": no reply within " + std::to_string(timeout_s) + " s");
+      }
       pollfd p{fd_, POLLIN, 0};
       const int r = ::poll(&p, 1, static_cast<int>(left.count()));
       if (r < 0 && errno != EINTR) throw TargetError(what_ + ": poll failed: " + Errno());

@@ -2,10 +2,15 @@
 // Every failure throws TargetError (exit code 1).
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
 namespace svoc::fault {
+
+// The longest reply line accepted (an *IDN? or a status query is < 200 bytes): more without a line
+// end is an error of its own, not a "no reply".
+inline constexpr std::size_t kMaxReplyBytes = 4096;
 
 class Link {
  public:

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <regex>
 
 #include "config/config_reader.hpp"
@@ -232,27 +233,167 @@ std::vector<std::string> RestoreLines(const ScpiProfile& p, double v_nom, double
   return out;
 }
 
-std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double v_nom, double f_nom) {
+namespace {
+
+Ctx PhaseCtx(const ScpiProfile& p, const Ctx& once, int x, double v, const std::string& slew) {
+  Ctx c = once;
+  c["phase"] = p.phase_ids[x];
+  c["v"] = V(v);
+  c["slew"] = slew;
+  return c;
+}
+
+bool ResidualOnly(const sim::GridEvent& e) { return !e.clear && e.residual_pu && !e.phase_jump_deg && !e.frequency_hz; }
+bool ClearOnly(const sim::GridEvent& e) { return e.clear && !e.phase_jump_deg && !e.frequency_hz; }
+
+// A span: from an event that leaves nominal (every phase at nominal before it, amplitude only) to the
+// first event after which every phase is back at nominal, all of them amplitude-only, as the list of
+// points the source plays by itself. Open (the plan leaves a phase away from nominal): closed by the
+// source at open_hold_s after the span's start. Empty if the span cannot be timed by the source (a
+// ramp overlapping the next event, a hold shorter than min_dwell_s, a frequency / phase event in it).
+struct Span {
+  std::size_t last = 0;  // index of its last event
+  std::vector<Point> pts;
+  std::array<bool, 3> phases{};  // phases it touches
+};
+
+std::optional<Span> FindSpan(const ScpiProfile& p, const Plan& plan, std::size_t first, double v_nom, double open_hold_s) {
+  Span sp;
+  std::array<double, 3> v{v_nom, v_nom, v_nom};
+  double t = plan.grid[first].t_s;
+  auto add = [&](const std::array<double, 3>& v0, const std::array<double, 3>& v1, double dwell) {
+    sp.pts.push_back(Point{v0, v1, dwell});
+  };
+  for (std::size_t k = first; k < plan.grid.size(); ++k) {
+    const sim::GridEvent& e = plan.grid[k];
+    if (!ResidualOnly(e) && !ClearOnly(e)) return std::nullopt;
+    const double gap = e.t_s - t;
+    if (gap < -1e-12 || (gap > 1e-12 && gap < p.min_dwell_s + 1e-12)) return std::nullopt;
+    if (gap > 1e-12) add(v, v, gap);
+    std::array<double, 3> to = v;
+    for (int x = 0; x < 3; ++x) {
+      if (!e.phases[x]) continue;
+      to[x] = e.clear ? v_nom : *e.residual_pu * v_nom;
+      sp.phases[x] = true;
+    }
+    if (e.ramp_s > 0) add(v, to, e.ramp_s);
+    v = to;
+    t = e.t_s + e.ramp_s;
+    bool nominal = true;
+    for (int x = 0; x < 3; ++x) nominal = nominal && std::abs(v[x] - v_nom) < 1e-9;
+    if (nominal) {
+      if (e.ramp_s <= 0) add(v, v, p.min_dwell_s);  // a point at nominal ends the transient
+      sp.last = k;
+      return sp;
+    }
+  }
+  // Open: the source itself brings it back after open_hold_s (the bench's max_duration_s).
+  const double hold = plan.grid[first].t_s + open_hold_s - t;
+  if (open_hold_s <= 0 || hold < p.min_dwell_s) return std::nullopt;
+  add(v, v, hold);
+  add({v_nom, v_nom, v_nom}, {v_nom, v_nom, v_nom}, p.min_dwell_s);
+  sp.last = plan.grid.size() - 1;
+  return sp;
+}
+
+// The transient of a span: the profile's pulse operation (a LIST / program segments).
+ScpiStep CompileTransient(const ScpiProfile& p, const Plan& plan, std::size_t first, const Span& sp, double v_nom,
+                          const Ctx& base) {
+  const sim::GridEvent& e = plan.grid[first];
+  const std::vector<Point>& pts = sp.pts;
+  ScpiStep st;
+  st.t_s = e.t_s;
+  Ctx once = base;
+  std::vector<std::string> dwell, dwell_ms, segs;
+  for (const Point& pt : pts) {
+    dwell.push_back(S(pt.dwell));
+    dwell_ms.push_back(Ms(pt.dwell));
+  }
+  if (!p.pulse_segment.empty()) {
+    // Program segments ramp from the previous segment's value to theirs over their time: a step
+    // becomes a ramp of min_dwell_s, then the rest of the point holds.
+    std::vector<Point> seg_pts;
+    std::array<double, 3> prev{v_nom, v_nom, v_nom};
+    for (const Point& pt : pts) {
+      bool step = false;
+      for (int x = 0; x < 3; ++x) step = step || std::abs(pt.v0[x] - prev[x]) > 1e-9;
+      Point rest = pt;
+      if (step) {
+        seg_pts.push_back(Point{prev, pt.v0, p.min_dwell_s});
+        rest.dwell -= p.min_dwell_s;
+      }
+      if (rest.dwell > 1e-9) seg_pts.push_back(rest);
+      prev = pt.v1;
+    }
+    for (std::size_t k = 0; k < seg_pts.size(); ++k) {
+      Ctx sc = once;
+      sc["seg"] = std::to_string(k + 1);
+      for (int x = 0; x < 3; ++x) {
+        sc["v" + std::to_string(x + 1)] = V(seg_pts[k].v1[x]);
+        sc["v_start" + std::to_string(x + 1)] = V(seg_pts[k].v0[x]);
+      }
+      sc["dwell_s"] = S(seg_pts[k].dwell);
+      sc["dwell_ms"] = Ms(seg_pts[k].dwell);
+      segs.push_back(Render(p.pulse_segment, sc, p.file + ": profile.pulse_segment"));
+    }
+  }
+  std::string joined;
+  for (const auto& sg : segs) joined += (joined.empty() ? "" : p.pulse_segment_join) + sg;
+  once["dwell_list"] = JoinList(dwell);
+  once["dwell_ms_list"] = JoinList(dwell_ms);
+  once["n_points"] = std::to_string(pts.size());
+  once["segments"] = joined;
+  once["ramp_s"] = S(e.ramp_s);
+  once["ramp_ms"] = Ms(e.ramp_s);
+  once["jump_deg"] = "0";
+  std::array<Ctx, 3> ph;
+  for (int x = 0; x < 3; ++x) {
+    double v_off = v_nom;  // the phase's first value away from nominal, {v}
+    for (const Point& pt : pts) {
+      if (std::abs(pt.v1[x] - v_nom) > 1e-9) {
+        v_off = pt.v1[x];
+        break;
+      }
+    }
+    ph[x] = PhaseCtx(p, once, x, v_off, "MAX");
+    std::vector<std::string> v0, v1, slew;
+    for (const Point& pt : pts) {
+      v0.push_back(V(pt.v0[x]));
+      v1.push_back(V(pt.v1[x]));
+      const bool ramp = std::abs(pt.v1[x] - pt.v0[x]) > 1e-9;
+      slew.push_back(ramp ? Fmt(std::abs(pt.v1[x] - pt.v0[x]) / pt.dwell, 1) : "MAX");
+    }
+    ph[x]["v_start_list"] = JoinList(v0);
+    ph[x]["v_end_list"] = JoinList(v1);
+    ph[x]["v_list"] = JoinList(v1);
+    ph[x]["slew_list"] = JoinList(slew);
+  }
+  const std::array<bool, 3> which = p.pulse_all_phases ? std::array<bool, 3>{true, true, true} : sp.phases;
+  Emit(p.pulse, "pulse", which, p, once, ph, &st.lines);
+  for (const Point& pt : pts) st.busy_s += pt.dwell;
+  char buf[200];
+  if (sp.last == first + 1 && plan.grid[sp.last].clear && plan.grid[sp.last].phases == e.phases) {
+    std::snprintf(buf, sizeof buf, "%s to %.3f pu for %.3f s, then nominal (transient on the source)",
+                  sim::PhasesName(e.phases).c_str(), *e.residual_pu, plan.grid[sp.last].t_s - e.t_s);
+  } else {
+    std::snprintf(buf, sizeof buf, "%s: %zu events in %.3f s, then nominal (one transient on the source)",
+                  sim::PhasesName(sp.phases).c_str(), sp.last - first + 1, st.busy_s);
+  }
+  st.label = buf;
+  return st;
+}
+
+}  // namespace
+
+std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double v_nom, double f_nom, double open_hold_s) {
   std::vector<ScpiStep> steps;
   std::array<double, 3> v_now{v_nom, v_nom, v_nom};
-  std::vector<bool> consumed(plan.grid.size(), false);
+  bool freq_off = false;  // a frequency change not yet cleared
   const Ctx base{{"v_nom", V(v_nom)}, {"f_nom", Hz(f_nom)}, {"f", Hz(f_nom)}, {"program", std::to_string(p.program)}};
 
-  auto phase_ctx = [&](const Ctx& once, int x, double v, const std::string& slew) {
-    Ctx c = once;
-    c["phase"] = p.phase_ids[x];
-    c["v"] = V(v);
-    c["slew"] = slew;
-    return c;
-  };
-
   for (std::size_t i = 0; i < plan.grid.size(); ++i) {
-    if (consumed[i]) continue;
     const sim::GridEvent& e = plan.grid[i];
     const std::string ev = "event " + std::to_string(i + 1) + " (" + DescribeEvent(e) + ")";
-    ScpiStep st;
-    st.t_s = e.t_s;
-    st.label = e.label.empty() ? DescribeEvent(e) : e.label;
 
     if (e.phase_jump_deg) {
       if (!p.phase_jump.present) {
@@ -267,121 +408,22 @@ std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double
       }
     }
 
-    // A residual-only event on nominal phases followed by a clear of exactly those phases: one
-    // transient (LIST / program segments) on the source, timed by the source.
-    std::size_t j = plan.grid.size();
-    if (!e.clear && e.residual_pu && !e.phase_jump_deg && !e.frequency_hz) {
-      for (std::size_t k = i + 1; k < plan.grid.size(); ++k) {
-        const auto& o = plan.grid[k];
-        bool touches = false;
-        for (int x = 0; x < 3; ++x) touches = touches || (o.phases[x] && e.phases[x]);
-        if (touches) {
-          if (o.clear && o.phases == e.phases) j = k;
-          break;
-        }
+    // Every amplitude deviation the source can time itself is ONE transient (LIST / program
+    // segments), from leaving nominal to being back: if the host dies mid-way (killed, power, ssh),
+    // the source still returns to nominal on its own timer.
+    bool nominal = !freq_off;
+    for (int x = 0; x < 3; ++x) nominal = nominal && std::abs(v_now[x] - v_nom) < 1e-9;
+    if (nominal && ResidualOnly(e)) {
+      if (const std::optional<Span> sp = FindSpan(p, plan, i, v_nom, open_hold_s)) {
+        steps.push_back(CompileTransient(p, plan, i, *sp, v_nom, base));
+        i = sp->last;
+        continue;
       }
-      bool nominal = true;
-      for (int x = 0; x < 3; ++x) nominal = nominal && (!e.phases[x] || std::abs(v_now[x] - v_nom) < 1e-9);
-      if (j < plan.grid.size() && (!nominal || plan.grid[j].t_s - e.t_s <= e.ramp_s + p.min_dwell_s)) {
-        j = plan.grid.size();
-      }
-    }
-    if (j < plan.grid.size()) {
-      const sim::GridEvent& c = plan.grid[j];
-      consumed[j] = true;
-      const double res = *e.residual_pu * v_nom;
-      const double dur = c.t_s - e.t_s;
-      std::vector<Point> pts;
-      auto phase_v = [&](double affected, int x) { return e.phases[x] ? affected : v_nom; };
-      auto add = [&](double a0, double a1, double dwell) {
-        Point pt;
-        for (int x = 0; x < 3; ++x) {
-          pt.v0[x] = phase_v(a0, x);
-          pt.v1[x] = phase_v(a1, x);
-        }
-        pt.dwell = dwell;
-        pts.push_back(pt);
-      };
-      if (e.ramp_s > 0) add(v_nom, res, e.ramp_s);
-      add(res, res, dur - e.ramp_s);
-      if (c.ramp_s > 0) {
-        add(res, v_nom, c.ramp_s);
-      } else {
-        add(v_nom, v_nom, p.min_dwell_s);
-      }
-      Ctx once = base;
-      std::vector<std::string> dwell, dwell_ms, segs;
-      for (const Point& pt : pts) {
-        dwell.push_back(S(pt.dwell));
-        dwell_ms.push_back(Ms(pt.dwell));
-      }
-      if (!p.pulse_segment.empty()) {
-        // Program segments ramp from the previous segment's value to theirs over their time: a step
-        // becomes a ramp of min_dwell_s, then the rest of the point holds.
-        std::vector<Point> seg_pts;
-        std::array<double, 3> prev{v_nom, v_nom, v_nom};
-        for (const Point& pt : pts) {
-          bool step = false;
-          for (int x = 0; x < 3; ++x) step = step || std::abs(pt.v0[x] - prev[x]) > 1e-9;
-          Point rest = pt;
-          if (step) {
-            Point st_pt;
-            st_pt.v0 = prev;
-            st_pt.v1 = pt.v0;
-            st_pt.dwell = p.min_dwell_s;
-            seg_pts.push_back(st_pt);
-            rest.dwell -= p.min_dwell_s;
-          }
-          if (rest.dwell > 1e-9) seg_pts.push_back(rest);
-          prev = pt.v1;
-        }
-        for (std::size_t k = 0; k < seg_pts.size(); ++k) {
-          Ctx sc = once;
-          sc["seg"] = std::to_string(k + 1);
-          for (int x = 0; x < 3; ++x) {
-            sc["v" + std::to_string(x + 1)] = V(seg_pts[k].v1[x]);
-            sc["v_start" + std::to_string(x + 1)] = V(seg_pts[k].v0[x]);
-          }
-          sc["dwell_s"] = S(seg_pts[k].dwell);
-          sc["dwell_ms"] = Ms(seg_pts[k].dwell);
-          segs.push_back(Render(p.pulse_segment, sc, p.file + ": profile.pulse_segment"));
-        }
-      }
-      std::string joined;
-      for (const auto& s : segs) joined += (joined.empty() ? "" : p.pulse_segment_join) + s;
-      once["dwell_list"] = JoinList(dwell);
-      once["dwell_ms_list"] = JoinList(dwell_ms);
-      once["n_points"] = std::to_string(pts.size());
-      once["segments"] = joined;
-      once["ramp_s"] = S(e.ramp_s);
-      once["ramp_ms"] = Ms(e.ramp_s);
-      once["jump_deg"] = "0";
-      std::array<Ctx, 3> ph;
-      for (int x = 0; x < 3; ++x) {
-        ph[x] = phase_ctx(once, x, res, "MAX");
-        std::vector<std::string> v0, v1, slew;
-        for (const Point& pt : pts) {
-          v0.push_back(V(pt.v0[x]));
-          v1.push_back(V(pt.v1[x]));
-          const bool ramp = std::abs(pt.v1[x] - pt.v0[x]) > 1e-9;
-          slew.push_back(ramp ? Fmt(std::abs(pt.v1[x] - pt.v0[x]) / pt.dwell, 1) : "MAX");
-        }
-        ph[x]["v_start_list"] = JoinList(v0);
-        ph[x]["v_end_list"] = JoinList(v1);
-        ph[x]["v_list"] = JoinList(v1);
-        ph[x]["slew_list"] = JoinList(slew);
-      }
-      const std::array<bool, 3> which = p.pulse_all_phases ? std::array<bool, 3>{true, true, true} : e.phases;
-      Emit(p.pulse, "pulse", which, p, once, ph, &st.lines);
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "%s to %.3f pu for %.3f s, then nominal (transient on the source)",
-                    sim::PhasesName(e.phases).c_str(), *e.residual_pu, dur);
-      st.label = buf;
-      for (const Point& pt : pts) st.busy_s += pt.dwell;
-      steps.push_back(st);
-      continue;
     }
 
+    ScpiStep st;
+    st.t_s = e.t_s;
+    st.label = e.label.empty() ? DescribeEvent(e) : e.label;
     Ctx once = base;
     once["ramp_s"] = S(e.ramp_s);
     once["ramp_ms"] = Ms(e.ramp_s);
@@ -394,17 +436,18 @@ std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double
         }
         std::array<Ctx, 3> ph;
         for (int x = 0; x < 3; ++x) {
-          ph[x] = phase_ctx(once, x, v_nom, Fmt(std::abs(v_nom - v_now[x]) / e.ramp_s, 1));
+          ph[x] = PhaseCtx(p, once, x, v_nom, Fmt(std::abs(v_nom - v_now[x]) / e.ramp_s, 1));
         }
         Emit(p.step, "step", e.phases, p, once, ph, &st.lines);
       } else {
         std::array<Ctx, 3> ph;
-        for (int x = 0; x < 3; ++x) ph[x] = phase_ctx(once, x, v_nom, "MAX");
+        for (int x = 0; x < 3; ++x) ph[x] = PhaseCtx(p, once, x, v_nom, "MAX");
         Emit(p.abort, "abort", {true, true, true}, p, once, ph, &st.lines);
         Emit(p.restore, "restore", e.phases, p, once, ph, &st.lines);
       }
       for (int x = 0; x < 3; ++x)
         if (e.phases[x]) v_now[x] = v_nom;
+      if (e.phases == std::array<bool, 3>{true, true, true}) freq_off = false;
       steps.push_back(st);
       continue;
     }
@@ -415,7 +458,7 @@ std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double
       std::array<Ctx, 3> ph;
       const double v = *e.residual_pu * v_nom;
       for (int x = 0; x < 3; ++x) {
-        ph[x] = phase_ctx(once, x, v, e.ramp_s > 0 ? Fmt(std::abs(v - v_now[x]) / e.ramp_s, 1) : "MAX");
+        ph[x] = PhaseCtx(p, once, x, v, e.ramp_s > 0 ? Fmt(std::abs(v - v_now[x]) / e.ramp_s, 1) : "MAX");
       }
       Emit(p.step, "step", e.phases, p, once, ph, &st.lines);
       for (int x = 0; x < 3; ++x)
@@ -427,12 +470,13 @@ std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double
       }
       once["f"] = Hz(*e.frequency_hz);
       std::array<Ctx, 3> ph;
-      for (int x = 0; x < 3; ++x) ph[x] = phase_ctx(once, x, v_now[x], "MAX");
+      for (int x = 0; x < 3; ++x) ph[x] = PhaseCtx(p, once, x, v_now[x], "MAX");
       Emit(p.frequency, "frequency", e.phases, p, once, ph, &st.lines);
+      freq_off = std::abs(*e.frequency_hz - f_nom) > 1e-9;
     }
     if (e.phase_jump_deg) {
       std::array<Ctx, 3> ph;
-      for (int x = 0; x < 3; ++x) ph[x] = phase_ctx(once, x, v_now[x], "MAX");
+      for (int x = 0; x < 3; ++x) ph[x] = PhaseCtx(p, once, x, v_now[x], "MAX");
       Emit(p.phase_jump, "phase_jump", e.phases, p, once, ph, &st.lines);
     }
     steps.push_back(st);

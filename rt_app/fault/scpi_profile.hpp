@@ -48,8 +48,15 @@ struct ScpiStep {
   double busy_s = 0.0;           // the source runs a transient for this long after the step
 };
 
+// Every amplitude deviation (from leaving nominal until every phase is back, amplitude-only events) is
+// compiled into ONE transient on the source (the profile's pulse: a LIST / program segments), so the
+// source's own timer ends it even if the host dies mid-plan; an open-ended one (the bench allows it)
+// is closed by the source after open_hold_s (the bench's max_duration_s; 0: an immediate step that
+// only `clear` ends). Frequency / phase changes, and deviations the source cannot time (a ramp
+// overlapping the next event, a hold shorter than min_dwell_s), are immediate settings.
 // Throws InputError (exit 2) for what the profile cannot do (phase jump, per-phase frequency, ramps).
-std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double v_nom, double f_nom);
+std::vector<ScpiStep> CompileScpi(const ScpiProfile& p, const Plan& plan, double v_nom, double f_nom,
+                                  double open_hold_s = 0.0);
 // abort + restore nominal on all phases (the recovery after an error mid-sequence).
 std::vector<std::string> RestoreLines(const ScpiProfile& p, double v_nom, double f_nom);
 

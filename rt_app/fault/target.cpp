@@ -1,6 +1,7 @@
 #include "fault/target.hpp"
 
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <ostream>
 #include <regex>
@@ -16,12 +17,23 @@ std::atomic<bool>& InterruptFlag() {
   return flag;
 }
 
+std::atomic<int>& InterruptSignal() {
+  static std::atomic<int> sig{0};
+  return sig;
+}
+
+std::string InterruptedText() {
+  const int sig = InterruptSignal().load();
+  const char* abbrev = sig > 0 ? sigabbrev_np(sig) : nullptr;
+  return abbrev ? std::string("interrupted by SIG") + abbrev : std::string("interrupted");
+}
+
 std::string Printable(const std::string& reply) {
   std::string out;
   out.reserve(reply.size());
   for (const char ch : reply) {
     const auto u = static_cast<unsigned char>(ch);
-    if (u < 0x20 || u == 0x7F) {
+    if (u < 0x20 || u >= 0x7F) {  // control bytes, DEL and every non-ASCII byte (no raw UTF-8 / escapes)
       char b[8];
       std::snprintf(b, sizeof b, "\\x%02X", u);
       out += b;
@@ -42,11 +54,11 @@ namespace {
 // Sleeps until `t`, in slices, so that an interrupt stops the wait.
 void SleepUntil(std::chrono::steady_clock::time_point t) {
   while (std::chrono::steady_clock::now() < t) {
-    if (InterruptFlag().load()) throw TargetError("interrupted");
+    if (InterruptFlag().load()) throw TargetError(InterruptedText());
     const auto left = t - std::chrono::steady_clock::now();
     std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(left, std::chrono::milliseconds(10)));
   }
-  if (InterruptFlag().load()) throw TargetError("interrupted");
+  if (InterruptFlag().load()) throw TargetError(InterruptedText());
 }
 
 }  // namespace
@@ -108,14 +120,13 @@ std::string ScpiTarget::Recover() noexcept {
 }
 
 void ScpiTarget::SendEvents(const Plan& plan, std::ostream& progress) {
-  const auto steps = CompileScpi(p_, plan, v_nom_, f_nom_);
+  const auto steps = CompileScpi(p_, plan, v_nom_, f_nom_, open_hold_s_);
   if (!identified_) (void)Identify();
   if (!plan.setpoints.empty() || (plan.initial && plan.name != "setpoint")) {
     progress << "note: the plan's controller setpoints are not sent (an AC source has no controller)\n";
   }
   const auto t0 = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                           std::chrono::duration<double>(plan.start_delay_s));
-  bool sent_any = false;
   std::size_t k = 0;
   try {
     double busy_until = 0.0;
@@ -125,7 +136,7 @@ void ScpiTarget::SendEvents(const Plan& plan, std::ostream& progress) {
       char head[64];
       std::snprintf(head, sizeof head, "[+%.3f s] %zu/%zu ", st.t_s, k + 1, steps.size());
       progress << head << st.label << " ... " << std::flush;
-      sent_any = true;
+      sent_any_ = true;
       for (const auto& l : st.lines) {
         const std::string r = Send(l);
         if (IsQuery(l)) progress << "\n    " << l << " -> " << Printable(r);
@@ -144,7 +155,7 @@ void ScpiTarget::SendEvents(const Plan& plan, std::ostream& progress) {
   } catch (const TargetError& e) {
     progress << "FAILED\n";
     std::string msg = std::string(e.what()) + " (at step " + std::to_string(k + 1) + "/" + std::to_string(steps.size()) + ")";
-    if (sent_any) {
+    if (sent_any_) {
       msg += "; " + Recover();
     } else {
       msg += "; nothing had been sent yet";

@@ -31,17 +31,25 @@ class Target {
   virtual std::string Status() = 0;
 };
 
-// Set from a SIGINT handler: a running plan stops, and the SCPI target restores nominal.
+// Set from the SIGINT / SIGTERM / SIGHUP / SIGQUIT handler: a running plan stops, and the SCPI
+// target restores nominal (abort + restore). InterruptSignal() is the signal's number.
 std::atomic<bool>& InterruptFlag();
+std::atomic<int>& InterruptSignal();
+// "interrupted by SIGTERM" (the TargetError text of an interrupted plan).
+std::string InterruptedText();
 
 using LinkFactory = std::function<std::unique_ptr<Link>()>;
 
 class ScpiTarget : public Target {
  public:
   ScpiTarget(ScpiProfile profile, LinkFactory connect, double v_nom, double f_nom, double timeout_s);
+  // An open-ended amplitude change is ended by the source itself after this long (CompileScpi).
+  void set_open_hold_s(double s) { open_hold_s_ = s; }
   std::string Identify() override;
   void SendEvents(const Plan& plan, std::ostream& progress) override;
   std::string Status() override;
+  // A step of grid events went out (even if it then failed): the bench's rate history keeps it.
+  bool sent_events() const { return sent_any_; }
 
  private:
   void Connect();
@@ -55,6 +63,8 @@ class ScpiTarget : public Target {
   std::unique_ptr<Link> link_;
   double v_nom_, f_nom_, timeout_s_;
   bool identified_ = false;
+  bool sent_any_ = false;
+  double open_hold_s_ = 0.0;
 };
 
 struct VirtualOptions {
@@ -88,8 +98,9 @@ class VirtualTarget : public Target {
 };
 
 bool IsQuery(const std::string& line);
-// A reply as shown in errors, status and progress: control bytes (NUL, CR, ESC, ...) as \xNN, so that
-// a garbled answer can neither cut the message short nor drive the terminal.
+// A reply as shown in errors, status and progress: control bytes (NUL, CR, ESC, ...), DEL and every
+// byte >= 0x80 as \xNN, so that a garbled answer can neither cut the message short nor drive the
+// terminal (C1 controls, a broken UTF-8 sequence).
 std::string Printable(const std::string& reply);
 
 }  // namespace svoc::fault

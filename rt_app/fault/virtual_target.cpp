@@ -27,6 +27,7 @@
 #include "fault/errors.hpp"
 #include "fault/target.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
 #include "security/auth.hpp"
 
 namespace svoc::fault {
@@ -71,10 +72,29 @@ const char* GridError(int e) {
   }
 }
 
+// One bus or two: compared by group and port (lcm_url.hpp), not as strings.
+bool SeparateBuses(const std::string& control, const std::string& ops) {
+  io::LcmUrl c, p;
+  if (!io::ParseLcmUrl(control, &c, nullptr) || !io::ParseLcmUrl(ops, &p, nullptr)) return control != ops;
+  return !c.SameBus(p);
+}
+
+// Decodes a received message into *m; a malformed one is counted and reported once per 10 s (never the
+// unlimited "error -1 decoding ..." lines of LCM's typed handlers).
+template <typename M>
+bool DecodeOrCount(const lcm::ReceiveBuffer* rb, const std::string& channel, M* m, long* errors) {
+  if (m->decode(rb->data, 0, rb->data_size) >= 0) return true;
+  static security::RateLimitedLog log(1, 10.0);
+  ++*errors;
+  log.Print("svoc-fault: undecodable message on " + channel + " (" + std::to_string(rb->data_size) + " bytes, " +
+            std::to_string(*errors) + " so far): ignored");
+  return false;
+}
+
 }  // namespace
 
 struct VirtualTarget::Bus {
-  explicit Bus(const VirtualOptions& o) : control(o.control_url), ops_own(o.ops_url != o.control_url) {
+  explicit Bus(const VirtualOptions& o) : control(o.control_url), ops_own(SeparateBuses(o.control_url, o.ops_url)) {
     if (o.key) signer = std::make_unique<security::Signer>(o.key);
     if (!control.good()) throw TargetError("virtual: cannot open the LCM control bus " + o.control_url);
     if (ops_own) {
@@ -87,9 +107,14 @@ struct VirtualTarget::Bus {
     Ops().subscribe(ch::kResetAck, &Bus::OnResetAck, this);
     Ops().subscribe(ch::kStatusRt, &Bus::OnStatusRt, this);
   }
-  void OnResetAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::reset_ack_t* m) { reset_acks[m->seq] = *m; }
-  void OnStatusRt(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::status_t* m) {
-    status_rt = *m;
+  void OnResetAck(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    svoc_lcm::reset_ack_t m{};
+    if (DecodeOrCount(rb, channel, &m, &decode_errors)) reset_acks[m.seq] = m;
+  }
+  void OnStatusRt(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    svoc_lcm::status_t m{};
+    if (!DecodeOrCount(rb, channel, &m, &decode_errors)) return;
+    status_rt = m;
     have_status_rt = true;
   }
   lcm::LCM& Ops() { return ops_own ? *ops : control; }
@@ -100,14 +125,18 @@ struct VirtualTarget::Bus {
     return bus.publish(channel, m);
   }
 
-  void OnGridAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::grid_event_ack_t* m) {
-    grid_acks[m->seq] = *m;
+  void OnGridAck(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    svoc_lcm::grid_event_ack_t m{};
+    if (DecodeOrCount(rb, channel, &m, &decode_errors)) grid_acks[m.seq] = m;
   }
-  void OnSetpointAck(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::setpoint_ack_t* m) {
-    sp_acks[m->seq] = *m;
+  void OnSetpointAck(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    svoc_lcm::setpoint_ack_t m{};
+    if (DecodeOrCount(rb, channel, &m, &decode_errors)) sp_acks[m.seq] = m;
   }
-  void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const svoc_lcm::status_t* m) {
-    status = *m;
+  void OnStatus(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    svoc_lcm::status_t m{};
+    if (!DecodeOrCount(rb, channel, &m, &decode_errors)) return;
+    status = m;
     have_status = true;
     ++status_count;
   }
@@ -129,7 +158,7 @@ struct VirtualTarget::Bus {
         throw TargetError("virtual: no heartbeat from svoc-plant (" + std::string(ch::kStatusPlant) + ") within " +
                           std::to_string(timeout_s).substr(0, 4) + " s: is svoc-plant running on this LCM bus?");
       }
-      if (InterruptFlag().load()) throw TargetError("interrupted");
+      if (InterruptFlag().load()) throw TargetError(InterruptedText());
       Pump(20);
     }
     return status;
@@ -147,6 +176,7 @@ struct VirtualTarget::Bus {
   svoc_lcm::status_t status{};
   bool have_status = false;
   long status_count = 0;
+  long decode_errors = 0;
 };
 
 VirtualTarget::VirtualTarget(VirtualOptions o) : o_(std::move(o)) {}
@@ -275,7 +305,7 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
   const auto t0 = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(plan.start_delay_s));
   for (const Sp& s : sps) {
     while (Clock::now() < t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s.t))) {
-      if (InterruptFlag().load()) throw TargetError("interrupted");
+      if (InterruptFlag().load()) throw TargetError(InterruptedText());
       b.Pump(10);
     }
     svoc_lcm::setpoint_t m{};
@@ -366,7 +396,7 @@ std::string VirtualTarget::ResetController() {
       throw TargetError(before + "virtual: no acknowledgement from svoc-rt for the reset within " +
                         std::to_string(o_.timeout_s).substr(0, 4) + " s: is svoc-rt running on " + o_.ops_url + "?");
     }
-    if (InterruptFlag().load()) throw TargetError("interrupted");
+    if (InterruptFlag().load()) throw TargetError(InterruptedText());
     b.Pump(10);
   }
   const auto& a = b.reset_acks[m.seq];

@@ -99,13 +99,20 @@ class WallClock final : public PeriodicClock {
 
 class LockStepClock final : public CycleClock {
  public:
+  static constexpr std::int64_t kStopSliceNs = 10'000'000;
   LockStepClock(io::FrontEnd& fe, std::int64_t timeout_ns, const std::atomic<bool>* stop) noexcept
       : fe_(&fe), timeout_ns_(timeout_ns), stop_(stop) {}
   void Start() noexcept override {}
+  // Waits in slices of at most kStopSliceNs, so a stop request (a signal, the peer's announced end)
+  // is seen within 10 ms, not after a whole timeout.
   Wake WaitNext() noexcept override {
-    if (stop_ && stop_->load(std::memory_order_relaxed)) return {Wake::kStop, 0, 0};
-    if (!fe_->WaitReadable(timeout_ns_)) return {Wake::kTimeout, 0, MonotonicNs()};
-    return {Wake::kCycle, 0, MonotonicNs()};
+    const std::int64_t deadline = MonotonicNs() + timeout_ns_;
+    for (;;) {
+      if (stop_ && stop_->load(std::memory_order_relaxed)) return {Wake::kStop, 0, 0};
+      const std::int64_t left = deadline - MonotonicNs();
+      if (left <= 0) return {Wake::kTimeout, 0, MonotonicNs()};
+      if (fe_->WaitReadable(left < kStopSliceNs ? left : kStopSliceNs)) return {Wake::kCycle, 0, MonotonicNs()};
+    }
   }
   std::int64_t NowNs() const noexcept override { return MonotonicNs(); }
   std::uint32_t EndCycle(std::int64_t) noexcept override { return 0; }

@@ -99,7 +99,9 @@ Key ParseKey(std::string_view text, const std::string& what) {
 }
 
 Key LoadKeyFile(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+  // O_NONBLOCK: a FIFO (or a device) in the key file's place must not block the open; it is refused
+  // below as "not a regular file". (Symbolic links are followed: the checks apply to the target.)
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
   if (fd < 0) {
     if (errno == ENOENT) {
       throw AuthError(path + ": key file does not exist; create one with `svoc-fault keygen " + path +
@@ -172,25 +174,52 @@ void WriteKeyFile(const std::string& path, std::size_t bytes) {
   }
   text += '\n';
   OPENSSL_cleanse(key.data(), key.size());
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0600);
+  // Atomic: the key is written whole to a temporary file in the same directory, synced, then linked
+  // to its name (link() never overwrites: EEXIST). A full disk or a crash leaves either no key file or
+  // a complete one, never an empty one that blocks the next keygen.
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::string tmp = (dir / ("." + p.filename().string() + ".XXXXXX")).string();
+  const int fd = ::mkostemp(tmp.data(), O_CLOEXEC);  // mode 0600
   if (fd < 0) {
-    if (errno == EEXIST) throw AuthError(path + ": exists; not overwritten (delete it first to make a new key)");
+    OPENSSL_cleanse(text.data(), text.size());
     throw AuthError(path + ": cannot create the key file: " + Errno());
   }
+  auto fail = [&](const std::string& what) {
+    const std::string e = Errno();
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    OPENSSL_cleanse(text.data(), text.size());
+    throw AuthError(path + ": " + what + ": " + e + "; no key file written");
+  };
   ::fchmod(fd, 0600);  // whatever the umask
   std::size_t off = 0;
   while (off < text.size()) {
     const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string e = Errno();
-      ::close(fd);
-      throw AuthError(path + ": write failed: " + e);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = ENOSPC;
+      fail("write failed");
     }
     off += static_cast<std::size_t>(n);
   }
   OPENSSL_cleanse(text.data(), text.size());
-  if (::fsync(fd) != 0 || ::close(fd) != 0) throw AuthError(path + ": write failed: " + Errno());
+  if (::fsync(fd) != 0) fail("write failed");
+  if (::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    throw AuthError(path + ": write failed: " + Errno() + "; no key file written");
+  }
+  if (::link(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    if (e == EEXIST) throw AuthError(path + ": exists; not overwritten (delete it first to make a new key)");
+    errno = e;
+    throw AuthError(path + ": cannot create the key file: " + Errno());
+  }
+  ::unlink(tmp.c_str());
+  if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dfd >= 0) {
+    (void)::fsync(dfd);  // the new name on disk too
+    ::close(dfd);
+  }
 }
 
 void HmacSha256(const std::uint8_t* key, std::size_t key_len, const std::uint8_t* data, std::size_t len,
@@ -215,11 +244,16 @@ const char* ReasonName(Reason r) {
     case Reason::kBadMac: return "bad mac";
     case Reason::kReplayed: return "replayed";
     case Reason::kStale: return "stale";
+    case Reason::kWrongLength: return "wrong length";
   }
   return "unknown";
 }
 
-std::int8_t AckError(Reason r) { return r == Reason::kOk ? std::int8_t{0} : static_cast<std::int8_t>(3 + static_cast<int>(r)); }
+std::int8_t AckError(Reason r) {
+  if (r == Reason::kOk) return 0;
+  if (r == Reason::kWrongLength) return AckError(Reason::kBadMac);
+  return static_cast<std::int8_t>(3 + static_cast<int>(r));
+}
 
 std::int64_t UtimeNow() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -231,8 +265,8 @@ std::int64_t Signer::NextCounter() {
   return last_;
 }
 
-Verifier::Verifier(std::shared_ptr<const Key> key, double window_s)
-    : key_(std::move(key)), window_us_(static_cast<std::int64_t>(window_s * 1e6)) {
+Verifier::Verifier(std::shared_ptr<const Key> key, double window_s, std::int64_t start_us)
+    : key_(std::move(key)), window_us_(static_cast<std::int64_t>(window_s * 1e6)), start_us_(start_us) {
   if (!key_) throw AuthError("Verifier: no key");
 }
 
@@ -243,11 +277,14 @@ std::int64_t Verifier::CounterOf(const std::uint8_t* data, std::size_t len) {
   return static_cast<std::int64_t>(v);
 }
 
-Reason Verifier::Check(std::string_view channel, const std::uint8_t* data, std::size_t len, std::int64_t now_us) {
+Reason Verifier::Check(std::string_view channel, const std::uint8_t* data, std::size_t len, std::int64_t now_us,
+                       std::size_t expected_len) {
   auto done = [&](Reason r) {
-    n_[static_cast<int>(r)].fetch_add(1, std::memory_order_relaxed);
+    n_[r == Reason::kWrongLength ? static_cast<int>(Reason::kBadMac) : static_cast<int>(r)].fetch_add(1, std::memory_order_relaxed);
     return r;
   };
+  // Not the type's fixed size (truncated, padded): refused before anything else is read.
+  if (expected_len != 0 && len != expected_len) return done(Reason::kWrongLength);
   // Shorter than fingerprint + trailer: cannot be a signed message of ours.
   if (len < 8 + kTrailerSize) return done(Reason::kBadMac);
   const std::uint8_t* mac = data + len - kMacSize;
@@ -260,7 +297,7 @@ Reason Verifier::Check(std::string_view channel, const std::uint8_t* data, std::
   const std::int64_t counter = CounterOf(data, len);
   // Outside the window first (an old capture, whatever this process has seen), then the replay check.
   const std::int64_t d = counter - now_us;
-  if (d > window_us_ || d < -window_us_) return done(Reason::kStale);
+  if (d > window_us_ || d < -window_us_ || counter < start_us_) return done(Reason::kStale);
   auto it = last_.find(channel);
   if (it != last_.end() && counter <= it->second) return done(Reason::kReplayed);
   if (it == last_.end()) {

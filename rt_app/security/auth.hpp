@@ -10,8 +10,12 @@
 // : it covers the type fingerprint, every field including the counter, and the channel name (a
 // message signed for one channel is rejected on another). The receiver checks the MAC on the RAW
 // bytes before decoding anything (authenticate, then parse), then the counter:
-//     stale     |counter - receiver's clock| > window (an old capture is refused after a restart too)
+//     stale     |counter - receiver's clock| > window, or the counter is older than the receiver's
+//               start (a capture from before a restart is refused even within the window)
 //     replayed  counter <= the last counter accepted on that channel (per receiver process)
+// Every authenticated type has a fixed size: a message of any other length (truncated, padded) is
+// refused as "wrong length" before its bytes are looked at (a zero-padded one would otherwise end in
+// 32 zero bytes and read as "unauthenticated").
 //
 // Key file: the key in hex (64..256 hex digits = 32..128 bytes; whitespace and '#' comment lines
 // allowed), mode 0600 or stricter, a regular file owned by the running user. `svoc-fault keygen`
@@ -62,10 +66,11 @@ void HmacSha256(const std::uint8_t* key, std::size_t key_len, const std::uint8_t
 void MacOfEncoded(const Key& key, std::string_view channel, const std::uint8_t* data, std::size_t len,
                   std::uint8_t out[kMacSize]);
 
-enum class Reason : std::int8_t { kOk = 0, kUnauthenticated, kBadMac, kReplayed, kStale };
-const char* ReasonName(Reason r);  // "ok", "unauthenticated", "bad mac", "replayed", "stale"
+enum class Reason : std::int8_t { kOk = 0, kUnauthenticated, kBadMac, kReplayed, kStale, kWrongLength };
+// "ok", "unauthenticated", "bad mac", "replayed", "stale", "wrong length"
+const char* ReasonName(Reason r);
 // The error code of setpoint_ack_t / grid_event_ack_t (/ reset_ack_t): 4 unauthenticated,
-// 5 bad mac, 6 replayed, 7 stale (0 for ok).
+// 5 bad mac (and wrong length), 6 replayed, 7 stale (0 for ok).
 std::int8_t AckError(Reason r);
 
 std::int64_t UtimeNow();  // CLOCK_REALTIME, us since the epoch
@@ -97,7 +102,7 @@ class Signer {
   std::vector<std::uint8_t> buf_;
 };
 
-struct AuthCounts {  // rejections by reason, and accepted messages
+struct AuthCounts {  // rejections by reason, and accepted messages (wrong length counts as bad_mac)
   std::uint64_t ok = 0, unauthenticated = 0, bad_mac = 0, replayed = 0, stale = 0;
   std::uint64_t rejected() const { return unauthenticated + bad_mac + replayed + stale; }
 };
@@ -106,9 +111,18 @@ struct AuthCounts {  // rejections by reason, and accepted messages
 // from another thread (relaxed atomics).
 class Verifier {
  public:
-  Verifier(std::shared_ptr<const Key> key, double window_s);
+  // start_us: when this receiver started (its clock, UtimeNow()); counters before it are stale.
+  Verifier(std::shared_ptr<const Key> key, double window_s, std::int64_t start_us);
   // `data`, `len`: the raw LCM encoding as received on `channel`; now_us: the receiver's clock.
-  Reason Check(std::string_view channel, const std::uint8_t* data, std::size_t len, std::int64_t now_us);
+  // expected_len: the encoded size of the channel's (fixed-size) type; 0 = not checked.
+  Reason Check(std::string_view channel, const std::uint8_t* data, std::size_t len, std::int64_t now_us,
+               std::size_t expected_len = 0);
+  // The same, for raw bytes that must be an M (what every receiver calls).
+  template <typename M>
+  Reason CheckAs(std::string_view channel, const std::uint8_t* data, std::size_t len, std::int64_t now_us) {
+    static const std::size_t kLen = static_cast<std::size_t>(M{}.getEncodedSize());
+    return Check(channel, data, len, now_us, kLen);
+  }
   template <typename M>
   Reason CheckMessage(std::string_view channel, const M& msg, std::int64_t now_us) {
     std::vector<std::uint8_t> b(static_cast<std::size_t>(msg.getEncodedSize()));
@@ -123,6 +137,7 @@ class Verifier {
  private:
   std::shared_ptr<const Key> key_;
   std::int64_t window_us_;
+  std::int64_t start_us_;
   std::map<std::string, std::int64_t, std::less<>> last_;  // last accepted counter per channel
   std::atomic<std::uint64_t> n_[5] = {};
 };

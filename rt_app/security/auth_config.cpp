@@ -44,36 +44,34 @@ AuthSetup LoadAuthSetup(const std::string& cli_key_file, const SecurityConfig& c
   return s;
 }
 
-int UdpmTtl(std::string_view url) {
-  if (url.rfind("udpm://", 0) != 0) return -1;
-  const auto q = url.find('?');
-  if (q == std::string_view::npos) return 0;
-  std::string_view rest = url.substr(q + 1);
-  while (!rest.empty()) {
-    const auto amp = rest.find('&');
-    const std::string_view kv = rest.substr(0, amp);
-    if (kv.rfind("ttl=", 0) == 0) {
-      const std::string_view v = kv.substr(4);
-      if (v.empty() || v.size() > 3) return -2;
-      int n = 0;
-      for (const char ch : v) {
-        if (ch < '0' || ch > '9') return -2;
-        n = n * 10 + (ch - '0');
-      }
-      return n;
-    }
-    if (amp == std::string_view::npos) break;
-    rest = rest.substr(amp + 1);
+std::string CheckBusUrl(std::string_view url, bool allow_lan, io::LcmUrl* out) {
+  std::string why;
+  if (!io::ParseLcmUrl(url, out, &why)) return "\"" + std::string(url) + "\": " + why;
+  if (out->ttl > 0 && !allow_lan) {
+    return "\"" + std::string(url) + "\" has ttl=" + std::to_string(out->ttl) +
+           ": LCM traffic would leave this host. Crossing the LAN is an explicit choice: set [hil] allow_lan = true "
+           "(and read docs/HIL.md \"Security\"), or use ttl=0";
   }
-  return 0;
+  return "";
 }
 
-bool IsNetworkUrl(std::string_view url) { return !url.empty() && url.rfind("memq://", 0) != 0; }
+BusUrls CheckHilBusUrls(config::TableReader& r, std::string_view control_key, std::string_view ops_key, bool allow_lan) {
+  BusUrls b;
+  for (const std::string_view key : {control_key, ops_key}) {
+    io::LcmUrl& u = key == control_key ? b.control : b.ops;
+    const std::string why = CheckBusUrl(r.String(key), allow_lan, &u);
+    if (!why.empty()) r.Fail(key, why);
+  }
+  if (b.control.SameBus(b.ops)) {
+    r.Fail(ops_key, "is the same bus as " + std::string(control_key) + " (" + b.control.text +
+                        "): they must differ in group or port (keeps telemetry off the 20 kHz loop)");
+  }
+  return b;
+}
 
-std::string LanWarning(const char* who, const std::string& key, const std::string& url) {
-  const int ttl = UdpmTtl(url);
-  if (ttl <= 0) return "";
-  return std::string(who) + ": WARNING: " + key + " = \"" + url + "\" has ttl=" + std::to_string(ttl) +
+std::string LanWarning(const char* who, const std::string& key, const io::LcmUrl& url) {
+  if (!url.network() || url.ttl <= 0) return "";
+  return std::string(who) + ": WARNING: " + key + " = \"" + url.text + "\" has ttl=" + std::to_string(url.ttl) +
          ": LCM traffic leaves this host and crosses the LAN ([hil] allow_lan = true); anyone on it can read the "
          "telemetry and publish measurements (docs/HIL.md \"Security\")";
 }

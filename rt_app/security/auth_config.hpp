@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "config/config_reader.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
 #include "security/auth.hpp"
 
 namespace svoc::security {
@@ -38,12 +39,18 @@ struct AuthSetup {
 // Not required: no key, whatever the file holds.
 AuthSetup LoadAuthSetup(const std::string& cli_key_file, const SecurityConfig& c);
 
-// ttl of an LCM udpm URL ("udpm://239.255.76.67:7667?ttl=1" -> 1; no ttl parameter -> 0, LCM's
-// default); -1 for any other provider (memq://, file://...); -2 if the ttl is not a number.
-int UdpmTtl(std::string_view url);
-// False for an LCM URL nobody else can publish on (empty, memq:// = inside this process): no key needed.
-bool IsNetworkUrl(std::string_view url);
-// "warning: ..." line for a URL that leaves the host, "" otherwise.
-std::string LanWarning(const char* who, const std::string& key, const std::string& url);
+// The LCM bus URLs every process checks at start-up, with the one parser (io_drivers/lcm/lcm_url.hpp):
+// a valid URL, ttl > 0 (traffic leaves the host) only with [hil] allow_lan. Returns "" if usable (and
+// the parsed URL in *out), else the reason (without the key's name), e.g. for TableReader::Fail.
+std::string CheckBusUrl(std::string_view url, bool allow_lan, io::LcmUrl* out);
+// The [hil] table's two buses: each CheckBusUrl'ed, and on different buses (group and port: two URLs
+// that differ only in an option reach the same sockets). Fails through `r`, naming the key; returns
+// both parsed (their canonical `text` is what LCM must be given).
+struct BusUrls {
+  io::LcmUrl control, ops;
+};
+BusUrls CheckHilBusUrls(config::TableReader& r, std::string_view control_key, std::string_view ops_key, bool allow_lan);
+// "warning: ..." line for a URL that leaves the host (ttl > 0), "" otherwise.
+std::string LanWarning(const char* who, const std::string& key, const io::LcmUrl& url);
 
 }  // namespace svoc::security

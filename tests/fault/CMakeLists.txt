@@ -24,3 +24,18 @@ add_test(NAME fault_virtual.PaperPhaseAFaultIntoLockStepHil
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_fault_virtual>
                  --gtest_filter=fault_virtual.PaperPhaseAFaultIntoLockStepHil)
 set_tests_properties(fault_virtual.PaperPhaseAFaultIntoLockStepHil PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+
+# svoc-fault as a process, stopped mid-plan by SIGINT / SIGTERM / SIGHUP / SIGQUIT: abort + restore
+# nominal on the (fake, 127.0.0.1) source, inside scripts/netns.sh.
+add_executable(test_fault_signals test_fault_signals.cpp)
+target_link_libraries(test_fault_signals PRIVATE svoc_fault GTest::gtest GTest::gtest_main)
+target_include_directories(test_fault_signals PRIVATE ${PROJECT_SOURCE_DIR}/tests/hil)  # hil_test_util.hpp
+target_compile_definitions(test_fault_signals PRIVATE ${_defs} SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
+add_dependencies(test_fault_signals svoc-fault)
+svoc_target_options(test_fault_signals)
+foreach(sig Sigterm Sighup Sigquit Sigint)
+  add_test(NAME fault_signals.${sig}MidPlanAbortsAndRestoresNominal
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_fault_signals>
+                   --gtest_filter=fault_signals.${sig}MidPlanAbortsAndRestoresNominal)
+  set_tests_properties(fault_signals.${sig}MidPlanAbortsAndRestoresNominal PROPERTIES LABELS integration TIMEOUT 60)
+endforeach()

@@ -86,6 +86,12 @@ class ScpiServer {
   ScpiServer(const ScpiServer&) = delete;
   ScpiServer& operator=(const ScpiServer&) = delete;
 
+  // Answer *IDN? with exactly these bytes (no line end added): a garbled / endless instrument.
+  void SetRawIdn(std::string raw) {
+    std::lock_guard<std::mutex> l(mu_);
+    raw_idn_ = std::move(raw);
+    have_raw_ = true;
+  }
   int port() const { return port_; }
   std::string sport() const { return std::to_string(port_); }
   // Bytes received, one string per accepted connection.
@@ -142,7 +148,8 @@ class ScpiServer {
         if (drop_after_ > 0 && idx == 0 && lines >= drop_after_) return;  // drop the link
         std::string reply;
         if (line == "*IDN?") {
-          reply = idn_ + "\n";
+          std::lock_guard<std::mutex> l(mu_);
+          reply = have_raw_ ? raw_idn_ : idn_ + "\n";
         } else if (line == "*OPC?") {
           reply = "1\n";
         } else if (line.substr(0, line.find(' ')).ends_with("?")) {
@@ -154,6 +161,8 @@ class ScpiServer {
   }
 
   std::string idn_;
+  std::string raw_idn_;
+  bool have_raw_ = false;
   int drop_after_;
   int fd_ = -1;
   int port_ = 0;

@@ -308,6 +308,33 @@ TEST(fault_cli_errors, ParseErrorsAreExit2) {
   EXPECT_EQ(Cli({"--target", "scpi-tcp", "--profile", "no_such_vendor", "clear"}).rc, kExitInput);
 }
 
+// `--host ""` fell back to config/bench.toml's address and connected. An empty value is exit 2, an
+// unset one too, and the shipped bench file names no address at all.
+TEST(fault_cli_errors, AnEmptyOrUnsetHostIsExit2AndTheShippedBenchNamesNone) {
+  const std::string shipped = std::string(SVOC_SOURCE_DIR) + "/config/bench.toml";
+  ExpectBad({"--target", "scpi-tcp", "--host", "", "--arm", "sag", "a", "0.1pu", "--for", "100ms"}, "--host", "empty");
+  ExpectBad({"--target", "scpi-serial", "--device", "", "--arm", "clear"}, "--device", "empty");
+  const CliResult r = Cli({"--target", "scpi-tcp", "--bench", shipped, "--arm", "sag", "a", "0.1pu", "--for", "100ms"});
+  EXPECT_EQ(r.rc, kExitInput) << r.err;
+  EXPECT_TRUE(Has(r.err, "no SCPI host: give --host")) << r.err;
+  EXPECT_TRUE(Has(r.err, "nothing sent")) << r.err;
+  const CliResult d = Cli({"--target", "scpi-tcp", "--bench", shipped, "--dry-run", "sag", "a", "0.1pu", "--for", "100ms"});
+  EXPECT_EQ(d.rc, kExitOk) << d.err;
+  EXPECT_TRUE(Has(d.out, "(no address set)")) << d.out;
+}
+
+// An unknown subcommand was reported as "A subcommand is required".
+TEST(fault_cli_errors, AnUnknownSubcommandIsNamed) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"inject", "a"},
+                                                std::vector<std::string>{"--timeout", "1s", "--target", "virtual", "sga", "a"}}) {
+    const CliResult r = Cli(args);
+    EXPECT_EQ(r.rc, kExitInput);
+    EXPECT_TRUE(Has(r.err, "unknown subcommand \"" + args[args.size() - 2] + "\"")) << r.err;
+    EXPECT_TRUE(Has(r.err, "allowed: sag")) << r.err;
+  }
+  EXPECT_TRUE(Has(Cli({}).err, "A subcommand is required")) << "no subcommand at all: CLI11's message stays";
+}
+
 TEST(fault_cli_errors, RealTargetNotArmedSendsNothing) {
   const CliResult r = Cli({"--target", "scpi-tcp", "--bench", test::BenchFile("b.toml"), "sag", "a", "0.1pu", "--for", "500ms"});
   EXPECT_EQ(r.rc, kExitInput);
@@ -323,13 +350,17 @@ TEST(fault_cli_errors, ProfileCannotDoIt) {
             "phase_jump", "virtual target");
   ExpectBad({"--target", "scpi-tcp", "--bench", bench, "--dry-run", "sag", "a", "--freq", "49.5Hz"}, "frequency",
             "give phases abc");
-  ExpectBad({"--target", "scpi-tcp", "--bench", bench, "--dry-run", "sag", "a", "0.5pu", "--ramp", "10ms"}, "ramp",
-            "cannot ramp");
-  // The Ametek profile can ramp an open-ended change (VOLT:SLEW).
-  const CliResult r = Cli({"--target", "scpi-tcp", "--bench", bench, "--profile", "ametek_ci", "--dry-run", "sag", "a",
-                           "0.5pu", "--ramp", "10ms"});
+  ExpectBad({"--target", "scpi-tcp", "--bench", bench, "--dry-run", "clear", "a", "--ramp", "10ms"}, "ramp",
+            "cannot ramp an immediate change");
+  // An open-ended sag (this bench allows it) is still one transient the source ends by itself, after
+  // the bench's max_duration_s (5 s): ramp 10 ms, hold 4.99 s, 1 ms at nominal; so a LIST can ramp it.
+  CliResult r = Cli({"--target", "scpi-tcp", "--bench", bench, "--dry-run", "sag", "a", "0.5pu", "--ramp", "10ms"});
   EXPECT_EQ(r.rc, kExitOk) << r.err;
-  EXPECT_TRUE(Has(r.out, "> VOLT:SLEW 2500.0")) << r.out;
+  EXPECT_TRUE(Has(r.out, "> LIST:DWEL 10.0,4990.0,1.0\n")) << r.out;
+  r = Cli({"--target", "scpi-tcp", "--bench", bench, "--profile", "ametek_ci", "--dry-run", "sag", "a", "0.5pu", "--ramp",
+           "10ms"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "> LIST:VOLT:SLEW 2500.0,MAX,MAX\n")) << r.out;
 }
 
 // Outside a HIL (no svoc-plant heartbeat on the bus) the virtual target is a target error, exit 1.

@@ -2,6 +2,8 @@
 // and the profile loader reject what they must.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 
@@ -215,6 +217,41 @@ TEST(fault_profile, OpenEndedSagIsAStepAndClearRestores) {
   EXPECT_EQ(RestoreLines(p, 50.0, 50.0),
             (std::vector<std::string>{"TRIG OFF", "OUTP:MODE FIXED", "INST:COUP NONE", "INST:NSEL 1", "VOLT:AC 50.00",
                                       "INST:NSEL 2", "VOLT:AC 50.00", "INST:NSEL 3", "VOLT:AC 50.00", "FREQ 50.00"}));
+}
+
+// Steps a -> 0.5 pu, then b -> 0.5 pu, then a clear of all phases were three immediate settings: a host
+// that died in between (killed, power, a dropped ssh) left the phases sagged. Every amplitude
+// deviation is now ONE transient on the source, whose last point is nominal: the source's own timer
+// ends it, whatever happens to the host.
+TEST(fault_profile, EveryAmplitudeDeviationIsOneTransientTheSourceEndsByItself) {
+  Plan plan = Sag("a", 0.5, std::nullopt);
+  plan.grid[0].t_s = 0.2;
+  Plan b = Sag("b", 0.5, std::nullopt);
+  b.grid[0].t_s = 0.4;
+  plan.grid.push_back(b.grid[0]);
+  Plan clear = MakeClearPlan({true, true, true}, 0.0, 0.0);
+  clear.grid[0].t_s = 1.5;
+  plan.grid.push_back(clear.grid[0]);
+  const ScpiProfile chroma = LoadProfile(kSrc + "/config/scpi/chroma_61800.toml");
+  auto steps = CompileScpi(chroma, plan, 50.0, 50.0);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_DOUBLE_EQ(steps[0].t_s, 0.2);
+  EXPECT_NEAR(steps[0].busy_s, 0.2 + 1.1 + 0.001, 1e-12);
+  auto has = [&](const std::string& l) { return std::find(steps[0].lines.begin(), steps[0].lines.end(), l) != steps[0].lines.end(); };
+  EXPECT_TRUE(has("LIST:DWEL 200.0,1100.0,1.0"));
+  EXPECT_TRUE(has("LIST:VOLT:AC:END 25.00,25.00,50.00")) << "phase a";
+  EXPECT_TRUE(has("LIST:VOLT:AC:END 50.00,25.00,50.00")) << "phase b";
+  EXPECT_TRUE(has("LIST:VOLT:AC:END 50.00,50.00,50.00")) << "phase c at nominal throughout";
+  const ScpiProfile pacific = LoadProfile(kSrc + "/config/scpi/pacific_power.toml");
+  steps = CompileScpi(pacific, plan, 50.0, 50.0);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_NE(steps[0].lines[1].find("VSEG1,25.00,VSEG2,50.00,VSEG3,50.00"), std::string::npos) << steps[0].lines[1];
+  EXPECT_NE(steps[0].lines[1].find("VSEG1,50.00,VSEG2,50.00,VSEG3,50.00,TSEG,0.0010,LAST"), std::string::npos)
+      << "ends at nominal: " << steps[0].lines[1];
+  // Open-ended (a bench that allows it): the source still ends it, after the bench's max_duration_s.
+  steps = CompileScpi(chroma, Sag("a", 0.5, std::nullopt), 50.0, 50.0, 5.0);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_NEAR(steps[0].busy_s, 5.001, 1e-12);
 }
 
 }  // namespace

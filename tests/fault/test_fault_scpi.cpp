@@ -186,6 +186,54 @@ TEST(fault_scpi_safety, RateLimitAcrossCommandsSendsNothing) {
   EXPECT_EQ(srv.accepted(), 1);        // nothing sent the second time
 }
 
+// A reply that never ends (no line end, more than any instrument answers) was reported as "no reply".
+TEST(fault_scpi_safety, AnEndlessReplyIsReportedAsTooLongNotAsNoReply) {
+  ScpiServer srv(test::kChromaIdn);
+  srv.SetRawIdn(std::string(10000, 'x'));
+  CliResult r = Cli(Args(srv, "chroma_61800", kSagA));
+  EXPECT_EQ(r.rc, kExitTarget);
+  EXPECT_TRUE(Has(r.err, "reply longer than 4096 bytes without a line end")) << r.err;
+  EXPECT_FALSE(Has(r.err, "no reply")) << r.err;
+  srv.SetRawIdn("Chroma ATE,618");  // a partial answer, then silence
+  r = Cli(Args(srv, "chroma_61800", kSagA));
+  EXPECT_EQ(r.rc, kExitTarget);
+  EXPECT_TRUE(Has(r.err, "incomplete reply")) << r.err;
+  EXPECT_TRUE(Has(r.err, "Chroma ATE,618")) << r.err;
+}
+
+// Bytes >= 0x80 of an instrument's answer were echoed raw to the terminal (a C1 CSI 0x9B drives it
+// like ESC [). Now every non-ASCII byte is shown as \xNN, like the control bytes.
+TEST(fault_scpi_safety, NonAsciiBytesOfAReplyAreEscapedNotEchoedRaw) {
+  ScpiServer srv(test::kChromaIdn);
+  srv.SetRawIdn("Keysight\x9b" "2J\xc3\xa9\xff\n");
+  const CliResult r = Cli(Args(srv, "chroma_61800", kSagA));
+  EXPECT_EQ(r.rc, kExitTarget);
+  EXPECT_TRUE(Has(r.err, "Keysight\\x9B2J\\xC3\\xA9\\xFF")) << r.err;
+  for (const char c : r.err) EXPECT_LT(static_cast<unsigned char>(c), 0x80u) << "a raw non-ASCII byte in: " << r.err;
+}
+
+// The rate limit counted the events of a command that never reached the source (connection refused)
+// and called them "sent". Now a command counts only once something was sent.
+TEST(fault_scpi_safety, ACommandThatSentNothingDoesNotCountAgainstTheRateLimit) {
+  int port;
+  { ScpiServer closed(test::kChromaIdn); port = closed.port(); }
+  const std::string bench = test::BenchFile("rate_refused.toml", 0.0, 5.0, false, R"(["a", "b", "c", "ab", "bc", "ca", "abc"])", 3);
+  std::vector<std::string> a{"--target", "scpi-tcp", "--host", "127.0.0.1", "--port", std::to_string(port), "--bench",
+                             bench, "--arm", "sag", "a", "0.1pu", "--for", "50ms"};
+  for (int i = 0; i < 3; ++i) {  // 3 x 2 events refused: none sent
+    const CliResult r = Cli(a);
+    EXPECT_EQ(r.rc, kExitTarget) << r.err;
+    EXPECT_TRUE(Has(r.err, "cannot connect")) << r.err;
+  }
+  ScpiServer srv(test::kChromaIdn);
+  a[5] = srv.sport();
+  CliResult r = Cli(a);
+  EXPECT_EQ(r.rc, kExitOk) << "refused by the rate limit for commands that were never sent: " << r.err;
+  r = Cli(a);  // 2 + 2 sent within the minute: 4 > 3
+  EXPECT_EQ(r.rc, kExitInput);
+  EXPECT_TRUE(Has(r.err, "2 sent by earlier commands")) << r.err;
+}
+
 TEST(fault_scpi_safety, WrongInstrumentGetsOnlyIdn) {
   ScpiServer srv("Keysight Technologies,AC6804B,MY123,A.01");
   const CliResult r = Cli(Args(srv, "chroma_61800", kSagA));

@@ -33,6 +33,29 @@ set_tests_properties(RtThreadAllocation.NoHeapCallsOnTheRtThreadOver1e5CyclesWit
 # Codec round trips of every LCM type (no sockets).
 svoc_add_test(test_lcm_codec LABELS unit SOURCES test_lcm_codec.cpp LIBS svoc_io_lcm)
 
+# The one LCM URL parser, the [hil] bus checks, the bounded receive path's datagram parse (no sockets).
+svoc_add_test(test_lcm_url LABELS unit SOURCES test_lcm_url.cpp LIBS svoc_io_lcm svoc_security)
+
+# A hostile host on the LCM bus (netns): fragment flooding, forged plant status / commands /
+# measurements, the announced end of a run. One ctest per case, each in its own namespace.
+add_executable(test_hil_security test_hil_security.cpp)
+target_link_libraries(test_hil_security PRIVATE svoc_lcm_types svoc_security GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_hil_security PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
+add_dependencies(test_hil_security svoc-rt svoc-plant svoc-fault)
+svoc_target_options(test_hil_security)
+foreach(case AForgedFragmentFloodNeitherGrowsSvocRtsMemoryNorStallsItsLoop
+             AnUnauthenticatedPlantStatusNeitherStopsNorChangesSvocRt
+             SvocRtIgnoresPlantStatusWhenItDrivesNoLcmPlant
+             EachSideEndsPromptlyWhenThePeerAnnouncesItsEndAndSaysWhy
+             ForgedNaNCommandsAreRejectedCountedAndThePlantRunsOn
+             ForgedHugeCommandsTripThePlantsOwnOvercurrentProtection
+             AForgedFarFutureMeasurementNeitherAdvancesTheScheduleNorOverflowsTheCounters)
+  add_test(NAME HilSecurity.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_security> --gtest_filter=HilSecurity.${case})
+  set_tests_properties(HilSecurity.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
+
 # The full-rate log read from Python (PyPI lcm in build/venv + lcm-gen'erated Python types).
 add_test(NAME HilLcm.PythonReadsTheFullRateLogWithEverySample
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/python_log_test.sh

@@ -3,7 +3,10 @@
 // channel binding, wrong keys, and the key-file checks (mode, owner, format).
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -64,6 +67,9 @@ TEST(Auth, HmacSha256MatchesRfc4231TestVectors) {
   }
 }
 
+// A receiver start long before every message of the window tests (the start check has its own test).
+const std::int64_t kLongAgo = UtimeNow() - 3'600'000'000;
+
 std::shared_ptr<const Key> TestKey(std::uint8_t seed = 1) {
   Key k;
   for (int i = 0; i < 32; ++i) k.bytes.push_back(static_cast<std::uint8_t>(seed * 31 + i * 7));
@@ -105,7 +111,7 @@ TEST(Auth, AuthFieldsAreTheLast40BytesOfTheEncoding) {
 TEST(Auth, SignedMessagesVerifyAndTheCounterIsTheSendersClock) {
   auto key = TestKey();
   Signer s(key);
-  Verifier v(key, 5.0);
+  Verifier v(key, 5.0, kLongAgo);
   svoc_lcm::setpoint_t m = Setpoint();
   s.Sign("SVOC_SETPOINT", &m);
   const std::int64_t now = UtimeNow();
@@ -143,7 +149,7 @@ TEST(Auth, EverySingleBitFlipOfASignedMessageIsABadMac) {
     for (int bit = 0; bit < 8; ++bit) {
       std::vector<std::uint8_t> b = good;
       b[byte] ^= static_cast<std::uint8_t>(1u << bit);
-      Verifier v(key, 5.0);  // fresh: no replay state
+      Verifier v(key, 5.0, kLongAgo);  // fresh: no replay state
       const Reason r = v.Check("SVOC_SETPOINT", b.data(), b.size(), now);
       ++flips;
       if (r == Reason::kBadMac) {
@@ -158,7 +164,7 @@ TEST(Auth, EverySingleBitFlipOfASignedMessageIsABadMac) {
   EXPECT_EQ(bad_mac, flips);
   EXPECT_EQ(other, 0u);
   // Truncated or extended: bad MAC as well.
-  Verifier v(key, 5.0);
+  Verifier v(key, 5.0, kLongAgo);
   EXPECT_EQ(v.Check("SVOC_SETPOINT", good.data(), good.size() - 1, now), Reason::kBadMac);
   std::vector<std::uint8_t> longer = good;
   longer.push_back(0);
@@ -168,7 +174,7 @@ TEST(Auth, EverySingleBitFlipOfASignedMessageIsABadMac) {
 }
 
 TEST(Auth, ZeroMacIsUnauthenticated) {
-  Verifier v(TestKey(), 5.0);
+  Verifier v(TestKey(), 5.0, kLongAgo);
   svoc_lcm::setpoint_t m = Setpoint();  // plain LCM: counter 0, MAC zero
   EXPECT_EQ(v.CheckMessage("SVOC_SETPOINT", m, UtimeNow()), Reason::kUnauthenticated);
   m.auth_counter = UtimeNow();  // a counter alone does not help
@@ -179,7 +185,7 @@ TEST(Auth, ZeroMacIsUnauthenticated) {
 TEST(Auth, ReplayOfAnAcceptedMessageIsRejected) {
   auto key = TestKey();
   Signer s(key);
-  Verifier v(key, 5.0);
+  Verifier v(key, 5.0, kLongAgo);
   svoc_lcm::setpoint_t m = Setpoint();
   s.Sign("SVOC_SETPOINT", &m);
   const auto wire = Encode(m);
@@ -196,14 +202,14 @@ TEST(Auth, ReplayOfAnAcceptedMessageIsRejected) {
   EXPECT_EQ(v.CheckMessage("SVOC_SETPOINT", m, now), Reason::kOk);
   EXPECT_EQ(v.counts().replayed, 3u);
   // After a receiver restart (empty replay state) the capture is refused as stale once the window has passed.
-  Verifier restarted(key, 5.0);
+  Verifier restarted(key, 5.0, kLongAgo);
   EXPECT_EQ(restarted.Check("SVOC_SETPOINT", wire.data(), wire.size(), now + 6'000'000), Reason::kStale);
 }
 
 TEST(Auth, CounterOutsideTheWindowIsStale) {
   auto key = TestKey();
   Signer s(key);
-  Verifier v(key, 5.0);
+  Verifier v(key, 5.0, kLongAgo);
   const std::int64_t now = UtimeNow();
   svoc_lcm::setpoint_t m = Setpoint();
   s.SignWithCounter("SVOC_SETPOINT", &m, now - 5'000'001);
@@ -215,10 +221,47 @@ TEST(Auth, CounterOutsideTheWindowIsStale) {
   EXPECT_EQ(v.counts().stale, 2u);
 }
 
+// A command captured in the last seconds, replayed into a receiver that restarted since: within the
+// window, never seen by the new process (no replay state), but older than its start: stale.
+TEST(Auth, ACounterFromBeforeTheReceiversStartIsStaleEvenWithinTheWindow) {
+  auto key = TestKey();
+  Signer s(key);
+  const std::int64_t now = UtimeNow();
+  svoc_lcm::setpoint_t m = Setpoint();
+  s.SignWithCounter("SVOC_SETPOINT", &m, now - 2'000'000);  // captured 2 s ago (window 5 s)
+  Verifier old_process(key, 5.0, now - 10'000'000);
+  EXPECT_EQ(old_process.CheckMessage("SVOC_SETPOINT", m, now), Reason::kOk) << "fresh for the process that was running";
+  Verifier restarted(key, 5.0, now - 1'000'000);  // started 1 s ago
+  EXPECT_EQ(restarted.CheckMessage("SVOC_SETPOINT", m, now), Reason::kStale);
+  EXPECT_EQ(restarted.counts().stale, 1u);
+  s.SignWithCounter("SVOC_SETPOINT", &m, now - 999'999);  // signed after the restart: accepted
+  EXPECT_EQ(restarted.CheckMessage("SVOC_SETPOINT", m, now), Reason::kOk);
+}
+
+// Every authenticated type has a fixed size. A signed message padded with zero bytes ends in 32 zero
+// bytes: read as "unauthenticated" before; it is a wrong length (ack error 5, counted as bad_mac).
+TEST(Auth, APaddedOrTruncatedSignedMessageIsAWrongLength) {
+  auto key = TestKey();
+  Signer s(key);
+  Verifier v(key, 5.0, kLongAgo);
+  svoc_lcm::setpoint_t m = Setpoint();
+  s.Sign("SVOC_SETPOINT", &m);
+  std::vector<std::uint8_t> padded = Encode(m);
+  padded.insert(padded.end(), 32, 0);
+  const std::int64_t now = UtimeNow();
+  EXPECT_EQ(v.CheckAs<svoc_lcm::setpoint_t>("SVOC_SETPOINT", padded.data(), padded.size(), now), Reason::kWrongLength);
+  EXPECT_EQ(v.CheckAs<svoc_lcm::setpoint_t>("SVOC_SETPOINT", padded.data(), padded.size() - 33, now), Reason::kWrongLength);
+  EXPECT_EQ(AckError(Reason::kWrongLength), 5);
+  EXPECT_STREQ(ReasonName(Reason::kWrongLength), "wrong length");
+  EXPECT_EQ(v.counts().bad_mac, 2u);
+  EXPECT_EQ(v.counts().unauthenticated, 0u);
+  EXPECT_EQ(v.CheckAs<svoc_lcm::setpoint_t>("SVOC_SETPOINT", padded.data(), padded.size() - 32, now), Reason::kOk);
+}
+
 TEST(Auth, MessageSignedForOneChannelIsABadMacOnAnother) {
   auto key = TestKey();
   Signer s(key);
-  Verifier v(key, 5.0);
+  Verifier v(key, 5.0, kLongAgo);
   svoc_lcm::setpoint_t m = Setpoint();
   s.Sign("SVOC_SETPOINT", &m);
   const auto wire = Encode(m);
@@ -230,7 +273,7 @@ TEST(Auth, MessageSignedForOneChannelIsABadMacOnAnother) {
 
 TEST(Auth, WrongKeyIsABadMac) {
   Signer s(TestKey(1));
-  Verifier v(TestKey(2), 5.0);
+  Verifier v(TestKey(2), 5.0, kLongAgo);
   svoc_lcm::setpoint_t m = Setpoint();
   s.Sign("SVOC_SETPOINT", &m);
   EXPECT_EQ(v.CheckMessage("SVOC_SETPOINT", m, UtimeNow()), Reason::kBadMac);
@@ -332,6 +375,69 @@ TEST(AuthKeyFile, MissingShortOrGarbledKeyIsRefused) {
   EXPECT_EQ(k.bytes.size(), 32u);
 }
 
+// A FIFO in the key file's place blocked svoc-fault and svoc-rt forever in open(). Refused at once
+// as "not a regular file" (run in a child with a deadline, so a regression fails instead of hanging).
+TEST(AuthKeyFile, AFifoAsTheKeyFileIsRefusedWithoutBlocking) {
+  TmpDir d;
+  const std::string path = (d.p / "fifo.key").string();
+  ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    int rc = 3;
+    try {
+      (void)LoadKeyFile(path);
+      rc = 1;
+    } catch (const AuthError& e) {
+      rc = std::string(e.what()).find("not a regular file") != std::string::npos ? 0 : 2;
+    }
+    ::_exit(rc);
+  }
+  int st = 0;
+  pid_t done = 0;
+  for (int i = 0; i < 500 && done == 0; ++i) {  // 5 s
+    done = ::waitpid(pid, &st, WNOHANG);
+    if (done == 0) ::usleep(10'000);
+  }
+  if (done == 0) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &st, 0);
+    FAIL() << "LoadKeyFile blocked on a FIFO";
+  }
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 0) << "1: accepted, 2: another error";
+}
+
+// keygen on a full disk left an empty 0600 key file that blocked every later keygen. Now the key is
+// written to a temporary file and linked into place only when complete: a failed write (here the
+// file-size limit, which fails the write exactly like ENOSPC) leaves no key file and no debris.
+TEST(AuthKeyFile, AFailedKeygenWriteLeavesNoKeyFileAndTheNextKeygenWorks) {
+  TmpDir d;
+  const std::string path = (d.p / "ops.key").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::signal(SIGXFSZ, SIG_IGN);
+    const rlimit lim{16, 16};  // bytes: the key text is ~170
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    int rc = 1;
+    try {
+      WriteKeyFile(path);
+    } catch (const AuthError& e) {
+      rc = std::string(e.what()).find("no key file written") != std::string::npos ? 0 : 2;
+    }
+    ::_exit(rc);
+  }
+  int st = 0;
+  ASSERT_EQ(::waitpid(pid, &st, 0), pid);
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 0) << "1: the write did not fail, 2: another error";
+  EXPECT_FALSE(fs::exists(path)) << "a partial key file was left behind";
+  EXPECT_TRUE(fs::is_empty(d.p)) << "the temporary file was left behind";
+  WriteKeyFile(path);  // disk space back: keygen works
+  EXPECT_EQ(LoadKeyFile(path).bytes.size(), 32u);
+}
+
 TEST(AuthConfig, KeyFileResolutionAndLanCheck) {
   SecurityConfig c;
   c.key_file = "~/.config/svoc-hil/ops.key";
@@ -353,20 +459,18 @@ TEST(AuthConfig, KeyFileResolutionAndLanCheck) {
     EXPECT_NE(std::string(e.what()).find("svoc-fault keygen"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("require_auth"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(UdpmTtl("udpm://239.255.76.67:7667?ttl=0"), 0);
-  EXPECT_EQ(UdpmTtl("udpm://239.255.76.67:7667"), 0);
-  EXPECT_EQ(UdpmTtl("udpm://239.255.76.67:7667?recv_buf_size=100&ttl=1"), 1);
-  EXPECT_EQ(UdpmTtl("udpm://239.255.76.67:7667?ttl=01"), 1);
-  EXPECT_EQ(UdpmTtl("udpm://239.255.76.67:7667?ttl=x"), -2);
-  EXPECT_EQ(UdpmTtl("memq://"), -1);
-  EXPECT_EQ(LanWarning("svoc-rt", "[hil] ops_url", "udpm://239.255.76.67:7668?ttl=0"), "");
-  EXPECT_NE(LanWarning("svoc-rt", "[hil] ops_url", "udpm://239.255.76.67:7668?ttl=1").find("WARNING"), std::string::npos);
+  io::LcmUrl u;
+  EXPECT_EQ(CheckBusUrl("udpm://239.255.76.67:7668?ttl=0", false, &u), "");
+  EXPECT_EQ(LanWarning("svoc-rt", "[hil] ops_url", u), "");
+  EXPECT_NE(CheckBusUrl("udpm://239.255.76.67:7668?ttl=1", false, &u).find("allow_lan = true"), std::string::npos);
+  EXPECT_EQ(CheckBusUrl("udpm://239.255.76.67:7668?ttl=1", true, &u), "");
+  EXPECT_NE(LanWarning("svoc-rt", "[hil] ops_url", u).find("WARNING"), std::string::npos);
 }
 
 TEST(AuthCost, VerifyCostPerMessage) {
   auto key = TestKey();
   Signer s(key);
-  Verifier v(key, 3600.0);
+  Verifier v(key, 3600.0, kLongAgo);
   svoc_lcm::setpoint_t m = Setpoint();
   constexpr int kN = 20000;
   std::vector<std::vector<std::uint8_t>> wires;
