@@ -10,7 +10,6 @@
 
 #include "app/hil_config.hpp"
 #include "config/config_reader.hpp"
-#include "io_drivers/lcm/lcm_url.hpp"
 #include "model/plant_config.hpp"
 #include "plant_node.hpp"
 #include "runtime/process_setup.hpp"
@@ -105,12 +104,7 @@ int Main(int argc, char** argv) {
     std::cerr << "svoc-plant: WARNING: [security] require_auth = false: grid events on " << o.control_url
               << " are accepted from anyone on the bus, unauthenticated\n";
   }
-  for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] control_url", o.control_url}, {"[hil] ops_url", o.ops_url}}) {
-    if (io::LcmUrl u; io::ParseLcmUrl(url, &u, nullptr)) {
-      const std::string w = security::LanWarning("svoc-plant", key, u);
-      if (!w.empty()) std::cerr << w << "\n";
-    }
-  }
+  std::cerr << security::LanWarnings("svoc-plant", {{"[hil] control_url", o.control_url}, {"[hil] ops_url", o.ops_url}});
   for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, OnSignal);
   try {
     const plant_app::PlantSummary s = plant_app::RunPlantNode(sc, pc.params, o, &g_stop, &g_signal);

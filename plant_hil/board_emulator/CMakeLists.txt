@@ -16,4 +16,5 @@ svoc_target_options(svoc_board_emulator_serial)
 add_executable(svoc-board-emu svoc_board_emu_main.cpp)
 target_link_libraries(svoc-board-emu PRIVATE svoc_board_emulator svoc_board_emulator_serial svoc_plant_config svoc_sim
                       CLI11::CLI11)
+target_compile_definitions(svoc-board-emu PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(svoc-board-emu)

@@ -42,13 +42,13 @@ void PrintDecoder(const svoc::board::CanDecodeStats& d) {
 int main(int argc, char** argv) {
   using namespace svoc;
   CLI::App cli{"svoc-board-emu: gate-driver board emulator (SocketCAN or serial) driving the virtual plant"};
-  std::string config_path = "config/svoc.toml", can_if, serial_dev, variant = "fd";
+  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml", can_if, serial_dev, variant = "fd";
   std::uint32_t baud = 5000000;
   long long samples = 0;
   double wait_ms = 1000.0;
   std::string scenario_path, record_path, solver;
   int serial_fd = -1;
-  cli.add_option("--config", config_path, "parameter table ([plant] is used)");
+  cli.add_option("--config", config_path, "parameter table ([plant] is used; default: the source tree's config/svoc.toml)")->check(CLI::ExistingFile);
   auto* o_can = cli.add_option("--can", can_if, "SocketCAN interface, e.g. vcan0");
   auto* o_ser = cli.add_option("--serial", serial_dev, "serial device")->excludes(o_can);
   cli.add_option("--serial-fd", serial_fd, "serial: use this inherited open tty fd (e.g. a pty master)")
@@ -59,9 +59,14 @@ int main(int argc, char** argv) {
   cli.add_option("--record", record_path, "write a CSV per sample: measurement sent, status, reference and gates applied");
   cli.add_option("--variant", variant, "CAN variant: classic | fd")->check(CLI::IsMember({"classic", "fd"}));
   cli.add_option("--baud", baud, "serial baud rate (non-standard rates via BOTHER)");
-  cli.add_option("--samples", samples, "samples to run (0 = until interrupted)");
+  cli.add_option("--samples", samples, "samples to run (0 = until interrupted)")->check(CLI::Range(0.0, 4.611686018427388e18));
   cli.add_option("--wait-ms", wait_ms, "lock-step wait for each command, ms");
-  CLI11_PARSE(cli, argc, argv);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {  // bad arguments: exit 2 (CLI11_PARSE would return its own codes)
+    const int rc = cli.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
   if (serial_fd >= 0) serial_dev = "fd:" + std::to_string(serial_fd);
   if (can_if.empty() == serial_dev.empty()) {
     std::fprintf(stderr, "svoc-board-emu: give exactly one of --can, --serial or --serial-fd\n");

@@ -147,6 +147,8 @@ struct RtNode::Impl {
   std::atomic<std::int8_t> trip_cause{0}, trip_phase{-1}, ctrl_mode{0};
   std::atomic<double> trip_value{0.0}, trip_limit{0.0};
   std::atomic<std::int64_t> trip_sample{0};
+  std::atomic<bool> trip_reached{false};
+  std::atomic<const char*> trip_what{nullptr};
   std::atomic<std::uint64_t> ops_decode_errors{0};  // service thread: malformed setpoints
   std::atomic<std::uint64_t> fe_frags{0}, meas_rejected{0};  // RT thread
   // Command authentication (service thread only; counts read by status and the summary).
@@ -372,67 +374,7 @@ int RtNode::Run() {
       const auto period = std::chrono::duration<double>(1.0 / opt_.rt.status_hz);
       auto next_status = std::chrono::steady_clock::now();
       auto publish_status = [&] {
-        st = svoc_lcm::status_t{};
-        st.utime = io::UtimeNow();
-        st.seq = im.status_seq++;
-        st.role = 1;
-        const bool tripped = runner_->stats().tripped.load();
-        st.state = tripped && im.state.load() == 1 ? std::int8_t{2} : im.state.load();
-        st.degraded = static_cast<std::int32_t>(degraded_.load());
-        st.clock = clock_->lock_step() ? 0 : 1;
-        st.sample = im.last_sample.load();
-        st.t_s = im.last_t_s.load();
-        const auto& rs = runner_->stats();
-        st.cycles = static_cast<std::int64_t>(rs.cycles.load());
-        st.overruns = static_cast<std::int64_t>(rs.overruns.load());
-        st.overruns_consecutive_max = static_cast<std::int32_t>(rs.max_consecutive_overruns.load());
-        st.tripped = tripped;
-        st.trip_cause = im.trip_cause.load();
-        st.trip_phase = im.trip_phase.load();
-        st.trip_value = im.trip_value.load();
-        st.trip_limit = im.trip_limit.load();
-        st.trip_sample = im.trip_sample.load();
-        st.ctrl_mode = im.ctrl_mode.load();
-        if (st.trip_cause != 0 && st.state == 1) st.state = 2;
-        st.resets = static_cast<std::int64_t>(im.resets.load());
-        st.meas_timeouts = static_cast<std::int64_t>(im.meas_timeouts.load());
-        st.sessions = static_cast<std::int64_t>(im.sessions.load());
-        if (im.log) {
-          const LogWriterStats ls = im.log->stats();
-          st.log_written = static_cast<std::int64_t>(ls.written);
-          st.log_dropped = static_cast<std::int64_t>(ls.dropped());
-          st.log_errors = static_cast<std::int64_t>(ls.errors);
-        }
-        st.stalls = static_cast<std::int64_t>(rs.stalls.load() + im.stale.load());
-        st.rx = static_cast<std::int64_t>(im.fe_rx.load());
-        st.tx = static_cast<std::int64_t>(im.fe_tx.load());
-        st.rx_dropped = static_cast<std::int64_t>(im.fe_rx_dropped.load());
-        st.tx_dropped = static_cast<std::int64_t>(im.fe_tx_dropped.load());
-        st.decode_errors = static_cast<std::int64_t>(im.fe_decode.load());
-        st.counter_gaps = static_cast<std::int64_t>(im.fe_gaps.load());
-        st.duplicates = static_cast<std::int64_t>(im.duplicates.load());
-        st.telemetry_dropped = static_cast<std::int64_t>(im.telem_q->dropped());
-        st.setpoints_accepted = static_cast<std::int64_t>(im.sp_accepted.load());
-        st.setpoints_rejected = static_cast<std::int64_t>(im.sp_rejected.load() + im.sp_rejected_queue.load());
-        st.latency_p99_ns = static_cast<std::int32_t>(runner_->latency().PercentileNs(0.99));
-        st.latency_max_ns = static_cast<std::int32_t>(std::min<std::int64_t>(runner_->latency().max_ns(), INT32_MAX));
-        st.compute_p99_ns = static_cast<std::int32_t>(runner_->compute().PercentileNs(0.99));
-        st.compute_max_ns = static_cast<std::int32_t>(std::min<std::int64_t>(runner_->compute().max_ns(), INT32_MAX));
-        const rt::MemoryUse mu = rt::ReadMemoryUse();
-        st.rss_kb = mu.rss_kb;
-        st.rss_peak_kb = mu.rss_peak_kb;
-        st.decode_errors += static_cast<std::int64_t>(im.ops_decode_errors.load());
-        const security::AuthCounts ac = im.AuthCounts();
-        st.auth_rejected_unauthenticated = static_cast<std::int64_t>(ac.unauthenticated);
-        st.auth_rejected_bad_mac = static_cast<std::int64_t>(ac.bad_mac);
-        st.auth_rejected_replayed = static_cast<std::int64_t>(ac.replayed);
-        st.auth_rejected_stale = static_cast<std::int64_t>(ac.stale);
-        st.lcm_fragments_dropped = static_cast<std::int64_t>(im.fe_frags.load() + (im.ops_rx ? im.ops_rx->stats().fragments_dropped : 0));
-        st.meas_rejected = static_cast<std::int64_t>(im.meas_rejected.load());
-        if (st.state >= 3) {
-          st.stop_cause = stop_cause_.load();
-          st.stop_signal = stop_signal_.load();
-        }
+        FillStatus(&st);
         if (im.signer) im.signer->Sign(ch::kStatusRt, &st);
         im.ops->publish(ch::kStatusRt, &st);
         im.Log(ch::kStatusRt, st);
@@ -445,6 +387,8 @@ int RtNode::Run() {
             t.value = st.trip_value;
             t.limit = st.trip_limit;
             t.sample = static_cast<std::uint64_t>(st.trip_sample);
+            t.reached = im.trip_reached.load();
+            t.what = im.trip_what.load();
             std::fprintf(stderr, "svoc-rt: TRIPPED: %s\n", control::Describe(t).c_str());
           }
         }
@@ -586,6 +530,8 @@ int RtNode::Run() {
       im.trip_value.store(t.trip.value, std::memory_order_relaxed);
       im.trip_limit.store(t.trip.limit, std::memory_order_relaxed);
       im.trip_sample.store(static_cast<std::int64_t>(t.trip.sample), std::memory_order_relaxed);
+      im.trip_reached.store(t.trip.reached, std::memory_order_relaxed);
+      im.trip_what.store(t.trip.what, std::memory_order_relaxed);
       im.trip_cause.store(static_cast<std::int8_t>(t.trip.cause), std::memory_order_release);
     };
     auto make_safe_last = [&]() noexcept {
@@ -593,11 +539,12 @@ int RtNode::Run() {
       im.last_cmd.modulation = {0.0, 0.0, 0.0};
       im.last_cmd.gates_enabled = false;
     };
-    auto trip = [&](control::TripCause cause, double value, double limit) noexcept {
+    auto trip = [&](control::TripCause cause, double value, double limit, const char* what = nullptr) noexcept {
       control::TripInfo t;
       t.cause = cause;
       t.value = value;
       t.limit = limit;
+      t.what = what;
       t.sample = static_cast<std::uint64_t>(std::max<std::int64_t>(0, im.last_sample.load(std::memory_order_relaxed)));
       ctrl.TripExternal(t);
       make_safe_last();
@@ -668,7 +615,8 @@ int RtNode::Run() {
         link_lost = false;
         im.have_last = false;
       } else if (verdict == SampleVerdict::kJumpedBack) {  // the sender restarted faster than the watchdog
-        trip(control::TripCause::kStaleMeasurements, static_cast<double>(last - m.sample), static_cast<double>(stream_restart_samples));
+        trip(control::TripCause::kStaleMeasurements, static_cast<double>(last - m.sample), static_cast<double>(stream_restart_samples),
+             "sample counter jump back");
         Inc(im.sessions);
         im.have_last = false;
       }
@@ -768,13 +716,87 @@ int RtNode::Run() {
   rt_thread.join();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
-  const auto& rs = runner_->stats();
   const bool failed = exit == rt::RunExit::kStalled || (stop_after && im.samples < stop_after);
   SettleStopCause(exit, stop_after && im.samples >= stop_after);
   im.state = failed ? 4 : 3;
   im.rt_done = true;
   if (im.service.joinable()) im.service.join();
 
+  FillSummary(exit, wall);
+  return failed ? 1 : 0;
+}
+
+// One SVOC_STATUS_RT (service thread), unsigned.
+void RtNode::FillStatus(svoc_lcm::status_t* st) {
+  Impl& im = *impl_;
+  *st = svoc_lcm::status_t{};
+  st->utime = io::UtimeNow();
+  st->seq = im.status_seq++;
+  st->role = 1;
+  const bool tripped = runner_->stats().tripped.load();
+  st->state = tripped && im.state.load() == 1 ? std::int8_t{2} : im.state.load();
+  st->degraded = static_cast<std::int32_t>(degraded_.load());
+  st->clock = clock_->lock_step() ? 0 : 1;
+  st->sample = im.last_sample.load();
+  st->t_s = im.last_t_s.load();
+  const auto& rs = runner_->stats();
+  st->cycles = static_cast<std::int64_t>(rs.cycles.load());
+  st->overruns = static_cast<std::int64_t>(rs.overruns.load());
+  st->overruns_consecutive_max = static_cast<std::int32_t>(rs.max_consecutive_overruns.load());
+  st->tripped = tripped;
+  st->trip_cause = im.trip_cause.load();
+  st->trip_phase = im.trip_phase.load();
+  st->trip_value = im.trip_value.load();
+  st->trip_limit = im.trip_limit.load();
+  st->trip_sample = im.trip_sample.load();
+  st->ctrl_mode = im.ctrl_mode.load();
+  if (st->trip_cause != 0 && st->state == 1) st->state = 2;
+  st->resets = static_cast<std::int64_t>(im.resets.load());
+  st->meas_timeouts = static_cast<std::int64_t>(im.meas_timeouts.load());
+  st->sessions = static_cast<std::int64_t>(im.sessions.load());
+  if (im.log) {
+    const LogWriterStats ls = im.log->stats();
+    st->log_written = static_cast<std::int64_t>(ls.written);
+    st->log_dropped = static_cast<std::int64_t>(ls.dropped());
+    st->log_errors = static_cast<std::int64_t>(ls.errors);
+  }
+  st->stalls = static_cast<std::int64_t>(rs.stalls.load() + im.stale.load());
+  st->rx = static_cast<std::int64_t>(im.fe_rx.load());
+  st->tx = static_cast<std::int64_t>(im.fe_tx.load());
+  st->rx_dropped = static_cast<std::int64_t>(im.fe_rx_dropped.load());
+  st->tx_dropped = static_cast<std::int64_t>(im.fe_tx_dropped.load());
+  st->decode_errors = static_cast<std::int64_t>(im.fe_decode.load());
+  st->counter_gaps = static_cast<std::int64_t>(im.fe_gaps.load());
+  st->duplicates = static_cast<std::int64_t>(im.duplicates.load());
+  st->telemetry_dropped = static_cast<std::int64_t>(im.telem_q->dropped());
+  st->setpoints_accepted = static_cast<std::int64_t>(im.sp_accepted.load());
+  st->setpoints_rejected = static_cast<std::int64_t>(im.sp_rejected.load() + im.sp_rejected_queue.load());
+  st->latency_p99_ns = static_cast<std::int32_t>(runner_->latency().PercentileNs(0.99));
+  st->latency_max_ns = static_cast<std::int32_t>(std::min<std::int64_t>(runner_->latency().max_ns(), INT32_MAX));
+  st->compute_p99_ns = static_cast<std::int32_t>(runner_->compute().PercentileNs(0.99));
+  st->compute_max_ns = static_cast<std::int32_t>(std::min<std::int64_t>(runner_->compute().max_ns(), INT32_MAX));
+  const rt::MemoryUse mu = rt::ReadMemoryUse();
+  st->rss_kb = mu.rss_kb;
+  st->rss_peak_kb = mu.rss_peak_kb;
+  st->decode_errors += static_cast<std::int64_t>(im.ops_decode_errors.load());
+  const security::AuthCounts ac = im.AuthCounts();
+  st->auth_rejected_unauthenticated = static_cast<std::int64_t>(ac.unauthenticated);
+  st->auth_rejected_bad_mac = static_cast<std::int64_t>(ac.bad_mac);
+  st->auth_rejected_replayed = static_cast<std::int64_t>(ac.replayed);
+  st->auth_rejected_stale = static_cast<std::int64_t>(ac.stale);
+  st->lcm_fragments_dropped = static_cast<std::int64_t>(im.fe_frags.load() + (im.ops_rx ? im.ops_rx->stats().fragments_dropped : 0));
+  st->meas_rejected = static_cast<std::int64_t>(im.meas_rejected.load());
+  if (st->state >= 3) {
+    st->stop_cause = stop_cause_.load();
+    st->stop_signal = stop_signal_.load();
+  }
+}
+
+// After the run (both threads joined): the summary.
+void RtNode::FillSummary(rt::RunExit exit, double wall) {
+  Impl& im = *impl_;
+  const auto& rs = runner_->stats();
+  const double ts = opt_.cp.ts_s;
   summary_.cycles = rs.cycles.load();
   summary_.samples = im.samples;
   summary_.duplicates = im.duplicates.load();
@@ -813,7 +835,6 @@ int RtNode::Run() {
   } else if (summary_.stop == StopCause::kFailed) {
     summary_.stop_detail = "refused to drive hardware on a degraded run";
   }
-  return failed ? 1 : 0;
 }
 
 // The loop stepped its last sample (stop_after; 0 = no limit): the run ends, and that is why.

@@ -107,6 +107,8 @@ class RtNode {
   bool OpenOpsBus(std::string* error);
   void SettleStopCause(rt::RunExit exit, bool reached_end) noexcept;
   bool ReachedEnd(std::uint64_t samples, std::uint64_t stop_after) noexcept;
+  void FillSummary(rt::RunExit exit, double wall);
+  void FillStatus(svoc_lcm::status_t* st);
   RtNodeOptions opt_;
   io::FrontEnd* fe_;
   std::unique_ptr<Impl> impl_;

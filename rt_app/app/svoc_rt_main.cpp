@@ -38,6 +38,36 @@ void OnSignal(int sig) {
   if (auto* n = g_node.load()) n->RequestStop(app::StopCause::kSignal, sig);
 }
 
+// --ops-url: the [hil] table's checks (security::CheckBusUrl), and not the control bus (compared by
+// group and port). "" and the canonical URL in *canonical, or the reason.
+std::string CheckOpsUrl(const std::string& url, const app::HilConfig& hil, bool lcm_plant, std::string* canonical) {
+  io::LcmUrl ops, control;
+  std::string why = security::CheckBusUrl(url, hil.allow_lan, &ops);
+  if (why.empty() && lcm_plant && io::ParseLcmUrl(hil.control_url, &control, nullptr) && ops.SameBus(control)) {
+    why = url + " is the control bus ([hil] control_url = " + hil.control_url + "): the ops bus must differ in group or port";
+  }
+  if (why.empty()) *canonical = ops.text;
+  return why;
+}
+
+// --histogram FILE, for writing (nullptr and the reason on stderr if it cannot be).
+std::FILE* OpenHistogram(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) std::cerr << "svoc-rt: --histogram " << path << ": cannot write: " << std::strerror(errno) << "\n";
+  return f;
+}
+
+// The start line, printed by the RT thread once it is set up: the degradation is what it really got.
+std::function<void(std::uint32_t)> StartLine(std::string controller, std::string clock, std::string fe_name, int fifo,
+                                             std::string cpus) {
+  return [=](std::uint32_t degraded) {
+    const bool fifo_refused = (degraded & rt::kDegradedFifo) != 0;
+    std::fprintf(stderr, "svoc-rt: %s controller, %s clock, front end %s, FIFO %d%s cpus [%s], degraded: %s\n",
+                 controller.c_str(), clock.c_str(), fe_name.c_str(), fifo, fifo_refused ? " REFUSED (SCHED_OTHER)" : "",
+                 cpus.c_str(), rt::DescribeDegraded(degraded).c_str());
+  };
+}
+
 int Main(int argc, char** argv) {
   CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM; the board over SocketCAN or serial)"};
   std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
@@ -146,20 +176,12 @@ int Main(int argc, char** argv) {
   if (no_mlock) o.rt.lock_memory = false;
   control::ParseControllerKind(controller, &o.kind);
   o.ops_url = frontend == "loopback" ? "" : hil.ops_url;  // the board links keep the operator's ops bus
-  io::LcmUrl ops_parsed, control_parsed;
-  if (!ops_url.empty()) {  // the same checks as the [hil] table's (security::CheckBusUrl)
-    const std::string why = security::CheckBusUrl(ops_url, hil.allow_lan, &ops_parsed);
+  if (!ops_url.empty()) {
+    const std::string why = CheckOpsUrl(ops_url, hil, frontend == "lcm", &o.ops_url);
     if (!why.empty()) {
       std::cerr << "svoc-rt: --ops-url " << why << " (" << config_path << ")\n";
       return 2;
     }
-    (void)io::ParseLcmUrl(hil.control_url, &control_parsed, nullptr);
-    if (frontend == "lcm" && ops_parsed.SameBus(control_parsed)) {
-      std::cerr << "svoc-rt: --ops-url " << ops_url << " is the control bus ([hil] control_url = " << hil.control_url
-                << "): the ops bus must differ in group or port\n";
-      return 2;
-    }
-    o.ops_url = ops_parsed.text;
   }
   o.plant_status = frontend == "lcm";
   o.quiet = quiet;
@@ -232,7 +254,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "svoc-rt: ARMED: driving real hardware on %s\n", (frontend == "can" ? can_if : serial_dev).c_str());
   }
   // Commands on a networked ops bus must be signed ([security] require_auth): no key, no start.
-  if (io::LcmUrl u; !o.ops_url.empty() && io::ParseLcmUrl(o.ops_url, &u, nullptr) && u.network()) {
+  if (security::IsNetworkUrl(o.ops_url)) {
     try {
       o.auth = security::LoadAuthSetup(key_file, sec);
     } catch (const security::AuthError& e) {
@@ -244,36 +266,16 @@ int Main(int argc, char** argv) {
                 << " are accepted from anyone on the bus, unauthenticated\n";
     }
   }
-  for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] ops_url", o.ops_url},
-                                 {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}}) {
-    if (io::LcmUrl u; io::ParseLcmUrl(url, &u, nullptr)) {
-      const std::string w = security::LanWarning("svoc-rt", key, u);
-      if (!w.empty()) std::cerr << w << "\n";
-    }
-  }
-  // --histogram: opened before the run, so an unwritable path is refused before anything runs.
-  std::FILE* histogram = nullptr;
-  if (!histogram_path.empty()) {
-    histogram = std::fopen(histogram_path.c_str(), "w");
-    if (!histogram) {
-      std::cerr << "svoc-rt: --histogram " << histogram_path << ": cannot write: " << std::strerror(errno) << "\n";
-      return 2;
-    }
-  }
+  std::cerr << security::LanWarnings("svoc-rt", {{"[hil] ops_url", o.ops_url},
+                                                 {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}});
+  std::FILE* histogram = nullptr;  // opened before the run: an unwritable path is refused before anything runs
+  if (!histogram_path.empty() && !(histogram = OpenHistogram(histogram_path))) return 2;
   std::string err;
   if (!fe->Open(&err)) {
     std::cerr << "svoc-rt: front end " << fe->name() << ": " << err << "\n";
     return 1;
   }
-  if (!quiet) {  // printed by the RT thread once it is set up: the degradation is what it really got
-    const std::string fe_name = fe->name();
-    o.on_started = [controller, clock = o.rt.clock, fe_name, fifo = o.rt.fifo_priority, cpus](std::uint32_t degraded) {
-      const bool fifo_refused = (degraded & rt::kDegradedFifo) != 0;
-      std::fprintf(stderr, "svoc-rt: %s controller, %s clock, front end %s, FIFO %d%s cpus [%s], degraded: %s\n",
-                   controller.c_str(), clock.c_str(), fe_name.c_str(), fifo, fifo_refused ? " REFUSED (SCHED_OTHER)" : "",
-                   cpus.c_str(), rt::DescribeDegraded(degraded).c_str());
-    };
-  }
+  if (!quiet) o.on_started = StartLine(controller, o.rt.clock, fe->name(), o.rt.fifo_priority, cpus);
   app::RtNode node(o, *fe);
   if (!node.Start(&err)) {
     std::cerr << "svoc-rt: " << err << "\n";

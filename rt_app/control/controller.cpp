@@ -54,7 +54,8 @@ class ControllerBase : public Controller {
 
   void TripExternal(const TripInfo& t) noexcept override {
     if (tel_.trip.tripped() || !t.tripped()) return;
-    Trip(t.cause, t.phase, t.value, t.limit, t.sample);
+    tel_.trip = t;
+    tel_.mode = ControllerMode::kTripped;
   }
 
   void Reset() noexcept override {
@@ -86,7 +87,8 @@ class ControllerBase : public Controller {
     if (out_of_order || !Finite(in)) {
       ++tel_.bad_input_samples;
       if (++consecutive_bad_ >= p_.protection.max_bad_samples) {
-        Trip(TripCause::kStaleMeasurements, -1, double(consecutive_bad_), double(p_.protection.max_bad_samples - 1), in.sample);
+        Trip(TripCause::kStaleMeasurements, -1, double(consecutive_bad_), double(p_.protection.max_bad_samples), in.sample);
+        tel_.trip.reached = true;  // max_bad_samples in a row trip: 3 of 3, not "3 > 2"
         SafeOutputs(out);
       } else if (out_of_order) {
         *out = last_out_;
@@ -95,7 +97,10 @@ class ControllerBase : public Controller {
       }
       return;
     }
-    if (have_last_ && in.sample > last_sample_ + 1) tel_.lost_samples += in.sample - last_sample_ - 1;
+    if (have_last_ && in.sample > last_sample_ + 1) {  // saturating: a sender's jump must not wrap the count
+      const std::uint64_t gap = in.sample - last_sample_ - 1;
+      tel_.lost_samples = gap > UINT64_MAX - tel_.lost_samples ? UINT64_MAX : tel_.lost_samples + gap;
+    }
     consecutive_bad_ = 0;
     last_sample_ = in.sample;
     have_last_ = true;

@@ -32,16 +32,17 @@ std::string Describe(const TripInfo& t) {
     case TripCause::kDcOvervoltage: unit = " V"; what = "v_dc"; break;
     case TripCause::kPccOvervoltage: unit = " V peak"; what = "PCC amplitude"; break;
     case TripCause::kLossOfSync: unit = " Hz"; what = "frequency"; break;
-    case TripCause::kStaleMeasurements: unit = " samples"; what = "consecutive bad"; break;
+    case TripCause::kStaleMeasurements: unit = " samples"; what = "consecutive bad samples"; break;
     case TripCause::kMeasurementTimeout: unit = " ms"; what = "time without a measurement"; break;
     case TripCause::kOverrun: unit = " cycles"; what = "consecutive overruns"; break;
     case TripCause::kBoardTrip: unit = ""; what = "board status bits"; break;
     case TripCause::kNone: break;
   }
+  if (t.what) what = t.what;
   os << ": ";
   if (t.phase >= 0) os << "phase " << static_cast<char>('a' + t.phase) << " ";
-  const bool below = t.value < t.limit;
-  os << what << " = " << t.value << unit << (below ? " < " : " > ") << t.limit << unit << " at sample "
+  const char* cmp = t.reached ? " reached the limit of " : t.value < t.limit ? " < " : " > ";
+  os << what << " = " << t.value << unit << cmp << t.limit << unit << " at sample "
      << t.sample << "; gates disabled, operator reset required";
   return os.str();
 }

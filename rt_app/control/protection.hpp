@@ -42,6 +42,12 @@ struct TripInfo {
   double value = 0.0;        // the offending value (A, V, Hz or number of samples)
   double limit = 0.0;        // the limit it crossed
   std::uint64_t sample = 0;  // measurement sample at the trip
+  // A count that trips when it REACHES its limit (value >= limit, e.g. 3 bad samples of 3 allowed in a
+  // row), not when it exceeds it.
+  bool reached = false;
+  // The quantity, when not the cause's usual one (a string literal), e.g. "sample counter jump back"
+  // for a stale-measurements trip that is not a run of bad samples.
+  const char* what = nullptr;
   bool tripped() const noexcept { return cause != TripCause::kNone; }
 };
 

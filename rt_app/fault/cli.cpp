@@ -184,13 +184,7 @@ class Runner {
     } else {
       table_ = ReadSvocToml(o_.config);
       nominal_ = table_->nominal;
-      for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] control_url", table_->control_url},
-                                     {"[hil] ops_url", table_->ops_url}}) {
-        if (io::LcmUrl u; io::ParseLcmUrl(url, &u, nullptr)) {
-          const std::string w = security::LanWarning("svoc-fault", key, u);
-          if (!w.empty()) err_ << w << "\n";
-        }
-      }
+      err_ << security::LanWarnings("svoc-fault", {{"[hil] control_url", table_->control_url}, {"[hil] ops_url", table_->ops_url}});
       timeout_s_ = ParseDurationS("--timeout", o_.timeout, nominal_.hz);
       if (timeout_s_ <= 0) throw InputError("argument --timeout: must be > 0");
     }
@@ -523,6 +517,32 @@ std::string UnknownSubcommand(const CLI::App& app, const std::vector<std::string
   return "";
 }
 
+// Parses the command line: nothing (go on), or the exit code (--help: 0; malformed: 2, nothing sent).
+std::optional<int> Parse(CLI::App& app, const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  std::vector<std::string> argv_s{"svoc-fault"};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<const char*> argv;
+  for (const auto& s : argv_s) argv.push_back(s.c_str());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::CallForHelp& e) {  // --help (per subcommand too): exit 0
+    (void)app.exit(e, out, err);
+    return kExitOk;
+  } catch (const CLI::CallForAllHelp& e) {
+    (void)app.exit(e, out, err);
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    const std::string unknown = UnknownSubcommand(app, args);
+    if (!unknown.empty()) {
+      err << "svoc-fault: " << unknown << "\n";
+    } else {
+      (void)app.exit(e, out, err);
+    }
+    return kExitInput;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const std::string& source_dir) {
@@ -604,27 +624,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   keygen->footer(kExitCodes);
   keygen->add_option("PATH", o.keygen_path, "where (default: --key-file, else $SVOC_KEY_FILE, else [security] key_file)");
 
-  std::vector<std::string> argv_s{"svoc-fault"};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<const char*> argv;
-  for (const auto& s : argv_s) argv.push_back(s.c_str());
-  try {
-    app.parse(static_cast<int>(argv.size()), argv.data());
-  } catch (const CLI::CallForHelp& e) {  // --help (per subcommand too): exit 0
-    (void)app.exit(e, out, err);
-    return kExitOk;
-  } catch (const CLI::CallForAllHelp& e) {
-    (void)app.exit(e, out, err);
-    return kExitOk;
-  } catch (const CLI::ParseError& e) {  // malformed command line: exit 2, nothing sent
-    const std::string unknown = UnknownSubcommand(app, args);
-    if (!unknown.empty()) {
-      err << "svoc-fault: " << unknown << "\n";
-    } else {
-      (void)app.exit(e, out, err);
-    }
-    return kExitInput;
-  }
+  if (const std::optional<int> rc = Parse(app, args, out, err)) return *rc;
   o.host_given = app.count("--host") > 0;
   o.device_given = app.count("--device") > 0;
 

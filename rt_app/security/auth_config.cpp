@@ -76,4 +76,20 @@ std::string LanWarning(const char* who, const std::string& key, const io::LcmUrl
          "telemetry and publish measurements (docs/HIL.md \"Security\")";
 }
 
+std::string LanWarnings(const char* who, std::initializer_list<std::pair<std::string, std::string>> key_urls) {
+  std::string out;
+  for (const auto& [key, url] : key_urls) {
+    io::LcmUrl u;
+    if (!io::ParseLcmUrl(url, &u, nullptr)) continue;
+    const std::string w = LanWarning(who, key, u);
+    if (!w.empty()) out += w + "\n";
+  }
+  return out;
+}
+
+bool IsNetworkUrl(std::string_view url) {
+  io::LcmUrl u;
+  return io::ParseLcmUrl(url, &u, nullptr) && u.network();
+}
+
 }  // namespace svoc::security

@@ -2,7 +2,9 @@
 // the LCM URLs (docs/HIL.md "Security"). Start-up only; NOT real-time safe.
 #pragma once
 
+#include <initializer_list>
 #include <memory>
+#include <utility>
 #include <string>
 #include <string_view>
 
@@ -52,5 +54,11 @@ struct BusUrls {
 BusUrls CheckHilBusUrls(config::TableReader& r, std::string_view control_key, std::string_view ops_key, bool allow_lan);
 // "warning: ..." line for a URL that leaves the host (ttl > 0), "" otherwise.
 std::string LanWarning(const char* who, const std::string& key, const io::LcmUrl& url);
+// The warning lines (each ending in a newline) of several (key, URL) pairs; unparsable / empty URLs
+// are skipped (they were refused where they were read).
+std::string LanWarnings(const char* who, std::initializer_list<std::pair<std::string, std::string>> key_urls);
+// A bus others on the network can publish on (udpm): commands on it must be signed. False for
+// memq:// (in-process) and an empty URL (no bus).
+bool IsNetworkUrl(std::string_view url);
 
 }  // namespace svoc::security

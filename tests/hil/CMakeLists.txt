@@ -50,7 +50,8 @@ foreach(case AForgedFragmentFloodNeitherGrowsSvocRtsMemoryNorStallsItsLoop
              EachSideEndsPromptlyWhenThePeerAnnouncesItsEndAndSaysWhy
              ForgedNaNCommandsAreRejectedCountedAndThePlantRunsOn
              ForgedHugeCommandsTripThePlantsOwnOvercurrentProtection
-             AForgedFarFutureMeasurementNeitherAdvancesTheScheduleNorOverflowsTheCounters)
+             AForgedFarFutureMeasurementNeitherAdvancesTheScheduleNorOverflowsTheCounters
+             UndecodableStatusIsCountedNotPrintedWithoutEnd)
   add_test(NAME HilSecurity.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_security> --gtest_filter=HilSecurity.${case})
   set_tests_properties(HilSecurity.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
@@ -101,6 +102,17 @@ set_tests_properties(PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWit
 
 # Command authentication at start-up (docs/HIL.md "Security"): no key / an unprotected or short key /
 # ttl > 0 without [hil] allow_lan: svoc-rt and svoc-plant refuse to start (exit 2, message names the fix).
+# Inside scripts/netns.sh although nothing should open the network: should a check regress, the
+# refused URLs (ttl=1) must still not reach a real network.
 add_test(NAME Security.ProcessesRefuseToStartWithoutAUsableKeyOrOnALanUrl
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/auth_startup_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/auth_startup_test.sh
+                 ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Security.ProcessesRefuseToStartWithoutAUsableKeyOrOnALanUrl PROPERTIES LABELS unit TIMEOUT 120)
+
+# Command-line values accepted or ignored silently before (--histogram, --steps, svoc-board-emu's
+# default config, the start line after a refused SCHED_FIFO). Nothing should open the network; inside
+# scripts/netns.sh all the same (a regressed --steps check would start svoc-plant's LCM).
+add_test(NAME SvocRt.CommandLineValuesAreCheckedAndTheStartLineSaysWhatTheLoopGot
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_args_test.sh
+                 ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(SvocRt.CommandLineValuesAreCheckedAndTheStartLineSaysWhatTheLoopGot PROPERTIES LABELS unit TIMEOUT 120)

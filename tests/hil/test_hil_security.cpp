@@ -473,5 +473,33 @@ TEST(HilSecurity, AForgedFarFutureMeasurementNeitherAdvancesTheScheduleNorOverfl
   EXPECT_LT(std::stod(out.substr(at + 13)), 1000.0) << out;
 }
 
+// An undecodable status_t (wrong fingerprint, truncated) printed LCM's "error -1 decoding status_t!!!"
+// once per message, without limit. svoc-fault and svoc-rt count them and say so at most once per 10 s.
+TEST(HilSecurity, UndecodableStatusIsCountedNotPrintedWithoutEnd) {
+  Hil h("garbage_status");
+  h.Start(SteadyScenario(h.dir, 3.0));
+  ASSERT_TRUE(h.WaitForSample(4000)) << h.Logs();
+  Child fault = Spawn({SVOC_FAULT_BIN, "--timeout", "1500ms", "status"}, h.dir + "/fault.out");
+  std::vector<std::uint8_t> junk(200, 0x5a);
+  for (int i = 0; i < 200; ++i) {
+    h.ops.publish("SVOC_STATUS_PLANT", junk.data(), static_cast<unsigned>(junk.size()));
+    h.ops.publish("SVOC_STATUS_RT", junk.data(), static_cast<unsigned>(junk.size()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  h.WaitPumping(fault);
+  h.WaitPumping(h.rt);
+  Wait(h.plant);
+  const std::string fault_out = Slurp(h.dir + "/fault.out"), rt_out = Slurp(h.dir + "/rt.out");
+  auto count = [](const std::string& s, const std::string& what) {
+    int n = 0;
+    for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(fault_out, "decoding"), 0) << fault_out;
+  EXPECT_LE(count(fault_out, "undecodable message"), 2) << fault_out;  // at most one per 10 s, per channel
+  EXPECT_EQ(count(rt_out, "decoding"), 0) << rt_out;
+  EXPECT_GE(h.w.rt.decode_errors, 200) << "svoc-rt counts them";
+}
+
 }  // namespace
 }  // namespace svoc::test

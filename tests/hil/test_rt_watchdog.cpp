@@ -183,6 +183,8 @@ TEST(RtWatchdog, ACounterThatGoesBackwardsTripsAtOnceAsStale) {
   const app::RtSummary& r = node.summary();
   ASSERT_EQ(r.trip.cause, control::TripCause::kStaleMeasurements) << control::Describe(r.trip);
   EXPECT_DOUBLE_EQ(r.trip.value, 3000.0);  // last sample 5999 - 2999
+  EXPECT_NE(control::Describe(r.trip).find("sample counter jump back = 3000 samples > 100 samples"), std::string::npos)
+      << control::Describe(r.trip);
   EXPECT_EQ(r.trip.sample, 5999u);
   EXPECT_EQ(r.sessions, 2u);
   EXPECT_EQ(r.meas_timeouts, 0u);

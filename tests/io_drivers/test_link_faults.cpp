@@ -520,8 +520,8 @@ void CheckStuckBoard(Transport t, int samples, int wait_ms, const char* name) {
   ASSERT_EQ(r.rc_emu, 0);
   ASSERT_EQ(r.rc_rt, 0);
   EXPECT_EQ(r.b2c.staled, static_cast<std::uint64_t>(kMaxBadSamples));
-  EXPECT_NE(r.rt_out.find("svoc-rt: controller stale measurements trip: consecutive bad = 3 samples > 2 samples at "
-                          "sample 999"),
+  EXPECT_NE(r.rt_out.find("svoc-rt: controller stale measurements trip: consecutive bad samples = 3 samples reached "
+                          "the limit of 3 samples at sample 999"),
             std::string::npos);
   EXPECT_NE(r.rt_out.find("bad_input_samples=3 lost_samples=0"), std::string::npos);  // tripped: gaps no longer counted
   EXPECT_EQ(Field(r.rt_out, "svoc-rt: summary", "duplicates"), kMaxBadSamples);

@@ -145,6 +145,45 @@ TEST(Protection, RepeatedSamplesHoldOutputsThenTripAsStale) {
   EXPECT_FALSE(l.out.gates_enabled);
 }
 
+// The stale trip's text said "consecutive bad = 3 samples > 2 samples" for a limit of 3, and
+// "consecutive bad" for a sample counter that jumped back. It says what tripped and the limit as set.
+TEST(Protection, TheStaleTripSaysTheLimitAsSetAndWhatTrippedIt) {
+  Loop l;
+  l.Run(0.5);
+  const control::ControllerInputs repeat = l.in;
+  for (int i = 0; i < 3; ++i) l.c->Step(repeat, &l.out);
+  ASSERT_EQ(l.tel().trip.cause, TripCause::kStaleMeasurements);
+  EXPECT_DOUBLE_EQ(l.tel().trip.limit, 3.0) << "max_bad_samples as configured";
+  const std::string d = control::Describe(l.tel().trip);
+  EXPECT_NE(d.find("consecutive bad samples = 3 samples reached the limit of 3 samples"), std::string::npos) << d;
+  control::TripInfo jump;
+  jump.cause = TripCause::kStaleMeasurements;
+  jump.value = 3000.0;
+  jump.limit = 100.0;
+  jump.what = "sample counter jump back";
+  const std::string j = control::Describe(jump);
+  EXPECT_NE(j.find("sample counter jump back = 3000 samples > 100 samples"), std::string::npos) << j;
+  EXPECT_EQ(j.find("consecutive"), std::string::npos) << j;
+}
+
+// A sender whose counter leaps (one packet with sample 2^63) made lost_samples 9.2e18 and could wrap
+// it: the count saturates.
+TEST(Protection, LostSamplesSaturateInsteadOfWrapping) {
+  Loop l;
+  l.Run(0.1);
+  control::ControllerInputs far = l.in;
+  const std::uint64_t s0 = l.in.sample;
+  far.sample = s0 + (std::uint64_t{1} << 63);
+  l.c->Step(far, &l.out);
+  EXPECT_EQ(l.tel().lost_samples, (std::uint64_t{1} << 63) - 1);
+  l.c->Reset();  // a new stream (e.g. after an operator reset): the count carries on
+  far.sample = 0;
+  l.c->Step(far, &l.out);
+  far.sample = UINT64_MAX;  // another gap of 2^64 - 2: the sum would wrap
+  l.c->Step(far, &l.out);
+  EXPECT_EQ(l.tel().lost_samples, UINT64_MAX) << "saturated, not wrapped";
+}
+
 TEST(Protection, OutOfOrderSampleIsNotAppliedAndAGoodOneResetsTheCount) {
   Loop l;
   l.Run(0.5);

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Command-line values that were accepted or ignored silently (docs/RELIABILITY.md "Bad input"):
+# svoc-rt --histogram to an unwritable path, --steps -5 / an overflowing --steps (svoc-rt, svoc-plant),
+# svoc-board-emu's default config path (was relative to the working folder), and svoc-rt's start
+# line naming a refused SCHED_FIFO (it said "FIFO 80, degraded: none" before the loop thread's
+# setup). Nothing here opens the network (loopback front end, no ops bus).
+#   cli_args_test.sh BUILD_DIR SOURCE_DIR
+set -u
+B=$1 S=$2
+RT=$B/rt_app/app/svoc-rt PLANT=$B/plant_hil/app/svoc-plant EMU=$B/plant_hil/board_emulator/svoc-board-emu
+SC=$S/scenarios/paper/fig09_power_step.toml
+d=$(mktemp -d)
+trap 'rm -rf "$d"' EXIT
+fail=0
+"$B/rt_app/app/svoc-fault" keygen "$d/ops.key" > /dev/null || { echo "FAIL: keygen"; exit 1; }
+export SVOC_KEY_FILE=$d/ops.key  # so the key check is not what refuses the command lines below
+expect() {  # description, expected rc, text that must appear, command...
+  local what=$1 want_rc=$2 text=$3; shift 3
+  out=$(cd / && timeout 60 "$@" 2>&1); rc=$?
+  if [[ $rc -ne $want_rc || $out != *"$text"* ]]; then
+    echo "FAIL: $what: rc=$rc (want $want_rc), no \"$text\" in: $out"; fail=1
+  else
+    echo "ok: $what (rc $rc): $(grep -m1 -F -- "$text" <<<"$out" | cut -c1-160)"
+  fi
+}
+expect "svoc-rt --histogram to an unwritable path" 2 "--histogram $d/no/such/dir/h.txt: cannot write" \
+  "$RT" --frontend loopback -s "$SC" --steps 10 --histogram "$d/no/such/dir/h.txt"
+expect "svoc-rt --histogram written" 0 "run ended" "$RT" --frontend loopback -s "$SC" --steps 10 --histogram "$d/h.txt"
+[[ -s $d/h.txt ]] || { echo "FAIL: no histogram written"; fail=1; }
+for bin in "$RT --frontend loopback" "$PLANT"; do
+  n=$(basename "${bin%% *}")
+  for v in -5 0 99999999999999999999; do
+    # shellcheck disable=SC2086  # $bin carries the front end option
+    expect "$n --steps $v" 2 "--steps: Value $v not in range" $bin -s "$SC" --steps "$v"
+  done
+done
+expect "svoc-board-emu --samples -5" 2 "--samples" "$EMU" --serial-fd 99 -s "$SC" --samples -5
+# From another working folder with the default --config: the parameter table is found (then the
+# bogus fd fails to open: exit 1, not a config error).
+expect "svoc-board-emu's default config from /" 1 "svoc-board-emu" "$EMU" --serial-fd 99 -s "$SC" --samples 10
+if [[ $out == *"config/svoc.toml"* ]]; then echo "FAIL: svoc-board-emu did not find its default config from /: $out"; fail=1; fi
+# A refused SCHED_FIFO (an unprivileged user with RLIMIT_RTPRIO 0) is in the start line.
+if command -v setpriv > /dev/null && command -v prlimit > /dev/null && [[ $EUID -eq 0 ]]; then
+  expect "svoc-rt's start line after a refused SCHED_FIFO" 0 "FIFO 80 REFUSED (SCHED_OTHER) cpus [], degraded: fifo" \
+    setpriv --reuid=65534 --regid=65534 --clear-groups -- prlimit --rtprio=0 -- \
+    "$RT" --frontend loopback -s "$SC" --steps 100 --priority 80 --no-mlock
+else
+  echo "skipped: the start line under a refused SCHED_FIFO (needs root for setpriv)"
+fi
+exit $fail
