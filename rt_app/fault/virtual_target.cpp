@@ -101,15 +101,17 @@ struct VirtualTarget::Bus {
       ops = std::make_unique<lcm::LCM>(o.ops_url);
       if (!ops->good()) throw TargetError("virtual: cannot open the LCM ops bus " + o.ops_url);
     }
-    control.subscribe(ch::kGridEventAck, &Bus::OnGridAck, this);
+    control.subscribe(ch::kGridEventAck, &Bus::OnAck<svoc_lcm::grid_event_ack_t, &Bus::grid_acks>, this);
     Ops().subscribe(ch::kStatusPlant, &Bus::OnStatus, this);
-    Ops().subscribe(ch::kSetpointAck, &Bus::OnSetpointAck, this);
-    Ops().subscribe(ch::kResetAck, &Bus::OnResetAck, this);
+    Ops().subscribe(ch::kSetpointAck, &Bus::OnAck<svoc_lcm::setpoint_ack_t, &Bus::sp_acks>, this);
+    Ops().subscribe(ch::kResetAck, &Bus::OnAck<svoc_lcm::reset_ack_t, &Bus::reset_acks>, this);
     Ops().subscribe(ch::kStatusRt, &Bus::OnStatusRt, this);
   }
-  void OnResetAck(const lcm::ReceiveBuffer* rb, const std::string& channel) {
-    svoc_lcm::reset_ack_t m{};
-    if (DecodeOrCount(rb, channel, &m, &decode_errors)) reset_acks[m.seq] = m;
+  // An acknowledgement, kept by its seq.
+  template <typename M, std::map<std::int64_t, M> Bus::*Into>
+  void OnAck(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    M m{};
+    if (DecodeOrCount(rb, channel, &m, &decode_errors)) (this->*Into)[m.seq] = m;
   }
   void OnStatusRt(const lcm::ReceiveBuffer* rb, const std::string& channel) {
     svoc_lcm::status_t m{};
@@ -125,14 +127,6 @@ struct VirtualTarget::Bus {
     return bus.publish(channel, m);
   }
 
-  void OnGridAck(const lcm::ReceiveBuffer* rb, const std::string& channel) {
-    svoc_lcm::grid_event_ack_t m{};
-    if (DecodeOrCount(rb, channel, &m, &decode_errors)) grid_acks[m.seq] = m;
-  }
-  void OnSetpointAck(const lcm::ReceiveBuffer* rb, const std::string& channel) {
-    svoc_lcm::setpoint_ack_t m{};
-    if (DecodeOrCount(rb, channel, &m, &decode_errors)) sp_acks[m.seq] = m;
-  }
   void OnStatus(const lcm::ReceiveBuffer* rb, const std::string& channel) {
     svoc_lcm::status_t m{};
     if (!DecodeOrCount(rb, channel, &m, &decode_errors)) return;
