@@ -306,9 +306,10 @@ int Main(int argc, char** argv) {
       (unsigned long long)s.telemetry_dropped, (unsigned long long)s.setpoints_rejected,
       (unsigned long long)s.auth.rejected(), (long long)mu.rss_kb,
       rt::DescribeDegraded(s.degraded).c_str());
-  std::printf("svoc-rt: safety trip=%s meas_timeouts=%llu sessions=%llu resets=%llu",
+  std::printf("svoc-rt: safety trip=%s meas_timeouts=%llu sessions=%llu resets=%llu meas_rejected=%llu fragments_dropped=%llu",
               control::TripCauseName(s.trip.cause), (unsigned long long)s.meas_timeouts,
-              (unsigned long long)s.sessions, (unsigned long long)s.resets);
+              (unsigned long long)s.sessions, (unsigned long long)s.resets, (unsigned long long)s.meas_rejected,
+              (unsigned long long)s.fragments_dropped);
   if (s.logging) {
     std::printf(" log_written=%llu log_dropped=%llu log_dropped_full=%llu log_errors=%llu",
                 (unsigned long long)s.log.written, (unsigned long long)s.log.dropped(),
