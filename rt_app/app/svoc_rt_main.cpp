@@ -8,7 +8,9 @@
 // Exit codes: 0 ok, 1 run failed (stalled, refused, plant failed), 2 bad arguments / config.
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
@@ -20,6 +22,7 @@
 #include "control/protection.hpp"
 #include "can_frontend.hpp"
 #include "io_drivers/lcm/lcm_frontend.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
 #include "serial_frontend.hpp"
 #include "io_drivers/loopback/loopback_frontend.hpp"
 #include "model/plant_config.hpp"
@@ -31,8 +34,38 @@ namespace {
 
 using namespace svoc;
 std::atomic<app::RtNode*> g_node{nullptr};
-void OnSignal(int) {
-  if (auto* n = g_node.load()) n->RequestStop();
+void OnSignal(int sig) {
+  if (auto* n = g_node.load()) n->RequestStop(app::StopCause::kSignal, sig);
+}
+
+// --ops-url: the [hil] table's checks (security::CheckBusUrl), and not the control bus (compared by
+// group and port). "" and the canonical URL in *canonical, or the reason.
+std::string CheckOpsUrl(const std::string& url, const app::HilConfig& hil, bool lcm_plant, std::string* canonical) {
+  io::LcmUrl ops, control;
+  std::string why = security::CheckBusUrl(url, hil.allow_lan, &ops);
+  if (why.empty() && lcm_plant && io::ParseLcmUrl(hil.control_url, &control, nullptr) && ops.SameBus(control)) {
+    why = url + " is the control bus ([hil] control_url = " + hil.control_url + "): the ops bus must differ in group or port";
+  }
+  if (why.empty()) *canonical = ops.text;
+  return why;
+}
+
+// --histogram FILE, for writing (nullptr and the reason on stderr if it cannot be).
+std::FILE* OpenHistogram(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) std::cerr << "svoc-rt: --histogram " << path << ": cannot write: " << std::strerror(errno) << "\n";
+  return f;
+}
+
+// The start line, printed by the RT thread once it is set up: the degradation is what it really got.
+std::function<void(std::uint32_t)> StartLine(std::string controller, std::string clock, std::string fe_name, int fifo,
+                                             std::string cpus) {
+  return [=](std::uint32_t degraded) {
+    const bool fifo_refused = (degraded & rt::kDegradedFifo) != 0;
+    std::fprintf(stderr, "svoc-rt: %s controller, %s clock, front end %s, FIFO %d%s cpus [%s], degraded: %s\n",
+                 controller.c_str(), clock.c_str(), fe_name.c_str(), fifo, fifo_refused ? " REFUSED (SCHED_OTHER)" : "",
+                 cpus.c_str(), rt::DescribeDegraded(degraded).c_str());
+  };
 }
 
 int Main(int argc, char** argv) {
@@ -74,7 +107,8 @@ int Main(int argc, char** argv) {
   cli.add_option("-s,--scenario", scenario_path, "scenario: initial setpoint and setpoint events by sample; stops at its end")
       ->check(CLI::ExistingFile);
   cli.add_option("--period-ns", period_ns, "wall-clock period (default [rt] period_ns)")->check(CLI::Range(10000, 10000000));
-  cli.add_option("--steps", steps, "stop after N samples (overrides the scenario's length)");
+  cli.add_option("--steps", steps, "stop after N samples (overrides the scenario's length), 1 .. 2^62")
+      ->check(CLI::Range(1.0, 4.611686018427388e18));
   cli.add_option("--priority", priority, "SCHED_FIFO priority of the loop (0 = none; default [rt] fifo_priority, lock-step: lockstep_fifo_priority)")
       ->check(CLI::Range(0, 99));
   cli.add_option("--cpus", cpus, "CPU list of the loop thread (default [rt] cpus; \"none\" = no pinning)");
@@ -135,12 +169,14 @@ int Main(int argc, char** argv) {
   if (no_mlock) o.rt.lock_memory = false;
   control::ParseControllerKind(controller, &o.kind);
   o.ops_url = frontend == "loopback" ? "" : hil.ops_url;  // the board links keep the operator's ops bus
-  if (!ops_url.empty()) o.ops_url = ops_url;
-  if (security::UdpmTtl(o.ops_url) > 0 && !hil.allow_lan) {
-    std::cerr << "svoc-rt: --ops-url " << o.ops_url << " has ttl > 0: traffic would leave this host; set [hil] allow_lan = true "
-                 "in " << config_path << " to cross the LAN (docs/HIL.md \"Security\")\n";
-    return 2;
+  if (!ops_url.empty()) {
+    const std::string why = CheckOpsUrl(ops_url, hil, frontend == "lcm", &o.ops_url);
+    if (!why.empty()) {
+      std::cerr << "svoc-rt: --ops-url " << why << " (" << config_path << ")\n";
+      return 2;
+    }
   }
+  o.plant_status = frontend == "lcm";
   o.quiet = quiet;
   o.log_path = o_log;
   const std::uint64_t ring = o_log.empty() ? 0 : app::LogWriter::RingBytes(static_cast<std::size_t>(o.rt.log_queue_batches),
@@ -229,32 +265,27 @@ int Main(int argc, char** argv) {
                 << " are accepted from anyone on the bus, unauthenticated\n";
     }
   }
-  for (const auto& [key, url] : {std::pair<std::string, std::string>{"[hil] ops_url", o.ops_url},
-                                 {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}}) {
-    const std::string w = security::LanWarning("svoc-rt", key, url);
-    if (!w.empty()) std::cerr << w << "\n";
-  }
+  std::cerr << security::LanWarnings("svoc-rt", {{"[hil] ops_url", o.ops_url},
+                                                 {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}});
+  std::FILE* histogram = nullptr;  // opened before the run: an unwritable path is refused before anything runs
+  if (!histogram_path.empty() && !(histogram = OpenHistogram(histogram_path))) return 2;
   std::string err;
   if (!fe->Open(&err)) {
     std::cerr << "svoc-rt: front end " << fe->name() << ": " << err << "\n";
     return 1;
   }
+  if (!quiet) o.on_started = StartLine(controller, o.rt.clock, fe->name(), o.rt.fifo_priority, cpus);
   app::RtNode node(o, *fe);
   if (!node.Start(&err)) {
     std::cerr << "svoc-rt: " << err << "\n";
     return 1;
   }
   g_node = &node;
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  if (!quiet) {
-    std::fprintf(stderr, "svoc-rt: %s controller, %s clock, front end %s, FIFO %d cpus [%s], degraded: %s\n",
-                 controller.c_str(), o.rt.clock.c_str(), fe->name(), o.rt.fifo_priority, cpus.c_str(),
-                 rt::DescribeDegraded(node.degraded()).c_str());
-  }
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, OnSignal);
   const int rc = node.Run();
   g_node = nullptr;
   fe->Close();
+  std::printf("svoc-rt: run ended: %s\n", node.summary().DescribeStop().c_str());
 
   const app::RtSummary& s = node.summary();
   const auto& lat = node.runner().latency();
@@ -275,9 +306,10 @@ int Main(int argc, char** argv) {
       (unsigned long long)s.telemetry_dropped, (unsigned long long)s.setpoints_rejected,
       (unsigned long long)s.auth.rejected(), (long long)mu.rss_kb,
       rt::DescribeDegraded(s.degraded).c_str());
-  std::printf("svoc-rt: safety trip=%s meas_timeouts=%llu sessions=%llu resets=%llu",
+  std::printf("svoc-rt: safety trip=%s meas_timeouts=%llu sessions=%llu resets=%llu meas_rejected=%llu fragments_dropped=%llu",
               control::TripCauseName(s.trip.cause), (unsigned long long)s.meas_timeouts,
-              (unsigned long long)s.sessions, (unsigned long long)s.resets);
+              (unsigned long long)s.sessions, (unsigned long long)s.resets, (unsigned long long)s.meas_rejected,
+              (unsigned long long)s.fragments_dropped);
   if (s.logging) {
     std::printf(" log_written=%llu log_dropped=%llu log_dropped_full=%llu log_errors=%llu",
                 (unsigned long long)s.log.written, (unsigned long long)s.log.dropped(),
@@ -317,10 +349,11 @@ int Main(int argc, char** argv) {
                 (unsigned long long)l.heartbeats_rx, (unsigned long long)l.faults_rx,
                 static_cast<unsigned>(l.last_fault.code));
   }
-  if (!histogram_path.empty()) {
-    if (std::FILE* f = std::fopen(histogram_path.c_str(), "w")) {
-      lat.WriteCyclictest(f);
-      std::fclose(f);
+  if (histogram) {
+    lat.WriteCyclictest(histogram);
+    if (std::ferror(histogram) || std::fclose(histogram) != 0) {
+      std::fprintf(stderr, "svoc-rt: --histogram %s: write failed: %s\n", histogram_path.c_str(), std::strerror(errno));
+      return rc == 0 ? 1 : rc;
     }
   }
   return rc;
