@@ -16,7 +16,7 @@ svoc_target_options(svoc_controller_config)
 
 # The in-process lock-step runner, scenarios and metrics (offline simulator; not real-time).
 add_library(svoc_sim STATIC sim/scenario.cpp sim/scenario_player.cpp sim/metrics.cpp sim/runner.cpp
-                             sim/timeseries.cpp)
+                             sim/timeseries.cpp sim/acceptance.cpp sim/verdicts.cpp sim/matrix.cpp)
 target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_plant_solver
                       PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)

@@ -8,8 +8,9 @@ svoc-sim on the ARKODE plant (--solver arkode), 2 runs in parallel, into
 OUT_DIR/<controller>/<scenario>/ (timeseries.csv, metrics.json), draws the run's figures with
 scripts/plot_run.py, draws one comparison figure per fault scenario (the three controllers' per-phase
 P and one-cycle rms current, OUT_DIR/compare/<scenario>.png), and writes OUT_DIR/summary.md:
-metric tables, recovery times, the figures, and "Paper claims vs measured" with verdicts computed
-against the issue's acceptance thresholds (listed in the report; never adjusted to fit).
+metric tables, recovery times, the figures, and "Paper claims vs measured": the verdicts svoc-sim
+computed from each scenario's [acceptance] table (metrics.json "verdicts"; this script holds no
+threshold of its own, it only renders them).
 The format is described in docs/REPORT_FORMAT.md. Needs Debian's python3-matplotlib and numpy.
 """
 import argparse
@@ -32,24 +33,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONTROLLERS = ["svoc", "svoc-noest", "baseline"]
 PH = "abc"
 COLORS = {"a": "tab:red", "b": "tab:orange", "c": "tab:blue"}
-
-# ---- acceptance thresholds (issue 3); the report prints them next to every verdict -------------
-TH = {
-    "step_band": 0.02,        # power step: every phase within +-2 % of the new per-phase setpoint ...
-    "step_settle_s": 0.300,   # ... from at most 300 ms after the step on
-    "step_overshoot": 0.25,   # overshoot <= 25 % of the step
-    "sag_dq_min": 100.0,      # 10 % sag: sagged phase(s) Q >= +100 var over the pre-fault window
-    "sag_healthy_dq": 20.0,   # healthy phases |dQ| <= 20 var
-    "sag_healthy_dp": 0.10,   # healthy phases |dP| <= 10 % of their pre-fault P
-    "fault_irms": 10.5,       # fault: faulty-phase max one-cycle rms <= 10.5 A in window fault_3cyc
-    "fault_irms_abs": 1.3,    # ... and never above 1.3 x Imax (whole run after start-up)
-    "fault_healthy_p": 0.05,  # healthy phases P within +-5 % of 200 W in window fault (mean and every cycle)
-    "contrast_loss": 0.25,    # without the estimator: healthy phases off by > 25 %
-    "recovery_s": 1.0,        # after the clearing every phase within +-5 % of P* within 1 s
-    "f_band": 0.5,            # frequency 50 +- 0.5 Hz
-    "stop_feeding": 0.10,     # Fig. 7 strict reading: "stop feeding power" = mean P < 10 % of P*
-}
-
 
 def load_json(path):
     with open(path) as f:
@@ -98,7 +81,8 @@ def run_one(sim, solver, controller, sc, out_dir, decimate, extra):
     r = subprocess.run(cmd, capture_output=True, text=True)
     t_sim = time.monotonic() - t0
     log = r.stdout + r.stderr
-    if r.returncode not in (0, 1) or not os.path.exists(os.path.join(d, "metrics.json")):
+    # svoc-sim: 0 passed, 3 ran but failed its acceptance (reported, not an error of the report)
+    if r.returncode not in (0, 3) or not os.path.exists(os.path.join(d, "metrics.json")):
         return controller, sc["name"], False, "svoc-sim failed (rc %d): %s" % (r.returncode, log.strip())
     title = "%s - controller %s (%s plant)" % (sc["name"], controller, solver)
     p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "plot_run.py"), d, "--title", title],
@@ -110,7 +94,7 @@ def run_one(sim, solver, controller, sc, out_dir, decimate, extra):
     if p.returncode != 0:
         return controller, sc["name"], False, "voltages_rms.png failed: " + (p.stdout + p.stderr).strip()
     msg = "sim %.1f s, plots %.1f s" % (t_sim, time.monotonic() - t0 - t_sim)
-    return controller, sc["name"], r.returncode == 0, msg + ("" if r.returncode == 0 else "; " + log.strip())
+    return controller, sc["name"], True, msg + ("" if r.returncode == 0 else "; acceptance failed (see the verdicts)")
 
 
 def voltage_rms_figure(d_out, title):
@@ -141,47 +125,29 @@ def voltage_rms_figure(d_out, title):
     plt.close(fig)
 
 
-# ---- measurements from the time series ---------------------------------------------------------
-def step_response(csv, t_step, p0, p1):
+# ---- measurements from the time series (reported, not judged) -----------------------------------
+def step_shape(csv, t_step, p0, p1):
+    """Per phase: time to 63 % of the step (tau) and the fraction of the step reached at 2 tau and 3 tau
+    (a first-order lag: 86 % and 95 %)."""
     d = load_csv(csv, ["t_s", "p_a", "p_b", "p_c"])
     t = d["t_s"]
     m = t >= t_step
     out = {}
     for x in PH:
-        p = d["p_" + x][m]
-        tt = t[m]
-        outside = np.abs(p - p1) > TH["step_band"] * p1
-        settle = (tt[outside][-1] - t_step) if outside.any() else 0.0
-        if outside.any() and tt[outside][-1] >= t[-1] - 1e-9:
-            settle = math.inf
-        peak = float(p.max())
-        reach = np.nonzero(p >= p0 + 0.632 * (p1 - p0))[0]
+        p, tt = d["p_" + x][m], t[m]
+        reach = np.nonzero((p - p0) / (p1 - p0) >= 0.632)[0]
         tau = float(tt[reach[0]] - t_step) if len(reach) else math.inf
         frac = {}
         for n in (2, 3):
             k = np.searchsorted(tt, t_step + n * tau) if math.isfinite(tau) else len(tt)
             frac[n] = float((p[k] - p0) / (p1 - p0)) if k < len(tt) else math.nan
-        out[x] = {"settle_s": float(settle), "overshoot": (peak - p1) / (p1 - p0), "tau_s": tau,
-                  "frac2": frac[2], "frac3": frac[3]}
+        out[x] = (tau, frac[2], frac[3])
     return out
-
-
-def p_range(csv, t0, t1):
-    d = load_csv(csv, ["t_s", "p_a", "p_b", "p_c"])
-    m = (d["t_s"] >= t0) & (d["t_s"] < t1)
-    return {x: (float(d["p_" + x][m].min()), float(d["p_" + x][m].max())) for x in PH}
 
 
 # ---- formatting --------------------------------------------------------------------------------
 def f1(v):
     return "%.1f" % v
-
-
-def win(m, name):
-    for w in m["windows"]:
-        if w["name"] == name:
-            return w
-    raise KeyError(name)
 
 
 def verdict(ok):
@@ -268,145 +234,54 @@ def compare_figure(out_dir, sc, ms):
     return os.path.relpath(path, out_dir)
 
 
-# ---- checks ------------------------------------------------------------------------------------
-class Check:
-    """One judged check (ok True/False), or an informative one (ok None; met: True/False/None)."""
-
-    def __init__(self, what, threshold, measured, ok, met=None):
-        self.what, self.threshold, self.measured, self.ok, self.met = what, threshold, measured, ok, met
-
-    def result(self):
-        if self.ok is not None:
-            return passfail(self.ok)
-        return "info" if self.met is None else ("info: met" if self.met else "info: not met")
-
-
-def cell(s):
-    return str(s).replace("|", "\\|")
-
-
-def loss_check(what, fw, healthy):
-    """The healthy phases together deliver less than (1 - 25 %) of their setpoint (the issue's "lose more
-    than 25 % of the healthy phases' power")."""
-    tot = sum(fw["p_mean_w"][x] for x in healthy)
-    ref = 200.0 * len(healthy)
-    return Check(what, "sum of healthy-phase mean P in window fault < %.0f %% of %.0f W (loss > %.0f %%)" % (
-        100 * (1 - TH["contrast_loss"]), ref, 100 * TH["contrast_loss"]),
-                 "%s; sum %.1f W (loss %.0f %%)" % (", ".join("%s %.1f W" % (x, fw["p_mean_w"][x]) for x in healthy),
-                                                    tot, 100 * (ref - tot) / ref),
-                 (ref - tot) / ref > TH["contrast_loss"])
-
-
-def info(ch, what):
-    return Check(what, ch.threshold, ch.measured, None, ch.ok)
-
-
-def freq_check(m):
-    o = m["overall"]
-    ok = abs(o["f_min_hz"] - 50) <= TH["f_band"] and abs(o["f_max_hz"] - 50) <= TH["f_band"]
-    return Check("frequency", "50 +- %.1f Hz (whole run after start-up)" % TH["f_band"],
-                 "%.3f-%.3f Hz" % (o["f_min_hz"], o["f_max_hz"]), ok)
-
-
-def step_checks(sc, m, csv):
-    ev = [e for e in m["events"] if e["kind"] == "setpoint"][0]
-    p1 = ev["p_ref_w"]["a"]
-    p0 = sc_p0(sc)
-    sr = step_response(csv, ev["t_s"], p0, p1)
-    after = win(m, "after")
-    res = [
-        Check("settling", "every phase within +-%.0f %% of %.0f W from <= %.0f ms after the step" % (
-            100 * TH["step_band"], p1, 1000 * TH["step_settle_s"]),
-              ", ".join("%s %s" % (x, "never" if not math.isfinite(sr[x]["settle_s"]) else
-                                   "%.0f ms" % (1000 * sr[x]["settle_s"])) for x in PH),
-              all(sr[x]["settle_s"] <= TH["step_settle_s"] for x in PH)),
-        Check("overshoot", "<= %.0f %% of the step" % (100 * TH["step_overshoot"]),
-              ", ".join("%s %.1f %%" % (x, 100 * sr[x]["overshoot"]) for x in PH),
-              all(sr[x]["overshoot"] <= TH["step_overshoot"] for x in PH)),
-        Check("final value", "window 'after' mean within +-%.0f %% of %.0f W" % (100 * TH["step_band"], p1),
-              "/".join(f1(after["p_mean_w"][x]) for x in PH) + " W",
-              all(abs(after["p_mean_w"][x] - p1) <= TH["step_band"] * p1 for x in PH)),
-        Check("first-order shape (not judged: no threshold in the issue)",
-              "tau = time to 63 %; a first-order lag is at 86 % at 2 tau and 95 % at 3 tau "
-              "('met' here: within +-10 points at 2 tau)",
-              ", ".join("%s tau=%.0f ms, %.0f %% / %.0f %%" % (x, 1000 * sr[x]["tau_s"], 100 * sr[x]["frac2"],
-                                                             100 * sr[x]["frac3"]) for x in PH), None,
-              all(abs(sr[x]["frac2"] - 0.865) <= 0.10 for x in PH)),
-        freq_check(m),
-    ]
-    return res
-
-
 def sc_p0(sc):
+    """The per-phase P* before the step (the scenario's [initial] total, split equally)."""
     with open(sc["file"], "rb") as f:
         t = tomllib.load(f)
     return t["initial"]["p_total_w"] / 3.0
 
 
-def sag_checks(sc, m):
-    pre, sag = win(m, "pre"), win(m, "sag")
-    res = []
-    for x in PH:
-        dq = sag["q_mean_var"][x] - pre["q_mean_var"][x]
-        dp = sag["p_mean_w"][x] - pre["p_mean_w"][x]
-        if x in sc["affected"]:
-            res.append(Check("Q support, sagged %s" % x, "dQ >= +%.0f var (sag vs pre)" % TH["sag_dq_min"],
-                             "dQ = %+.1f var (%.1f -> %.1f)" % (dq, pre["q_mean_var"][x], sag["q_mean_var"][x]),
-                             dq >= TH["sag_dq_min"]))
-        else:
-            res.append(Check("healthy %s unaffected" % x, "|dQ| <= %.0f var and |dP| <= %.0f %%" % (
-                TH["sag_healthy_dq"], 100 * TH["sag_healthy_dp"]),
-                             "dQ = %+.1f var, dP = %+.1f W (%+.1f %%)" % (dq, dp, 100 * dp / pre["p_mean_w"][x]),
-                             abs(dq) <= TH["sag_healthy_dq"] and abs(dp) <= TH["sag_healthy_dp"] * abs(pre["p_mean_w"][x])))
-    res.append(freq_check(m))
-    return res
+# ---- verdicts (metrics.json "verdicts", computed by svoc-sim from the scenario's [acceptance]) ----
+def cell(s):
+    return str(s).replace("|", "\\|")
 
 
-def fault_checks(sc, m, csv):
-    f3, fw = win(m, "fault_3cyc"), win(m, "fault")
-    res = []
-    faulty = [x for x in PH if x in sc["affected"]]
-    healthy = [x for x in PH if x not in sc["affected"]]
-    res.append(Check("faulty-phase current limit", "max one-cycle rms in fault_3cyc <= %.1f A" % TH["fault_irms"],
-                     ", ".join("%s %.2f A" % (x, f3["i_rms_max_a"][x]) for x in faulty),
-                     all(f3["i_rms_max_a"][x] <= TH["fault_irms"] for x in faulty)))
-    o = m["overall"]["i_rms_max_a"]
-    res.append(Check("never above 1.3 Imax", "max one-cycle rms (whole run) <= %.1f A" % (TH["fault_irms_abs"] * IMAX),
-                     ", ".join("%s %.2f A" % (x, o[x]) for x in PH),
-                     all(o[x] <= TH["fault_irms_abs"] * IMAX for x in PH)))
-    res.append(Check("reactive injection, faulty", "mean Q in window fault > 0",
-                     ", ".join("%s %+.1f var" % (x, fw["q_mean_var"][x]) for x in faulty),
-                     all(fw["q_mean_var"][x] > 0 for x in faulty)))
-    band = TH["fault_healthy_p"] * 200.0
-    rng = p_range(csv, fw["t0_s"], fw["t1_s"])
-    res.append(Check("healthy phases hold P", "200 W +- %.0f W: window-fault mean and every one-cycle value" % band,
-                     ", ".join("%s mean %.1f W, range %.1f..%.1f W" % (x, fw["p_mean_w"][x], *rng[x]) for x in healthy),
-                     all(abs(fw["p_mean_w"][x] - 200) <= band and rng[x][0] >= 200 - band and rng[x][1] <= 200 + band
-                         for x in healthy)))
-    clear = [e for e in m["events"] if e["kind"] == "grid" and e["label"].startswith("clear")]
-    if clear:
-        rc = clear[-1]["recovery_s"]
-        a1, ac = win(m, "after_clear_1cyc"), win(m, "after_clear")
-        res.append(Check("recovery after clearing", "every phase within +-5 %% of P* within %.0f s; one-cycle rms "
-                         "<= Imax from 1 cycle after, |i| <= sqrt2 Imax" % TH["recovery_s"],
-                         ", ".join("%s %s s" % (x, rec_str(rc[x])) for x in PH) + "; I max " +
-                         "/".join("%.2f" % a1["i_rms_max_a"][x] for x in PH) + " A rms, |i| max " +
-                         "/".join("%.1f" % ac["i_peak_max_a"][x] for x in PH) + " A",
-                         all(rc[x] is not None and rc[x] <= TH["recovery_s"] for x in PH) and
-                         all(a1["i_rms_max_a"][x] <= IMAX + 1e-9 for x in PH) and
-                         all(ac["i_peak_max_a"][x] <= math.sqrt(2) * IMAX + 1e-9 for x in PH)))
-    res.append(freq_check(m))
-    return res
+def num(v):
+    if v is None:
+        return "-"
+    return "%.4g" % v
 
 
-def checks_for(sc, m, csv):
-    if sc["kind"] == "step":
-        return step_checks(sc, m, csv)
-    if sc["kind"] == "sag":
-        return sag_checks(sc, m)
-    if sc["kind"] == "fault":
-        return fault_checks(sc, m, csv)
-    return [freq_check(m)]
+def verdict_result(v):
+    if not v.get("judged", True):
+        return "info (not judged)"
+    return passfail(v["ok"])
+
+
+def judged_ok(vs):
+    return all(v["ok"] for v in vs if v.get("judged", True))
+
+
+def failed_names(vs):
+    seen = []
+    for v in vs:
+        if v.get("judged", True) and not v["ok"] and v["criterion"] not in seen:
+            seen.append(v["criterion"])
+    return seen
+
+
+def verdict_rows(vs):
+    """One table row per verdict: criterion, what, window, phase, measured, limit, result."""
+    lines = ["| criterion | what | window | phase | measured | limit | result |", "|---|---|---|---|---|---|---|"]
+    for v in vs:
+        meas = num(v.get("value")) + (" " + v.get("unit", "") if v.get("value") is not None else "")
+        if v["check"] == "trip":
+            meas = v.get("detail", "")
+        lim = "" if v.get("limit") is None else "%s %s %s" % (v.get("op", ""), num(v["limit"]), v.get("unit", ""))
+        lines.append("| %s | %s | %s [%.3g, %.3g) s | %s | %s | %s | %s |" % (
+            v["criterion"], cell(v.get("label", "")), v["window"], v["t0_s"], v["t1_s"], v.get("phase") or "-",
+            cell(meas), cell(lim), verdict_result(v)))
+    return lines
 
 
 # ---- main --------------------------------------------------------------------------------------
@@ -482,126 +357,76 @@ def main(argv):
     if problems:
         L += ["", "**Problems:**", ""] + ["- " + p for p in problems]
 
-    # ---- claims ---------------------------------------------------------------------------------
-    claims = []   # (figure, claim, controller, scenario, [Check])
-    allchecks = {}  # (scenario, controller) -> [Check]
-    for sc in scs:
-        for c in CONTROLLERS:
-            m = ms.get(sc["name"], {}).get(c)
-            if m:
-                allchecks[(sc["name"], c)] = checks_for(sc, m, os.path.join(out, c, sc["name"], "timeseries.csv"))
+    # ---- claims: the verdicts of each figure's run -----------------------------------------------
     byname = {sc["name"]: sc for sc in scs}
 
     def fig_no(name):
         return name.split("_")[0].replace("fig", "Fig. ").replace("Fig. 0", "Fig. ")
 
-    rows = []
-    # Fig. 7: the existing VOC (baseline) in the one-phase fault.
-    f7 = [n for n in byname if n.startswith("fig07")]
-    for n in f7:
-        m = ms[n].get("baseline")
-        if not m:
-            continue
-        f3, fw = win(m, "fault_3cyc"), win(m, "fault")
-        healthy = [x for x in PH if x not in byname[n]["affected"]]
-        ch = [Check("phase-a current limited", "max one-cycle rms in fault_3cyc <= %.1f A" % TH["fault_irms"],
-                    "%.2f A" % f3["i_rms_max_a"]["a"], f3["i_rms_max_a"]["a"] <= TH["fault_irms"]),
-              Check("phase-a reactive support", "mean Q_a in window fault > 0", "%+.1f var" % fw["q_mean_var"]["a"],
-                    fw["q_mean_var"]["a"] > 0),
-              loss_check("healthy phases lose power", fw, healthy),
-              Check("healthy phases *stop* feeding power (strict reading, not judged)",
-                    "each healthy phase's mean P in window fault < %.0f W" % (TH["stop_feeding"] * 200),
-                    ", ".join("%s %.1f W" % (x, fw["p_mean_w"][x]) for x in healthy), None,
-                    all(fw["p_mean_w"][x] < TH["stop_feeding"] * 200 for x in healthy)),
-              info(freq_check(m), "frequency (not claimed for the existing VOC, not judged)")]
-        rows.append(("Fig. 7", "existing VOC (baseline), phase a at 0.1 pu: phase-a current limited under Imax, "
-                     "reactive support; healthy phases stop feeding power", "baseline", n, ch))
-    texts = {"step": "power tracking, transient close to first order",
+    def verdicts(name, c):
+        return ms.get(name, {}).get(c, {}).get("verdicts", [])
+
+    texts = {"step": "power tracking (settling, overshoot, final value, frequency)",
              "sag": "reactive support at the sagged phase(s); healthy phases nearly unaffected",
              "fault": "faulty-phase current limited, reactive injection, healthy phases unaffected; "
-                      "recovery after clearing (not shown in the paper; issue requirement)"}
+                      "recovery after clearing (not shown in the paper; the acceptance requires it)"}
+    rows = []  # (figure, claim, controller, scenario, [verdict])
     for sc in scs:
-        if sc["name"].startswith("fig07") or sc["kind"] not in texts:
-            continue
-        if (sc["name"], "svoc") in allchecks:
-            rows.append((fig_no(sc["name"]), texts[sc["kind"]], "svoc", sc["name"], allchecks[(sc["name"], "svoc")]))
-    # The estimator contrast (one-phase faults): one row per controller without the estimator.
-    for n in [n for n in byname if byname[n]["kind"] == "fault" and byname[n]["affected"] == {"a"}
-              and not n.startswith("fig07")]:
-        ref = ms[n].get("svoc")
-        if not ref:
-            continue
-        fr = win(ref, "fault")
-
-        def dev_meas(fw):
-            return ", ".join("%s %.1f W (%+.0f %%)" % (x, fw["p_mean_w"][x], 100 * (fw["p_mean_w"][x] - 200) / 200)
-                             for x in "bc")
-        svoc_ok = max(abs(fr["p_mean_w"][x] - 200) for x in "bc") <= TH["fault_healthy_p"] * 200
+        n = sc["name"]
+        if n.startswith("fig07"):
+            vs = [v for v in verdicts(n, "baseline") if v["criterion"].startswith("claim_")]
+            rows.append(("Fig. 7", "existing VOC (baseline), phase a at 0.1 pu: phase-a current limited under Imax, "
+                         "reactive support; healthy phases stop feeding power", "baseline", n, vs))
+        elif sc["kind"] in texts and verdicts(n, "svoc"):
+            rows.append((fig_no(n), texts[sc["kind"]], "svoc", n, verdicts(n, "svoc")))
+        # The estimator contrast: the criteria that judge the controllers without the estimator.
         for c in ["baseline", "svoc-noest"]:
-            m = ms[n].get(c)
-            if not m:
-                continue
-            fw = win(m, "fault")
-            worst = max(abs(fw["p_mean_w"][x] - 200) / 200 for x in "bc")
-            ch = [Check("svoc (with estimator) holds healthy P", "|dP| <= %.0f %% of 200 W (window fault mean)" % (
-                      100 * TH["fault_healthy_p"]), dev_meas(fr), svoc_ok),
-                  Check("%s: healthy phases deviate by > %.0f %%" % (c, 100 * TH["contrast_loss"]),
-                        "max |dP| > %.0f %% of 200 W (what the integration test asserts)" % (
-                            100 * TH["contrast_loss"]), dev_meas(fw), worst > TH["contrast_loss"]),
-                  loss_check("%s: healthy phases *lose* power" % c, fw, "bc")]
-            rows.append((fig_no(n) + " vs Fig. 7", "estimator contrast: without the feedback estimator (%s) the "
-                         "healthy phases lose > 25 %% of their power in the one-phase fault; with it (svoc) they "
-                         "hold 200 W" % c, "svoc vs " + c, n, ch))
+            vs = [v for v in verdicts(n, c) if v["check"] in ("p_deviation", "p_loss")]
+            if vs and not n.startswith("fig07"):
+                held = [v for v in verdicts(n, "svoc") if v["criterion"] == "healthy_p_held"]
+                rows.append((fig_no(n) + " vs Fig. 7", "estimator contrast: without the feedback estimator (%s) "
+                             "the healthy phases deviate from / lose their power in the one-phase fault; with it "
+                             "(svoc) they hold it" % c, "svoc vs " + c, n, held + vs))
 
     L += ["", "## Paper claims vs measured", "",
-          "Verdicts are computed from metrics.json (and, for the power step and the every-cycle healthy-phase "
-          "check, from timeseries.csv `p_a..p_c`, the one-cycle P) against the issue's acceptance thresholds:", ""]
-    L += ["- power step: every phase within +-%.0f %% of the new setpoint from %.0f ms after the step on; "
-          "overshoot <= %.0f %%; \"first order\" is reported (63 %% time tau, value at 2 tau and 3 tau) but not "
-          "judged (no threshold in the issue)" % (100 * TH["step_band"], 1000 * TH["step_settle_s"],
-                                                  100 * TH["step_overshoot"]),
-          "- 10 %% sag: sagged phase mean Q (window sag) >= +%.0f var over window pre; healthy phases "
-          "|dQ| <= %.0f var, |dP| <= %.0f %%" % (TH["sag_dq_min"], TH["sag_healthy_dq"], 100 * TH["sag_healthy_dp"]),
-          "- fault: faulty-phase max one-cycle rms <= %.1f A in window fault_3cyc (3 cycles after onset) and "
-          "<= %.1f x Imax = %.0f A over the whole run; faulty-phase mean Q > 0 in window fault; healthy phases "
-          "200 W +- %.0f %% in window fault (mean and every one-cycle value)" % (
-              TH["fault_irms"], TH["fault_irms_abs"], TH["fault_irms_abs"] * IMAX, 100 * TH["fault_healthy_p"]),
-          "- recovery: after the clearing every phase's P within +-5 %% of P* within %.0f s (metrics.json "
-          "recovery_s), one-cycle rms <= Imax = %.0f A from one cycle after the clearing, instantaneous "
-          "|i| <= sqrt2 Imax" % (TH["recovery_s"], IMAX),
-          "- contrast: baseline and svoc-noest healthy phases off by more than %.0f %% in window fault; "
-          "the paper's word \"lose\" is checked separately" % (100 * TH["contrast_loss"]),
-          "- frequency: 50 +- %.1f Hz over the whole run after start-up (t >= 0.3 s)" % TH["f_band"], ""]
+          "Each verdict is svoc-sim's (metrics.json `verdicts`): the criteria, their windows and limits are the "
+          "scenario's `[acceptance]` table (scenarios/paper/*.toml, format in scenarios/README.md), evaluated at "
+          "every one-cycle value of the window unless the criterion says `statistic = \"mean\"`. This report "
+          "holds no threshold of its own. `info` rows are reported, not judged (`report_only`).", ""]
     L += ["| figure | claim | controller | scenario | verdict |", "|---|---|---|---|---|"]
-    for fig, claim, c, n, ch in rows:
-        judged = [k for k in ch if k.ok is not None]
-        ok = all(k.ok for k in judged)
-        failed = [k.what for k in judged if not k.ok]
-        notmet = [k.what for k in ch if k.ok is None and k.met is False]
+    for fig, claim, c, n, vs in rows:
+        ok = judged_ok(vs) and bool(vs)
+        failed = failed_names(vs)
+        info_nm = sorted({v["criterion"] for v in vs if not v.get("judged", True) and not v["ok"]})
         L.append("| %s | %s | %s | %s | %s%s%s |" % (fig, claim, c, n, verdict(ok),
-                                                    "" if ok else " (fails: " + "; ".join(failed) + ")",
-                                                    "" if not notmet else " (info, not met: " + "; ".join(notmet) + ")"))
+                                                    "" if not failed else " (fails: " + "; ".join(failed) + ")",
+                                                    "" if not info_nm else " (info, not met: " + "; ".join(info_nm) + ")"))
     L += ["", "### Details", ""]
-    for fig, claim, c, n, ch in rows:
-        L += ["#### %s (%s, %s): %s" % (fig, n, c, claim), "",
-              "| check | threshold | measured | result |", "|---|---|---|---|"]
-        for k in ch:
-            L.append("| %s | %s | %s | %s |" % (cell(k.what), cell(k.threshold), cell(k.measured), k.result()))
-        L.append("")
+    for fig, claim, c, n, vs in rows:
+        L += ["#### %s (%s, %s): %s" % (fig, n, c, claim), ""] + verdict_rows(vs) + [""]
+        if byname[n]["kind"] == "step" and c == "svoc":
+            ev = [e for e in ms[n]["svoc"]["events"] if e["kind"] == "setpoint"][0]
+            shape = step_shape(os.path.join(out, "svoc", n, "timeseries.csv"), ev["t_s"], sc_p0(byname[n]),
+                               ev["p_ref_w"]["a"])
+            L += ["First-order shape (measured, not judged: a first-order lag is at 86 %% at 2 tau and 95 %% at 3 tau): "
+                  + ", ".join("%s tau = %.0f ms, %.0f %% / %.0f %%" % (x, 1000 * t, 100 * f2, 100 * f3)
+                              for x, (t, f2, f3) in shape.items()), ""]
 
-    L += ["### The same checks on every controller (for comparison)", "",
-          "The paper's claims are about the proposed controller (svoc); this table applies each scenario's "
-          "checks to all three controllers. Cells: checks passed / checks judged, and the failed ones.", "",
+    L += ["### The same criteria on every controller (for comparison)", "",
+          "The paper's claims are about the proposed controller (svoc); this table shows each scenario's verdicts "
+          "for all three controllers (the criteria that apply to each: a criterion may name its controllers). "
+          "Cells: criteria passed / judged, and the failed ones.", "",
           "| scenario | " + " | ".join(CONTROLLERS) + " |", "|---|" + "---|" * len(CONTROLLERS)]
     for sc in scs:
         cells = []
         for c in CONTROLLERS:
-            ch = [k for k in allchecks.get((sc["name"], c), []) if k.ok is not None]
-            if not ch:
+            vs = [v for v in verdicts(sc["name"], c) if v.get("judged", True)]
+            if not vs:
                 cells.append("-")
                 continue
-            bad = [k.what for k in ch if not k.ok]
-            cells.append("%d/%d%s" % (len(ch) - len(bad), len(ch), (" (" + "; ".join(bad) + ")") if bad else ""))
+            names = sorted({v["criterion"] for v in vs})
+            bad = failed_names(vs)
+            cells.append("%d/%d%s" % (len(names) - len(bad), len(names), (" (" + "; ".join(bad) + ")") if bad else ""))
         L.append("| %s | %s |" % (sc["name"], " | ".join(cells)))
 
     # ---- per scenario ---------------------------------------------------------------------------

@@ -27,8 +27,11 @@ STEPS=$((SECONDS_RUN * 1000000 / PERIOD_US))
 echo "kernel $(uname -r) ($(grep -qi preempt_rt /sys/kernel/realtime 2>/dev/null && echo PREEMPT_RT || (uname -v | grep -o 'PREEMPT[_A-Z]*' | head -1))), ${SECONDS_RUN} s at ${PERIOD_US} us, SCHED_FIFO ${PRIO}, CPU ${CPU}"
 cyclictest -m -p "$PRIO" -i "$PERIOD_US" -a "$CPU" -t 1 -D "${SECONDS_RUN}s" -q -h 10000 > "$OUT/cyclictest.hist" 2>"$OUT/cyclictest.err" \
   || { cat "$OUT/cyclictest.err" >&2; exit 1; }
+# Exit 3 = ended with a latched trip (e.g. the overrun policy on a loaded machine): still a timing run.
+rc=0
 "$RT" -q --frontend loopback --clock wallclock --steps "$STEPS" --priority "$PRIO" --cpus "$CPU" \
-  --period-ns $((PERIOD_US * 1000)) --histogram "$OUT/svoc.hist" > "$OUT/svoc.out" 2>&1 || { cat "$OUT/svoc.out" >&2; exit 1; }
+  --period-ns $((PERIOD_US * 1000)) --histogram "$OUT/svoc.hist" > "$OUT/svoc.out" 2>&1 || rc=$?
+[ "$rc" -eq 0 ] || [ "$rc" -eq 3 ] || { cat "$OUT/svoc.out" >&2; exit 1; }
 # Percentiles from a cyclictest-format histogram ("us count" lines; "# ..." comments), in us (bin index).
 stats() {
   awk '!/^#/ && NF >= 2 { b[$1 + 0] = $2 + 0; n += $2 }

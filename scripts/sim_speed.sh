@@ -24,7 +24,8 @@ for solver in exact arkode; do
   loop=(); proc=()
   for ((i = 1; i <= reps; i++)); do
     t0=$(date +%s.%N)
-    line=$("$sim" -s scenarios/paper/*.toml --controller svoc --solver "$solver" --no-timeseries -q | grep '^total:')
+    # (exit 3 = a scenario failed its acceptance: still a timing run)
+    line=$( { "$sim" -s scenarios/paper/*.toml --controller svoc --solver "$solver" --no-timeseries -q || [ $? -eq 3 ]; } | grep '^total:')
     t1=$(date +%s.%N)
     # total: 28.600 s simulated in 0.353 s wall: 81.0x real time (svoc, exact)
     simt=$(awk '{print $2}' <<<"$line")

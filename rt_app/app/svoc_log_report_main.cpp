@@ -1,10 +1,14 @@
 // svoc-log-report: turns the full-rate telemetry of a HIL run (an LCM log of SVOC_TELEM_FULL, written
 // by `svoc-rt --log` or by lcm-logger) into the same timeseries.csv and metrics.json as svoc-sim, so
 // the plots and reports read HIL and offline runs alike. The sequence counters prove whether any
-// sample was lost; lost samples are reported (and make the exit code 1).
+// sample was lost; lost samples are reported (and make the exit code 1). The run is judged against
+// the scenario's [acceptance] like an svoc-sim run; the controller's trips come from the status
+// messages (SVOC_STATUS_RT) svoc-rt --log writes into the same log.
 //
 //   svoc-log-report --log rt.lcmlog --scenario scenarios/paper/fig11_fault_a_0p1.toml -o out/hil/fig11
-// Exit codes: 0 ok, 1 samples missing from the log, 2 bad arguments / unreadable files.
+// Exit codes (sim::kExit*): 0 complete and passed; 3 complete, but a verdict failed or the controller
+// tripped unexpectedly; 1 samples missing from the log (or metrics not written); 2 bad arguments /
+// unreadable files.
 #include <CLI/CLI.hpp>
 #include <lcm/eventlog.h>
 
@@ -14,9 +18,13 @@
 #include <memory>
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
+#include <svoc_lcm/status_t.hpp>
+
 #include "config/controller_config.hpp"
+#include "model/plant_config.hpp"
 #include "sim/metrics.hpp"
 #include "sim/runner.hpp"
+#include "sim/scenario_player.hpp"
 #include "sim/timeseries.hpp"
 
 namespace {
@@ -25,6 +33,10 @@ using namespace svoc;
 
 int Main(int argc, char** argv) {
   CLI::App app{"svoc-log-report: timeseries.csv and metrics.json from a HIL run's LCM log"};
+  app.footer("Exit codes: 0 the log holds the whole run and it passed the scenario's [acceptance]; 3 complete, but a\n"
+             "verdict failed or the controller tripped and the scenario did not expect it (one line per failure on\n"
+             "stderr); 1 samples missing (sequence-counter gaps, short log) or metrics not written; 2 bad arguments\n"
+             "or unreadable files.");
   std::string log_path, scenario_path, out_dir, controller = "svoc", label = "hil-lcm";
   std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
   app.add_option("--log", log_path, "LCM log with the SVOC_TELEM_FULL channel")->required()->check(CLI::ExistingFile);
@@ -50,9 +62,15 @@ int Main(int argc, char** argv) {
     return 2;
   }
   control::ControllerParams cp;
+  plant::PlantParams pp;
   sim::Scenario sc;
   try {
-    cp = config::LoadControllerParamsFromFile(config_path);
+    const toml::table root = config::ParseFile(config_path);
+    config::TableReader r(root, config_path);
+    config::TableReader ct = r.Table("controller");
+    cp = config::LoadControllerParams(ct);
+    config::TableReader pt = r.Table("plant");
+    pp = plant::LoadPlantConfig(pt).params;
     sc = sim::LoadScenario(scenario_path);
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-log-report: " << e.what() << "\n";
@@ -90,7 +108,10 @@ int Main(int argc, char** argv) {
   }
   std::filesystem::create_directories(out_dir);
   sim::RunResult res;
-  sim::MetricsAccumulator acc(sc, cp.ts_s, cp.f_n_hz);
+  sim::MetricsAccumulator acc(sc, cp.ts_s, cp.f_n_hz, cp.v_n_rms);
+  sim::GridReference grid_ref(sc, pp.grid_v_rms, pp.grid_hz);
+  std::int8_t last_cause = 0;
+  auto status = std::make_unique<svoc_lcm::status_t>();
   std::unique_ptr<sim::TimeseriesWriter> csv;
   try {
     csv = std::make_unique<sim::TimeseriesWriter>(out_dir + "/timeseries.csv");
@@ -103,6 +124,15 @@ int Main(int argc, char** argv) {
   auto batch = std::make_unique<svoc_lcm::telemetry_batch_t>();
   while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
     const std::string ch(e->channel, static_cast<std::size_t>(e->channellen));
+    if (ch == "SVOC_STATUS_RT" && status->decode(e->data, 0, static_cast<int>(e->datalen)) >= 0 &&
+        status->trip_cause != last_cause) {
+      last_cause = status->trip_cause;  // a new latched trip (0: cleared by an operator reset)
+      if (last_cause != 0) {
+        control::TripInfo ti{static_cast<control::TripCause>(last_cause), status->trip_phase, status->trip_value,
+                             status->trip_limit, static_cast<std::uint64_t>(status->trip_sample)};
+        res.trips.push_back(sim::MakeTripRecord(ti, cp.ts_s));
+      }
+    }
     if (ch == "SVOC_TELEM_FULL") {
       if (batch->decode(e->data, 0, static_cast<int>(e->datalen)) < 0) {
         ++decode_errors;
@@ -114,7 +144,8 @@ int Main(int argc, char** argv) {
           const control::Abc v{t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]};
           const control::Abc iv{t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]};
           const control::Abc pref{t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]};
-          acc.Add(t.t_s, v, iv, t.freq_hz, pref);
+          const control::Abc qref{t.q_target_var[0], t.q_target_var[1], t.q_target_var[2]};
+          acc.Add({t.t_s, v, iv, t.freq_hz, grid_ref.FrequencyHz(t.t_s), pref, qref});
           const auto& cm = acc.meter();
           sim::TimeseriesRow row{t.t_s, v, iv, {t.v_grid_v[0], t.v_grid_v[1], t.v_grid_v[2]}, cm.p_w(),
                                  cm.q_var(), cm.i_rms_a(), pref, t.freq_hz,
@@ -140,21 +171,24 @@ int Main(int argc, char** argv) {
                            " samples of the scenario");
   }
   if (decode_errors > 0) res.messages.push_back(std::to_string(decode_errors) + " undecodable messages");
-  res.ok = res.messages.empty();
+  res.completed = res.messages.empty();
   res.metrics = acc.Finish();
   sim::RunOptions opt;
   control::ParseControllerKind(controller, &opt.controller);
   opt.label = label;
+  sim::JudgeRun(acc, cp, controller, &res);
   try {
     sim::WriteMetricsJson(out_dir + "/metrics.json", sc, opt, res);
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-log-report: " << e.what() << "\n";
-    return 2;
+    return sim::kExitIncomplete;
   }
-  std::printf("svoc-log-report: %s: %llu samples, %lld lost -> %s\n", sc.name.c_str(),
-              static_cast<unsigned long long>(res.steps), static_cast<long long>(lost), out_dir.c_str());
+  std::printf("svoc-log-report: %s: %llu samples, %lld lost, %s -> %s\n", sc.name.c_str(),
+              static_cast<unsigned long long>(res.steps), static_cast<long long>(lost),
+              !res.completed ? "INCOMPLETE" : (res.ok ? "passed" : "FAILED"), out_dir.c_str());
   for (const auto& m : res.messages) std::fprintf(stderr, "svoc-log-report: %s\n", m.c_str());
-  return res.ok ? 0 : 1;
+  for (const auto& m : sim::FailureLines(res)) std::fprintf(stderr, "svoc-log-report: %s: %s\n", sc.name.c_str(), m.c_str());
+  return !res.completed ? sim::kExitIncomplete : (res.ok ? sim::kExitOk : sim::kExitFailed);
 }
 
 }  // namespace

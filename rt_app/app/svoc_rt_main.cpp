@@ -5,7 +5,9 @@
 // svoc-board-emu) over SocketCAN or a serial line (docs/HIL.md "Board link").
 //
 //   scripts/netns.sh svoc-rt --scenario scenarios/paper/fig11_fault_a_0p1.toml --clock lockstep
-// Exit codes: 0 ok, 1 run failed (stalled, refused, plant failed), 2 bad arguments / config.
+// Exit codes: 0 ok; 3 the run ended with the controller's latched protection trip in force (gates off,
+// "ended TRIPPED" on stderr; a trip an operator reset cleared before the end does not count); 1 run
+// failed (stalled, refused, plant failed); 2 bad arguments / config.
 #include <CLI/CLI.hpp>
 
 #include <csignal>
@@ -37,6 +39,9 @@ void OnSignal(int) {
 
 int Main(int argc, char** argv) {
   CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM; the board over SocketCAN or serial)"};
+  cli.footer("Exit codes: 0 ok; 3 the run ended with a latched protection trip in force (gates off until an operator\n"
+             "reset; \"ended TRIPPED\" on stderr names the cause); 1 the run failed (stalled, refused, the front end or\n"
+             "the plant failed); 2 bad arguments or config (nothing was opened).");
   std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
   std::string frontend = "lcm", clock, controller = "svoc", scenario_path, histogram_path;
   std::string cpus, io_cpus, o_log;
@@ -253,7 +258,7 @@ int Main(int argc, char** argv) {
                  controller.c_str(), o.rt.clock.c_str(), fe->name(), o.rt.fifo_priority, cpus.c_str(),
                  rt::DescribeDegraded(node.degraded()).c_str());
   }
-  const int rc = node.Run();
+  int rc = node.Run();
   g_node = nullptr;
   fe->Close();
 
@@ -285,7 +290,10 @@ int Main(int argc, char** argv) {
                 (unsigned long long)s.log.dropped_full, (unsigned long long)s.log.errors);
   }
   std::printf("\n");
-  if (s.trip.tripped()) std::fprintf(stderr, "svoc-rt: ended TRIPPED: %s\n", control::Describe(s.trip).c_str());
+  if (s.trip.tripped()) {
+    std::fprintf(stderr, "svoc-rt: ended TRIPPED: %s\n", control::Describe(s.trip).c_str());
+    if (rc == 0) rc = 3;
+  }
   if (s.logging && s.log.dropped()) {
     std::fprintf(stderr, "svoc-rt: WARNING: the log lost %llu events (%llu: disk too slow, %llu: write failed); "
                  "the RT loop was not affected\n", (unsigned long long)s.log.dropped(),

@@ -3,7 +3,9 @@
 //
 //   svoc-sim --scenario scenarios/paper/fig11_fault_a_0p1.toml --controller svoc --out out/fig11
 //   svoc-sim --scenario FILE --check            (validate the scenario and config, run nothing)
-// Exit codes: 0 ok, 1 run failed (plant/solver error), 2 bad arguments / config / scenario.
+// Exit codes (sim::kExit*): 0 every run completed and passed its acceptance; 3 ran, but a verdict failed
+// or the controller tripped unexpectedly (one line per failure on stderr); 1 a run could not complete
+// (plant / solver error, output not written); 2 bad arguments / config / scenario (nothing runs).
 #include <CLI/CLI.hpp>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -12,8 +14,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "config/controller_config.hpp"
-#include "model/plant_config.hpp"
+#include "app/sim_config.hpp"
 #include "sim/runner.hpp"
 
 extern char** environ;
@@ -38,6 +39,10 @@ bool Plot(const std::string& dir, const std::string& title) {
 
 int Main(int argc, char** argv) {
   CLI::App app{"svoc-sim: offline lock-step simulation of the S-VOC controller and the virtual plant"};
+  app.footer("Exit codes: 0 every run completed and passed its [acceptance] (scenarios/README.md); 3 ran, but a\n"
+             "verdict failed or the controller tripped and the scenario did not expect it (one line per failure on\n"
+             "stderr; metrics.json \"ok\": false); 1 a run could not complete (plant or solver error, output not\n"
+             "written); 2 bad arguments, config or scenario (nothing runs).");
   std::vector<std::string> scenarios;
   std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
   std::string controller = "svoc";
@@ -49,8 +54,7 @@ int Main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
-  app.add_option("--controller", controller, "controller")
-      ->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
+  app.add_option("--controller", controller, "controller")->check(CLI::IsMember(svoc::app::ControllerNames()));
   app.add_option("--solver", solver, "plant integrator (default: [plant] solver of the config)")
       ->check(CLI::IsMember({"arkode", "exact"}));
   app.add_option("-o,--out", out_dir, "output folder (one sub-folder per scenario if several)");
@@ -64,31 +68,24 @@ int Main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    return rc == 0 ? sim::kExitOk : sim::kExitBadInput;
   }
 
   control::ControllerParams cp;
   plant::PlantConfig pc;
   std::vector<sim::Scenario> scs;
   try {
-    const toml::table root = config::ParseFile(config_path);
-    config::TableReader r(root, config_path);
-    config::TableReader ct = r.Table("controller");
-    cp = config::LoadControllerParams(ct);
-    config::TableReader pt = r.Table("plant");
-    pc = plant::LoadPlantConfig(pt);
-    for (const char* other : {"rt", "hil", "security"}) {  // svoc-rt's and svoc-plant's tables (issues 4, 7)
-      if (r.Has(other)) r.Table(other);
-    }
-    r.Finish();
+    const svoc::app::SimConfig cfg = svoc::app::LoadSimConfig(config_path);
+    cp = cfg.cp;
+    pc = cfg.pc;
     for (const auto& s : scenarios) scs.push_back(sim::LoadScenario(s));
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-sim: " << e.what() << "\n";
-    return 2;
+    return sim::kExitBadInput;
   }
   if (plots && (out_dir.empty() || no_timeseries)) {
     std::cerr << "svoc-sim: --plots needs --out and the time series (drop --no-timeseries)\n";
-    return 2;
+    return sim::kExitBadInput;
   }
   if (check) {
     for (const auto& s : scs) std::printf("ok: %s (%s, %.3f s)\n", s.file.c_str(), s.name.c_str(), s.duration_s);
@@ -100,39 +97,46 @@ int Main(int argc, char** argv) {
   control::ParseControllerKind(controller, &opt.controller);
   opt.solver = pc.solver.kind;
   opt.csv_decimate = decimate;
-  int rc = 0;
+  bool incomplete = false, failed = false;
   double sim_total = 0, wall_total = 0;
   for (const auto& sc : scs) {
     std::string dir = out_dir;
     if (!dir.empty() && scs.size() > 1) dir += "/" + sc.name;
     if (!dir.empty()) std::filesystem::create_directories(dir);
     opt.timeseries_csv = (!dir.empty() && !no_timeseries) ? dir + "/timeseries.csv" : "";
+    sim::RunResult r;
     try {
-      const sim::RunResult r = sim::RunScenario(sc, cp, pc.params, opt);
-      if (!dir.empty()) sim::WriteMetricsJson(dir + "/metrics.json", sc, opt, r);
-      sim_total += static_cast<double>(r.steps) * cp.ts_s;
-      wall_total += r.wall_s;
-      for (const auto& m : r.messages) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
-      if (!quiet) {
-        std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time)%s%s\n", sc.name.c_str(),
-                    controller.c_str(), double(r.steps) * cp.ts_s, r.wall_s, r.realtime_factor,
-                    dir.empty() ? "" : " -> ", dir.c_str());
-      }
-      if (plots && !opt.timeseries_csv.empty() &&
-          !Plot(dir, sc.name + " (" + controller + ")")) {
-        std::fprintf(stderr, "svoc-sim: %s: plotting failed (scripts/plot_run.py)\n", sc.name.c_str());
-        rc = 1;
-      }
-      if (!r.ok) rc = 1;
-    } catch (const config::ConfigError& e) {
+      r = sim::RunScenario(sc, cp, pc.params, opt);
+    } catch (const config::ConfigError& e) {  // the scenario asks for something the plant cannot do
       std::cerr << "svoc-sim: " << e.what() << "\n";
-      return 2;
+      return sim::kExitBadInput;
     }
+    try {
+      if (!dir.empty()) sim::WriteMetricsJson(dir + "/metrics.json", sc, opt, r);
+    } catch (const config::ConfigError& e) {  // output not written: the run did not complete its job
+      std::cerr << "svoc-sim: " << e.what() << "\n";
+      return sim::kExitIncomplete;
+    }
+    sim_total += static_cast<double>(r.steps) * cp.ts_s;
+    wall_total += r.wall_s;
+    for (const auto& m : r.messages) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+    for (const auto& m : sim::FailureLines(r)) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+    if (!quiet) {
+      std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time) %s%s%s\n", sc.name.c_str(),
+                  controller.c_str(), double(r.steps) * cp.ts_s, r.wall_s, r.realtime_factor,
+                  !r.completed ? "INCOMPLETE" : (r.ok ? "passed" : "FAILED"), dir.empty() ? "" : " -> ", dir.c_str());
+    }
+    if (plots && !opt.timeseries_csv.empty() && !Plot(dir, sc.name + " (" + controller + ")")) {
+      std::fprintf(stderr, "svoc-sim: %s: plotting failed (scripts/plot_run.py)\n", sc.name.c_str());
+      incomplete = true;
+    }
+    incomplete = incomplete || !r.completed;
+    failed = failed || !r.ok;
   }
   std::printf("total: %.3f s simulated in %.3f s wall: %.1fx real time (%s, %s)\n", sim_total,
               wall_total, wall_total > 0 ? sim_total / wall_total : 0.0, controller.c_str(),
               opt.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode");
-  return rc;
+  return incomplete ? sim::kExitIncomplete : (failed ? sim::kExitFailed : sim::kExitOk);
 }
 
 }  // namespace

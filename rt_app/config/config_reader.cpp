@@ -1,5 +1,6 @@
 #include "config/config_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -88,6 +89,69 @@ const toml::node* TableReader::Get(std::string_view key, bool required, std::str
 }
 
 bool TableReader::Has(std::string_view key) const { return table_->contains(key); }
+
+std::vector<std::string> TableReader::Keys() const {
+  std::vector<std::pair<std::pair<std::uint32_t, std::uint32_t>, std::string>> keys;
+  for (const auto& [k, v] : *table_) {
+    const auto& b = v.source().begin;
+    keys.push_back({{b.line, b.column}, std::string(k.str())});
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::string> out;
+  for (auto& k : keys) out.push_back(std::move(k.second));
+  return out;
+}
+
+std::string TableReader::Location(std::string_view key) const {
+  return Where(key.empty() ? nullptr : table_->get(key));
+}
+
+std::vector<std::string> TableReader::StringArray(std::string_view key, std::size_t min_n,
+                                                  std::initializer_list<std::string_view> allowed) {
+  std::string expected = "an array of at least " + std::to_string(min_n) + " strings";
+  if (allowed.size() > 0) {
+    expected += ", each one of";
+    for (auto a : allowed) expected += " \"" + std::string(a) + "\"";
+  }
+  const toml::node* node = Get(key, true, expected);
+  auto arr = node->as_array();
+  if (!arr || arr->size() < min_n) Fail(key, Describe(*node) + " is not " + expected);
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& e = *arr->get(i);
+    auto s = e.as_string();
+    if (!s) Fail(key, "element " + std::to_string(i) + " (" + Describe(e) + ") is not a string (expected " + expected + ")");
+    bool ok = allowed.size() == 0;
+    for (auto a : allowed) ok = ok || a == s->get();
+    if (!ok) Fail(key, "element " + std::to_string(i) + " = \"" + s->get() + "\" is not allowed (expected " + expected + ")");
+    out.push_back(s->get());
+  }
+  return out;
+}
+
+std::vector<bool> TableReader::BoolArray(std::string_view key) {
+  const std::string expected = "an array of at least one of true / false";
+  const toml::node* node = Get(key, true, expected);
+  auto arr = node->as_array();
+  if (!arr || arr->empty()) Fail(key, Describe(*node) + " is not " + expected);
+  std::vector<bool> out;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    auto b = arr->get(i)->as_boolean();
+    if (!b) Fail(key, "element " + std::to_string(i) + " (" + Describe(*arr->get(i)) + ") is not true or false");
+    out.push_back(b->get());
+  }
+  return out;
+}
+
+std::vector<double> TableReader::NumberList(std::string_view key, std::size_t min_n, double lo, double hi,
+                                            std::string_view unit) {
+  const std::string expected = "an array of at least " + std::to_string(min_n) + " numbers, each in " +
+                               Range(lo, hi, unit);
+  const toml::node* node = Get(key, true, expected);
+  auto arr = node->as_array();
+  if (!arr || arr->size() < min_n) Fail(key, Describe(*node) + " is not " + expected);
+  return NumberArray(key, arr->size(), lo, hi, unit);
+}
 
 double TableReader::Number(std::string_view key, double lo, double hi, std::string_view unit) {
   const std::string expected = "a number in " + Range(lo, hi, unit);

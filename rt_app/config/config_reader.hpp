@@ -46,7 +46,19 @@ class TableReader {
   std::string String(std::string_view key, std::initializer_list<std::string_view> allowed = {});
   std::string StringOr(std::string_view key, std::string fallback,
                        std::initializer_list<std::string_view> allowed = {});
+  // A required array of strings (at least min_n), each one of `allowed` if that is non-empty.
+  std::vector<std::string> StringArray(std::string_view key, std::size_t min_n = 1,
+                                       std::initializer_list<std::string_view> allowed = {});
+  // A required array of at least min_n finite numbers, each in [lo, hi] (any length).
+  std::vector<double> NumberList(std::string_view key, std::size_t min_n, double lo, double hi,
+                                 std::string_view unit);
+  // A required array of at least one boolean.
+  std::vector<bool> BoolArray(std::string_view key);
   bool Has(std::string_view key) const;
+  // The keys of this table in source order (marks none of them read).
+  std::vector<std::string> Keys() const;
+  // "file:line:col" of this table (or of `key` in it, if present), for errors found after parsing.
+  std::string Location(std::string_view key = {}) const;
   // A required sub-table.
   TableReader Table(std::string_view key);
   // A required array of tables (may be empty if `allow_empty`).

@@ -7,11 +7,17 @@
 //   the controller's oscillator frequency) over the window; the largest instantaneous |i_inv|;
 // * per event (setpoint or grid): for each phase, the recovery time of P to within +-5 % of its
 //   setpoint (floor 1 W), i.e. the time from the event after which P stays in the band until the
-//   next event or the end; null if it never does (or only in the last cycle before the next event).
+//   next event or the end; null if it never does (or only in the last cycle before the next event);
+// * per fault event (a grid event that sets residual_pu or a phase jump): the symmetrical components
+//   of the PCC voltage and the inverter current from one-cycle DFTs at the nominal frequency (see
+//   SequenceMetrics), for the grid-code report.
+// The one-cycle series are kept sample by sample so that acceptance criteria (acceptance.hpp) can be
+// judged at every one-cycle value (verdicts.hpp).
 // NOT real-time safe: keeps the one-cycle series in memory.
 #pragma once
 
 #include <array>
+#include <complex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +26,36 @@
 #include "sim/scenario.hpp"
 
 namespace svoc::sim {
+
+// Synchronisation and setpoint ramp-in from zero: metrics "overall" and the acceptance windows
+// "run" and "pre" start here.
+inline constexpr double kStartupS = 0.3;
+
+using Phasor = std::complex<double>;
+
+// Phase-a symmetrical components (rms phasors, phase a reference, a-b-c order) of one sample.
+struct SequenceSample {
+  Phasor v_pos, v_neg, i_pos, i_neg;
+};
+
+// Per fault event: sequence components averaged over [t0_s, t1_s) (from 3 cycles after the onset to
+// the clearing or the next event), the pre-fault values averaged over [kStartupS, onset), and the
+// response times. Generator convention (i_inv out of the inverter): reactive current
+// iq = Im(V conj(I)) / |V| > 0 delivers reactive power (voltage support); the negative-sequence
+// current's angle is arg(I-) - arg(V-) (a negative-sequence impedance X behind the PCC gives +90 deg).
+struct SequenceMetrics {
+  double t0_s = 0, t1_s = 0;
+  double v_pos_pu = 0, v_neg_pu = 0;        // |V+|, |V-| in pu of the nominal phase voltage
+  double v_pos_pre_pu = 0;
+  double i_pos_a = 0, i_neg_a = 0;          // |I+|, |I-|, A rms
+  double iq_pos_a = 0, id_pos_a = 0;        // reactive / active part of I+ (A rms)
+  double iq_pos_pre_a = 0, i_neg_pre_a = 0;
+  std::optional<double> i_neg_angle_deg;    // null when |V-| < 1 % of nominal (no negative sequence)
+  // Time from the onset until |delta| first reaches 90 % of its final value (window mean minus
+  // pre-fault), measured on the one-cycle DFT (so it includes the one-cycle window); null if the
+  // change is below 0.1 A or never reaches 90 %.
+  std::optional<double> iq_response_s, i_neg_response_s;
+};
 
 struct WindowMetrics {
   std::string name;
@@ -35,6 +71,7 @@ struct EventMetrics {
   std::string label;
   control::Abc p_ref_w{};
   std::array<std::optional<double>, 3> recovery_s{};
+  std::optional<SequenceMetrics> sequence;  // fault events only
 };
 
 struct RunMetrics {
@@ -46,7 +83,9 @@ struct RunMetrics {
   const WindowMetrics* Window(const std::string& name) const;
 };
 
-// One-cycle P, Q, I of three phases from samples of v and i.
+// One-cycle P, Q, I, V rms and fundamental phasors of three phases from samples of v and i. The
+// phasors are one-cycle DFTs at the nominal frequency referred to t = 0 (rms):
+// X = sqrt2/N * sum x[k] exp(-j 2 pi f_n k Ts); for a steady sinusoid at f_n they are constant.
 class CycleMeter {
  public:
   CycleMeter(double ts_s, double f_n_hz);
@@ -54,36 +93,80 @@ class CycleMeter {
   const control::Abc& p_w() const { return p_; }
   const control::Abc& q_var() const { return q_; }
   const control::Abc& i_rms_a() const { return irms_; }
+  const control::Abc& v_rms_v() const { return vrms_; }
+  const std::array<Phasor, 3>& v_phasor() const { return vph_; }
+  const std::array<Phasor, 3>& i_phasor() const { return iph_; }
+  SequenceSample Sequences() const;  // symmetrical components of the phasors above
   bool full() const { return count_ >= n_; }
+  std::size_t samples_per_cycle() const { return n_; }
 
  private:
-  std::size_t n_, quarter_, count_ = 0, head_ = 0;
-  std::vector<std::array<double, 3>> v_, pi_, qi_, ii_;  // ring buffers (v needs n + quarter)
-  std::array<double, 3> sp_{}, sq_{}, si_{};
-  control::Abc p_{}, q_{}, irms_{};
+  void Resum();
+  std::size_t n_, quarter_, count_ = 0;
+  std::vector<std::array<double, 3>> v_, pi_, qi_, ii_, vi_;  // ring buffers (v needs n + quarter)
+  std::vector<std::array<Phasor, 3>> dv_, di_;                // DFT terms
+  std::vector<Phasor> rot_;                                   // exp(-j 2 pi k / N)
+  std::array<double, 3> sp_{}, sq_{}, si_{}, sv_{};
+  std::array<Phasor, 3> sdv_{}, sdi_{};
+  control::Abc p_{}, q_{}, irms_{}, vrms_{};
+  std::array<Phasor, 3> vph_{}, iph_{};
 };
+
+// One sample for the accumulator.
+struct MetricsSample {
+  double t_s = 0.0;
+  control::Abc v_pcc_v{}, i_inv_a{};
+  double f_hz = 0.0;                    // the controller's (positive-sequence) oscillator frequency
+  double f_grid_hz = 0.0;               // the grid emulator's frequency (GridReference)
+  control::Abc p_ref_w{}, q_ref_var{};  // setpoint targets in force
+};
+
+// P inside +-band_pct % of its reference (floor floor_w) from some sample of [a, b) on: the time from
+// `event` (a sample index <= a) to the first sample after the last one outside the band; 0 if none is
+// outside; nullopt if the last one outside is within the last cycle before b (never recovered).
+std::optional<double> RecoveryTime(const std::vector<control::Abc>& p, const std::vector<control::Abc>& p_ref,
+                                   int phase, std::size_t event, std::size_t a, std::size_t b,
+                                   double band_pct, double floor_w, std::size_t cycle, double ts_s);
 
 class MetricsAccumulator {
  public:
-  MetricsAccumulator(const Scenario& sc, double ts_s, double f_n_hz);
-  // One sample: t, measured v_pcc and i_inv, controller frequency, the setpoint target in force.
+  MetricsAccumulator(const Scenario& sc, double ts_s, double f_n_hz, double v_n_rms);
+  void Add(const MetricsSample& s);
+  // One sample without Q* and grid frequency (Q* = 0, grid at nominal frequency).
   void Add(double t_s, const control::Abc& v, const control::Abc& i, double f_hz,
            const control::Abc& p_ref_w);
   const CycleMeter& meter() const { return meter_; }
   RunMetrics Finish() const;
+  double ts_s() const { return ts_; }
+  double f_n_hz() const { return f_n_; }
+  double v_n_rms() const { return v_n_; }
+  const Scenario& scenario() const { return sc_; }
+  // Sample index of time t (clamped to [0, size]).
+  std::size_t Index(double t_s) const;
 
-  // The one-cycle series, sample by sample (for tests and plots).
+  // The series, sample by sample (one-cycle values unless said otherwise).
   const std::vector<double>& t_s() const { return t_; }
   const std::vector<control::Abc>& p_w() const { return p_; }
   const std::vector<control::Abc>& q_var() const { return q_; }
   const std::vector<control::Abc>& i_rms_a() const { return irms_; }
+  const std::vector<control::Abc>& v_rms_v() const { return vrms_; }
+  const std::vector<control::Abc>& i_abs_a() const { return i_abs_; }   // instantaneous |i_inv|
+  const std::vector<control::Abc>& p_ref_w() const { return p_ref_; }   // instantaneous target
+  const std::vector<control::Abc>& q_ref_var() const { return q_ref_; }
+  const std::vector<double>& f_hz() const { return f_; }                // instantaneous
+  const std::vector<double>& f_cycle_hz() const { return f1c_; }        // one-cycle mean
+  const std::vector<double>& f_grid_hz() const { return fg_; }
+  const std::vector<SequenceSample>& sequences() const { return seq_; }
 
  private:
+  SequenceMetrics Sequence(std::size_t on, std::size_t a, std::size_t b) const;
   const Scenario& sc_;
-  double ts_;
+  double ts_, f_n_, v_n_;
   CycleMeter meter_;
-  std::vector<double> t_, f_;
-  std::vector<control::Abc> p_, q_, irms_, p_ref_, i_abs_;
+  std::vector<double> t_, f_, f1c_, fg_, f_ring_;
+  double f_sum_ = 0.0;
+  std::vector<control::Abc> p_, q_, irms_, vrms_, p_ref_, q_ref_, i_abs_;
+  std::vector<SequenceSample> seq_;
   double i_inst_max_ = 0.0;
 };
 

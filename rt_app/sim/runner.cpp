@@ -30,7 +30,8 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
   std::unique_ptr<TimeseriesWriter> csv;
   if (!opt.timeseries_csv.empty()) csv = std::make_unique<TimeseriesWriter>(opt.timeseries_csv);
 
-  MetricsAccumulator acc(sc, pp.ts_s, cp.f_n_hz);
+  MetricsAccumulator acc(sc, pp.ts_s, cp.f_n_hz, cp.v_n_rms);
+  GridReference grid_ref(sc, pp.grid_v_rms, pp.grid_hz);
   control::ControllerInputs in;
   control::ControllerOutputs out;
   const std::uint64_t n = static_cast<std::uint64_t>(std::llround(sc.duration_s / pp.ts_s));
@@ -47,7 +48,8 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
     in.v_dc_v = m.v_dc_v;
     ctrl->Step(in, &out);
     const control::Telemetry& tel = ctrl->telemetry();
-    acc.Add(t, m.v_pcc_v, m.i_inv_a, tel.freq_hz, tel.setpoint_target.p_w);
+    acc.Add({t, m.v_pcc_v, m.i_inv_a, tel.freq_hz, grid_ref.FrequencyHz(t), tel.setpoint_target.p_w,
+             tel.setpoint_target.q_var});
     if (csv && k % static_cast<std::uint64_t>(opt.csv_decimate) == 0) {
       const auto& cm = acc.meter();
       TimeseriesRow row{t, m.v_pcc_v, m.i_inv_a, m.v_grid_v, cm.p_w(), cm.q_var(), cm.i_rms_a(),
@@ -62,7 +64,7 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
     }
     const plant::StepStatus st = plant.Step({out.v_inv_ref_v, out.gates_enabled});
     if (st != plant::StepStatus::kOk) {
-      res.ok = false;
+      res.completed = false;
       res.messages.push_back("t=" + std::to_string(t) + " s: plant step failed: " + plant::ToString(st));
       break;
     }
@@ -73,12 +75,76 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
   csv.reset();
   res.rejected_setpoints = ctrl->telemetry().rejected_setpoints;
   res.metrics = acc.Finish();
+  if (ctrl->telemetry().trip.tripped()) res.trips.push_back(MakeTripRecord(ctrl->telemetry().trip, pp.ts_s));
+  JudgeRun(acc, cp, control::ControllerKindName(opt.controller), &res);
   if (opt.keep_trace) res.trace = {acc.t_s(), acc.p_w(), acc.q_var(), acc.i_rms_a()};
   return res;
 }
 
+std::vector<std::string> FailureLines(const RunResult& r) {
+  std::vector<std::string> out;
+  for (const TripRecord& t : r.trips) out.push_back("TRIP at t = " + std::to_string(t.t_s) + " s: " + t.detail);
+  for (const Verdict& v : r.verdicts)
+    if (v.judged && !v.ok) out.push_back(FailureLine(v));
+  return out;
+}
+
+void JudgeRun(const MetricsAccumulator& acc, const control::ControllerParams& cp, const std::string& controller,
+              RunResult* r) {
+  JudgeContext ctx{controller, cp.loop.i_max_rms_a, cp.s_rated_va, r->trips};
+  r->verdicts = Judge(acc, ctx);
+  r->ok = RunOk(r->completed, r->verdicts);
+}
+
+namespace {
+
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json VerdictsJson(const std::vector<Verdict>& vs) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Verdict& v : vs) {
+    a.push_back({{"criterion", v.criterion}, {"label", v.label}, {"check", v.check}, {"window", v.window},
+                 {"t0_s", v.t0_s}, {"t1_s", v.t1_s}, {"phase", v.phase}, {"value", Num(v.value)},
+                 {"op", v.op}, {"limit", Num(v.limit)}, {"unit", v.unit}, {"ok", v.ok}, {"judged", v.judged},
+                 {"n", v.n}, {"t_worst_s", Num(v.t_worst_s)}, {"detail", v.detail}});
+  }
+  return a;
+}
+
+nlohmann::json TripsJson(const std::vector<TripRecord>& ts) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const TripRecord& t : ts) {
+    a.push_back({{"cause", t.cause}, {"phase", t.phase >= 0 ? nlohmann::json(std::string(1, char('a' + t.phase))) : nlohmann::json(nullptr)},
+                 {"t_s", t.t_s}, {"sample", t.sample}, {"value", t.value}, {"limit", t.limit},
+                 {"detail", t.detail}});
+  }
+  return a;
+}
+
+nlohmann::json OptNum(const std::optional<double>& v) { return v ? Num(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json SequenceJson(const SequenceMetrics& s) {
+  return {{"t0_s", s.t0_s},           {"t1_s", s.t1_s},
+          {"v_pos_pu", s.v_pos_pu},   {"v_neg_pu", s.v_neg_pu},
+          {"v_pos_pre_pu", s.v_pos_pre_pu}, {"i_pos_a", s.i_pos_a},
+          {"i_neg_a", s.i_neg_a},     {"iq_pos_a", s.iq_pos_a},
+          {"id_pos_a", s.id_pos_a},   {"iq_pos_pre_a", s.iq_pos_pre_a},
+          {"i_neg_pre_a", s.i_neg_pre_a}, {"i_neg_angle_deg", OptNum(s.i_neg_angle_deg)},
+          {"iq_response_s", OptNum(s.iq_response_s)}, {"i_neg_response_s", OptNum(s.i_neg_response_s)}};
+}
+
+}  // namespace
+
 void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOptions& opt,
                       const RunResult& r) {
+  std::ofstream f(path);
+  if (!f) throw config::ConfigError(path + ": cannot write metrics");
+  f << MetricsJson(sc, opt, r);
+  f.flush();
+  if (!f) throw config::ConfigError(path + ": writing the metrics failed");
+}
+
+std::string MetricsJson(const Scenario& sc, const RunOptions& opt, const RunResult& r) {
   using nlohmann::json;
   auto abc = [](const control::Abc& v) { return json{{"a", v[0]}, {"b", v[1]}, {"c", v[2]}}; };
   json j;
@@ -91,6 +157,9 @@ void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOpti
   j["wall_s"] = r.wall_s;
   j["realtime_factor"] = r.realtime_factor;
   j["ok"] = r.ok;
+  j["completed"] = r.completed;
+  j["trips"] = TripsJson(r.trips);
+  j["verdicts"] = VerdictsJson(r.verdicts);
   j["messages"] = r.messages;
   j["rejected_setpoints"] = r.rejected_setpoints;
   json ws = json::array();
@@ -108,17 +177,17 @@ void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOpti
       const char* k = x == 0 ? "a" : (x == 1 ? "b" : "c");
       rec[k] = e.recovery_s[x] ? json(*e.recovery_s[x]) : json(nullptr);
     }
-    es.push_back({{"t_s", e.t_s}, {"kind", e.kind}, {"label", e.label}, {"p_ref_w", abc(e.p_ref_w)},
-                  {"recovery_s", rec}});
+    json ev = {{"t_s", e.t_s}, {"kind", e.kind}, {"label", e.label}, {"p_ref_w", abc(e.p_ref_w)},
+               {"recovery_s", rec}};
+    if (e.sequence) ev["sequence"] = SequenceJson(*e.sequence);
+    es.push_back(ev);
   }
   j["events"] = es;
   j["overall"] = {{"i_rms_max_a", abc(r.metrics.i_rms_max_a)},
                   {"i_inst_max_a", r.metrics.i_inst_max_a},
                   {"f_min_hz", r.metrics.f_min_hz},
                   {"f_max_hz", r.metrics.f_max_hz}};
-  std::ofstream f(path);
-  if (!f) throw config::ConfigError(path + ": cannot write metrics");
-  f << j.dump(2) << "\n";
+  return j.dump(2) + "\n";
 }
 
 }  // namespace svoc::sim

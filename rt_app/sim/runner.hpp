@@ -11,6 +11,7 @@
 #include "model/plant_types.hpp"
 #include "sim/metrics.hpp"
 #include "sim/scenario.hpp"
+#include "sim/verdicts.hpp"
 
 namespace svoc::sim {
 
@@ -36,7 +37,10 @@ struct RunResult {
   double realtime_factor = 0.0; // simulated seconds per wall second
   std::uint64_t rejected_setpoints = 0;
   std::vector<std::string> messages;  // rejected setpoints, solver errors
-  bool ok = true;
+  bool completed = true;        // the run reached the scenario's end (no plant / solver failure)
+  std::vector<TripRecord> trips;      // the controller's latched trip, if any
+  std::vector<Verdict> verdicts;      // the scenario's acceptance (verdicts.hpp)
+  bool ok = true;               // completed and every judged verdict passed (no unexpected trip)
   Trace trace;                  // filled if RunOptions::keep_trace
 };
 
@@ -44,8 +48,24 @@ struct RunResult {
 RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
                       const plant::PlantParams& pp, const RunOptions& opt);
 
+// Judges a finished run: trips and verdicts into r, r->ok (verdicts.hpp).
+void JudgeRun(const MetricsAccumulator& acc, const control::ControllerParams& cp, const std::string& controller,
+              RunResult* r);
+
+// One line per trip ("TRIP overcurrent trip: ...") and per failed judged verdict (FailureLine), in
+// that order: what svoc-sim, svoc-log-report and svoc-envelope print on stderr.
+std::vector<std::string> FailureLines(const RunResult& r);
+
+// Exit codes of the programs that run or judge scenarios (documented in README "Exit codes").
+inline constexpr int kExitOk = 0;          // everything ran and passed
+inline constexpr int kExitIncomplete = 1;  // a run could not complete (plant / solver failure, short log, ...)
+inline constexpr int kExitBadInput = 2;    // bad arguments, config, scenario or matrix: nothing ran
+inline constexpr int kExitFailed = 3;      // ran, but failed its acceptance or tripped unexpectedly
+
 // Writes metrics.json (see README "Metrics").
 void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOptions& opt,
                       const RunResult& r);
+// The same document as a string (svoc-envelope passes it between processes).
+std::string MetricsJson(const Scenario& sc, const RunOptions& opt, const RunResult& r);
 
 }  // namespace svoc::sim

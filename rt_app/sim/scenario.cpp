@@ -12,6 +12,12 @@ using config::TableReader;
 
 constexpr double kPlausibleW = 1e5;  // plausibility only; the controller checks the rating
 
+double ReadTime(TableReader& t, double duration) {
+  return t.Number("t_s", 0.0, duration, "s (0 .. duration_s)");
+}
+
+}  // namespace
+
 // A setpoint given either as totals (split equally) or per phase.
 control::PowerSetpoint ReadSetpoint(TableReader& t) {
   const bool total = t.Has("p_total_w") || t.Has("q_total_var");
@@ -37,12 +43,6 @@ control::PowerSetpoint ReadSetpoint(TableReader& t) {
   }
   return sp;
 }
-
-double ReadTime(TableReader& t, double duration) {
-  return t.Number("t_s", 0.0, duration, "s (0 .. duration_s)");
-}
-
-}  // namespace
 
 bool ParsePhases(const std::string& s, std::array<bool, 3>* out) {
   std::array<bool, 3> p{false, false, false};
@@ -140,11 +140,16 @@ Scenario ParseScenario(const std::string& text, const std::string& name) {
     t.Finish();
     sc.windows.push_back(w);
   }
+  if (r.Has("acceptance")) {
+    TableReader acc = r.Table("acceptance");
+    sc.acceptance = ParseAcceptance(acc);
+  }
   r.Finish();
 
   auto by_time = [](const auto& a, const auto& b) { return a.t_s < b.t_s; };
   std::stable_sort(sc.setpoints.begin(), sc.setpoints.end(), by_time);
   std::stable_sort(sc.grid.begin(), sc.grid.end(), by_time);
+  ValidateAcceptance(sc, sc.acceptance);
   return sc;
 }
 

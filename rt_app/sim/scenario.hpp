@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "control/setpoints.hpp"
+#include "sim/acceptance.hpp"
 
 namespace svoc::sim {
 
@@ -50,9 +51,13 @@ struct Scenario {
   std::vector<SetpointEvent> setpoints;    // time-sorted
   std::vector<GridEvent> grid;             // time-sorted
   std::vector<Window> windows;
+  std::vector<Criterion> acceptance;       // [acceptance] (acceptance.hpp), in file order
 };
 
 Scenario LoadScenario(const std::string& path);
+// The setpoint keys of [initial] / [[setpoint]] (p_total_w, q_total_var or p_w, q_var) of a table;
+// the caller Finish()es the table.
+control::PowerSetpoint ReadSetpoint(config::TableReader& t);
 Scenario ParseScenario(const std::string& text, const std::string& name);
 
 // "a", "bc", "abc", ... -> flags; false if malformed (empty, repeated, or not in a/b/c).

@@ -40,6 +40,16 @@ int SetpointPlayer::Apply(double t, control::Controller& c, std::vector<std::str
   return n;
 }
 
+GridReference::GridReference(const Scenario& sc, double v_n_rms, double f_n_hz)
+    : grid_(v_n_rms, f_n_hz), player_(sc) {
+  grid_.ResetToNominal(0.0);
+}
+
+double GridReference::FrequencyHz(double t) noexcept {
+  player_.Apply(t, grid_);
+  return (grid_.Status(0, t).frequency_hz + grid_.Status(1, t).frequency_hz + grid_.Status(2, t).frequency_hz) / 3.0;
+}
+
 plant::PlantParams WithScenarioLoad(const Scenario& sc, plant::PlantParams pp) {
   if (sc.load.override_config) {
     for (auto& l : pp.load) {

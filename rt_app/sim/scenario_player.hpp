@@ -60,6 +60,20 @@ class ScenarioPlant {
   std::uint64_t k_ = 0;
 };
 
+// The grid emulator's frequency as the scenario plays it (the truth a synchronisation criterion is
+// judged against), for runs whose plant is elsewhere (a HIL log) and the in-process runner alike:
+// its own GridEmulator driven by a GridEventPlayer, queried at increasing times.
+class GridReference {
+ public:
+  GridReference(const Scenario& sc, double v_n_rms, double f_n_hz);
+  // Mean of the three phases' frequencies at t (t must not decrease between calls).
+  double FrequencyHz(double t_s) noexcept;
+
+ private:
+  plant::GridEmulator grid_;
+  GridEventPlayer player_;
+};
+
 // The scenario's [plant] load overrides applied to a parameter set.
 plant::PlantParams WithScenarioLoad(const Scenario& sc, plant::PlantParams pp);
 

@@ -137,8 +137,8 @@ TEST(HilLcm, LockStepRunOfAPaperScenarioEqualsTheInProcessSimulatorBitForBit) {
   opt.solver = plant::PlantSolverKind::kArkode;
   opt.keep_trace = true;
   const sim::RunResult ref = sim::RunScenario(sc, p.cp, p.pc.params, opt);
-  ASSERT_TRUE(ref.ok);
-  sim::MetricsAccumulator acc(sc, p.cp.ts_s, p.cp.f_n_hz);
+  ASSERT_TRUE(ref.completed);
+  sim::MetricsAccumulator acc(sc, p.cp.ts_s, p.cp.f_n_hz, p.cp.v_n_rms);
   for (const auto& t : h.telem) {
     acc.Add(static_cast<double>(t.sample) * p.cp.ts_s, {t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]},
             {t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]}, t.freq_hz, {t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]});

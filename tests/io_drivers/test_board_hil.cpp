@@ -281,7 +281,7 @@ void CheckLoop(Link link, const char* default_scenario) {
   opt.solver = plant::PlantSolverKind::kArkode;
   opt.keep_trace = true;
   const sim::RunResult ref = sim::RunScenario(sc, p.cp, p.pc.params, opt);
-  ASSERT_TRUE(ref.ok);
+  ASSERT_TRUE(ref.completed);
   // The raw unquantised series (RunScenario's wiring; the LCM HIL test proves it is RunScenario's).
   sim::ScenarioPlant plant0(sc, p.pc.params, plant::PlantSolverKind::kArkode);
   sim::SetpointPlayer sp0(sc);
@@ -313,7 +313,7 @@ void CheckLoop(Link link, const char* default_scenario) {
       v_max = std::max(v_max, std::abs(m.v_pcc_v[ux]));
     }
   }
-  sim::MetricsAccumulator acc(sc, p.cp.ts_s, p.cp.f_n_hz);
+  sim::MetricsAccumulator acc(sc, p.cp.ts_s, p.cp.f_n_hz, p.cp.v_n_rms);
   for (const auto& t : h.telem) {
     acc.Add(static_cast<double>(t.sample) * p.cp.ts_s, {t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]},
             {t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]}, t.freq_hz, {t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]});

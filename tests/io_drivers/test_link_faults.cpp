@@ -441,7 +441,7 @@ void CheckCommandBurst(Transport t, int samples, int wait_ms, const char* name) 
   c.faults.dir[0].burst_len = kNMiss;
   const RunResult r = RunLink(c, name);
   ASSERT_EQ(r.rc_emu, 0);
-  ASSERT_EQ(r.rc_rt, 0);
+  ASSERT_EQ(r.rc_rt, 3) << "svoc-rt ended with the board trip latched";
   ASSERT_EQ(r.board.size(), static_cast<std::size_t>(samples));
   EXPECT_EQ(r.c2b.dropped, static_cast<std::uint64_t>(kNMiss));
   ASSERT_EQ(r.board[kFirst - 1].gates, 1) << "gates not on before the burst";
@@ -489,7 +489,7 @@ TEST(LinkFaults, SerialBurstOfThreeLostMeasurementsTripsTheBoardAndIsAGapAtTheCo
   c.faults.dir[1].burst_len = 3;
   const RunResult r = RunLink(c, "serial_meas_burst");
   ASSERT_EQ(r.rc_emu, 0);
-  ASSERT_EQ(r.rc_rt, 0);
+  ASSERT_EQ(r.rc_rt, 3) << "svoc-rt ended with the measurement-timeout trip latched";
   EXPECT_EQ(r.b2c.dropped, 3u);
   EXPECT_EQ(r.board[1002].latched, 1);
   EXPECT_EQ(r.board[1002].gates, 0);
@@ -518,7 +518,7 @@ void CheckStuckBoard(Transport t, int samples, int wait_ms, const char* name) {
   c.faults.dir[1].burst_action = FaultAction::kStale;
   const RunResult r = RunLink(c, name);
   ASSERT_EQ(r.rc_emu, 0);
-  ASSERT_EQ(r.rc_rt, 0);
+  ASSERT_EQ(r.rc_rt, 3) << "svoc-rt ended with the stale-measurements trip latched";
   EXPECT_EQ(r.b2c.staled, static_cast<std::uint64_t>(kMaxBadSamples));
   EXPECT_NE(r.rt_out.find("svoc-rt: controller stale measurements trip: consecutive bad = 3 samples > 2 samples at "
                           "sample 999"),

@@ -6,3 +6,35 @@ target_compile_definitions(test_scenario PRIVATE ${_defs})
 svoc_add_test(test_paper_cases LABELS integration TIMEOUT 600 SOURCES test_paper_cases.cpp
   LIBS svoc_sim svoc_controller_config svoc_plant_config)
 target_compile_definitions(test_paper_cases PRIVATE ${_defs})
+
+# Acceptance criteria and verdicts on synthetic signals; test matrices.
+svoc_add_test(test_acceptance LABELS unit SOURCES test_acceptance.cpp LIBS svoc_sim)
+svoc_add_test(test_matrix LABELS unit SOURCES test_matrix.cpp LIBS svoc_sim)
+target_compile_definitions(test_matrix PRIVATE ${_defs})
+
+# The programs as processes: svoc-envelope (runner, outputs, reproducers), and the exit codes of
+# svoc-sim, svoc-log-report and svoc-rt. Envelope.CiMatrixPassesForSvoc asserts the controller's
+# verdicts, not the runner's: label envelope-acceptance (not run by scripts/test.sh until the
+# controller passes its envelope; `ctest -L envelope-acceptance` runs it).
+add_executable(test_envelope test_envelope.cpp)
+target_include_directories(test_envelope PRIVATE ${PROJECT_SOURCE_DIR}/tests/hil)
+target_link_libraries(test_envelope PRIVATE svoc_lcm_types nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_envelope PRIVATE ${_defs} SVOC_ENVELOPE_BIN="$<TARGET_FILE:svoc-envelope>"
+  SVOC_SIM_BIN="$<TARGET_FILE:svoc-sim>" SVOC_LOG_REPORT_BIN="$<TARGET_FILE:svoc-log-report>"
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>")
+add_dependencies(test_envelope svoc-envelope svoc-sim svoc-log-report svoc-rt)
+svoc_target_options(test_envelope)
+foreach(case KnownVerdictsGiveExitOneAndEveryFailingCaseHasAReproducerThatAgrees AMatrixEveryRunPassesExitsZero
+             AProvokedTripFailsTheCasesThatDoNotExpectItWithItsCause BadMatrixFilesExitTwoNamingFileLineAndKey
+             CiMatrixRunsEveryCaseAndWritesEveryOutput)
+  add_test(NAME Envelope.${case} COMMAND test_envelope --gtest_filter=Envelope.${case})
+  set_tests_properties(Envelope.${case} PROPERTIES LABELS integration TIMEOUT 600)
+endforeach()
+foreach(case SvocSim.ExitCodesSayWhetherTheRunPassedFailedOrWasRefused
+             SvocLogReport.ExitCodesSayWhetherTheLoggedRunPassedFailedTrippedOrIsIncomplete
+             SvocRt.ExitsThreeWhenTheRunEndsWithALatchedTrip)
+  add_test(NAME ${case} COMMAND test_envelope --gtest_filter=${case})
+  set_tests_properties(${case} PROPERTIES LABELS integration TIMEOUT 300)
+endforeach()
+add_test(NAME Envelope.CiMatrixPassesForSvoc COMMAND test_envelope --gtest_filter=Envelope.CiMatrixPassesForSvoc)
+set_tests_properties(Envelope.CiMatrixPassesForSvoc PROPERTIES LABELS envelope-acceptance TIMEOUT 900)

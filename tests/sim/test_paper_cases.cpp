@@ -1,7 +1,9 @@
 // Closed-loop acceptance on the paper's cases (label `integration`): controller + SUNDIALS plant in one
-// process, lock-step at Ts, scenario files from scenarios/paper/. P* = 600 W (200 W per phase) unless
-// stated. Thresholds are the acceptance figures; where the paper's claim does not reproduce,
-// the test says so rather than bending (see README, "Paper comparison").
+// process, lock-step at Ts, scenario files from scenarios/paper/. The thresholds live in each file's
+// [acceptance] table, once; this test asserts the verdicts the run produced from them (and that the
+// criteria it relies on are there), plus what no single scenario's table can say: comparisons between
+// controllers and the consistency of the verdicts with the window metrics. Where the paper's claim
+// does not reproduce, the tables say so (report_only) rather than bending (README, "Paper comparison").
 #include <gtest/gtest.h>
 
 #include <map>
@@ -35,23 +37,55 @@ const Config& Cfg() {
   return c;
 }
 
+struct CaseRun {
+  sim::Scenario sc;
+  sim::RunResult r;
+};
+
 // Runs (once, cached) a paper scenario with a controller on the ARKODE plant.
-const sim::RunResult& Simulate(const std::string& name, ControllerKind kind) {
-  static std::map<std::pair<std::string, int>, sim::RunResult> cache;
+const CaseRun& Simulate(const std::string& name, ControllerKind kind) {
+  static std::map<std::pair<std::string, int>, CaseRun> cache;
   static std::mutex mu;
   std::lock_guard<std::mutex> lock(mu);
   const auto key = std::make_pair(name, static_cast<int>(kind));
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  static std::map<std::string, sim::Scenario> scenarios;
-  auto& sc = scenarios[name] = sim::LoadScenario(Root() + "/scenarios/paper/" + name + ".toml");
+  CaseRun& run = cache[key];
+  run.sc = sim::LoadScenario(Root() + "/scenarios/paper/" + name + ".toml");
   sim::RunOptions opt;
   opt.controller = kind;
   opt.solver = plant::PlantSolverKind::kArkode;
-  opt.keep_trace = true;
-  auto r = sim::RunScenario(sc, Cfg().cp, Cfg().pp, opt);
-  EXPECT_TRUE(r.ok) << name;
-  return cache.emplace(key, std::move(r)).first->second;
+  run.r = sim::RunScenario(run.sc, Cfg().cp, Cfg().pp, opt);
+  EXPECT_TRUE(run.r.completed) << name;
+  return run;
+}
+
+std::string Failures(const sim::RunResult& r) {
+  std::string s;
+  for (const auto& l : sim::FailureLines(r)) s += "\n  " + l;
+  return s;
+}
+
+// The verdicts of one criterion (asserting it exists and was judged somewhere).
+std::vector<sim::Verdict> Verdicts(const sim::RunResult& r, const std::string& criterion) {
+  std::vector<sim::Verdict> out;
+  for (const auto& v : r.verdicts)
+    if (v.criterion == criterion) out.push_back(v);
+  EXPECT_FALSE(out.empty()) << "no verdict of criterion " << criterion;
+  return out;
+}
+
+// Every judged verdict of the S-VOC's run passed, and the criteria the figure is judged by exist.
+void ExpectPasses(const std::string& name, const std::vector<std::string>& criteria,
+                  ControllerKind kind = ControllerKind::kSvoc) {
+  const sim::RunResult& r = Simulate(name, kind).r;
+  EXPECT_TRUE(r.ok) << name << Failures(r);
+  EXPECT_TRUE(r.trips.empty()) << name;
+  for (const auto& c : criteria)
+    for (const auto& v : Verdicts(r, c)) {
+      EXPECT_TRUE(v.judged) << name << " " << c;
+      EXPECT_TRUE(v.ok) << name << " " << sim::FailureLine(v);
+    }
 }
 
 const sim::WindowMetrics& W(const sim::RunResult& r, const std::string& name) {
@@ -60,145 +94,100 @@ const sim::WindowMetrics& W(const sim::RunResult& r, const std::string& name) {
   return *w;
 }
 
-const char* kPh = "abc";
-
-// ---- power step ------------------------------------------------------------------------------
-void CheckPowerStep(const std::string& name, double t_step, double p0, double p1) {
-  const auto& r = Simulate(name, ControllerKind::kSvoc);
-  const auto& tr = r.trace;
-  for (int x = 0; x < 3; ++x) {
-    double last_out = t_step, peak = -1e9;
-    for (std::size_t k = 0; k < tr.t_s.size(); ++k) {
-      if (tr.t_s[k] < t_step) continue;
-      const double p = tr.p_w[k][x];
-      peak = std::max(peak, p);
-      if (std::abs(p - p1) > 0.02 * p1) last_out = tr.t_s[k];
-    }
-    EXPECT_LE(last_out - t_step, 0.300) << name << " phase " << kPh[x] << " settles to " << p1 << " W +-2 %";
-    EXPECT_LE((peak - p1) / (p1 - p0), 0.25) << name << " phase " << kPh[x] << " overshoot";
-    EXPECT_NEAR(W(r, "after").p_mean_w[x], p1, 0.02 * p1);
-  }
-}
-
+// ---- the figures -------------------------------------------------------------------------------
 TEST(PaperCases, PowerStep600To900WSettlesWithin300msWithoutOvershoot) {
-  CheckPowerStep("fig09_power_step", 1.0, 200.0, 300.0);
+  ExpectPasses("fig09_power_step", {"settling", "overshoot", "final_value", "frequency"});
 }
 
 TEST(PaperCases, PowerStep300To900WWithRlLoadSettlesWithin300ms) {
-  CheckPowerStep("fig16_power_step_hw", 0.6, 100.0, 300.0);
-}
-
-// ---- 10 % sags -------------------------------------------------------------------------------
-void CheckSag(const std::string& name, std::array<bool, 3> sagged) {
-  const auto& r = Simulate(name, ControllerKind::kSvoc);
-  const auto& pre = W(r, "pre");
-  const auto& sag = W(r, "sag");
-  for (int x = 0; x < 3; ++x) {
-    if (sagged[x]) {
-      EXPECT_GE(sag.q_mean_var[x] - pre.q_mean_var[x], 100.0) << name << " phase " << kPh[x] << " Q support";
-    } else {
-      EXPECT_LE(std::abs(sag.q_mean_var[x] - pre.q_mean_var[x]), 20.0) << name << " healthy " << kPh[x] << " Q";
-      EXPECT_LE(std::abs(sag.p_mean_w[x] - pre.p_mean_w[x]), 0.10 * pre.p_mean_w[x])
-          << name << " healthy " << kPh[x] << " P";
-    }
-  }
+  ExpectPasses("fig16_power_step_hw", {"settling", "overshoot", "final_value", "frequency"});
 }
 
 TEST(PaperCases, TenPercentSagOnPhaseAGetsReactiveSupportHealthyPhasesUnaffected) {
-  CheckSag("fig10_sag_a_10pct", {true, false, false});
-  CheckSag("fig17_sag_a_10pct_hw", {true, false, false});
+  for (const char* n : {"fig10_sag_a_10pct", "fig17_sag_a_10pct_hw"})
+    ExpectPasses(n, {"sagged_q_support", "healthy_q_unaffected", "healthy_p_unaffected", "frequency"});
 }
 
 TEST(PaperCases, TenPercentSagOnPhasesBAndCGetsReactiveSupportPhaseAUnaffected) {
-  CheckSag("fig18_sag_bc_10pct_hw", {false, true, true});
+  ExpectPasses("fig18_sag_bc_10pct_hw", {"sagged_q_support", "healthy_q_unaffected", "healthy_p_unaffected", "frequency"});
 }
 
-// ---- unbalanced faults with the estimator ------------------------------------------------------
-void CheckFault(const std::string& name, std::array<bool, 3> faulty) {
-  const auto& r = Simulate(name, ControllerKind::kSvoc);
-  const auto& late = W(r, "fault_3cyc");
-  const auto& fault = W(r, "fault");
-  const double i_max = Cfg().cp.loop.i_max_rms_a;
-  for (int x = 0; x < 3; ++x) {
-    EXPECT_LE(r.metrics.i_rms_max_a[x], 1.3 * i_max) << name << " phase " << kPh[x] << " never above 1.3 Imax";
-    if (faulty[x]) {
-      EXPECT_LE(late.i_rms_max_a[x], 10.5) << name << " faulty " << kPh[x] << " limited from 3 cycles on";
-      EXPECT_GT(fault.q_mean_var[x], 0.0) << name << " faulty " << kPh[x] << " injects Q";
-    }
-  }
-  // Healthy phases hold P within +-5 % of 200 W at every one-cycle value from 100 ms after the onset
-  // until the clearing (0.6 s .. 2.0 s).
-  for (std::size_t k = 0; k < r.trace.t_s.size(); ++k) {
-    const double t = r.trace.t_s[k];
-    if (t < fault.t0_s || t >= fault.t1_s) continue;
-    for (int x = 0; x < 3; ++x) {
-      if (faulty[x]) continue;
-      ASSERT_NEAR(r.trace.p_w[k][x], 200.0, 10.0) << name << " healthy " << kPh[x] << " at t=" << t;
-    }
-  }
-}
+const std::vector<std::string> kFaultCriteria{"current_run", "faulty_current_limited", "faulty_q_injection",
+                                              "healthy_p_held", "frequency"};
+const std::vector<std::string> kRecoveryCriteria{"recovery", "current_after_clear", "peak_after_clear"};
 
 TEST(PaperCases, PhaseAAtTenthPuLimitedReactiveAndHealthyPhasesHoldPower) {
-  CheckFault("fig11_fault_a_0p1", {true, false, false});
-  CheckFault("fig19_fault_a_0p1_hw", {true, false, false});
+  ExpectPasses("fig11_fault_a_0p1", kFaultCriteria);
+  ExpectPasses("fig19_fault_a_0p1_hw", kFaultCriteria);
 }
 
 TEST(PaperCases, PhasesBAndCAtTenthPuLimitedReactiveAndPhaseAHoldsPower) {
-  CheckFault("fig12_fault_bc_0p1", {false, true, true});
+  ExpectPasses("fig12_fault_bc_0p1", kFaultCriteria);
 }
 
 TEST(PaperCases, PhasesBAndCAtFivePercentLimitedReactiveAndPhaseAHoldsPower) {
-  CheckFault("fig20_fault_bc_0p05_hw", {false, true, true});
+  ExpectPasses("fig20_fault_bc_0p05_hw", kFaultCriteria);
 }
 
-// ---- the comparison the paper makes -----------------------------------------------------------
-TEST(PaperCases, WithoutTheEstimatorHealthyPhasesDeviateMoreThan25PercentInTheOnePhaseFault) {
-  // The contrast: with the estimator the healthy phases hold 200 W +-5 % (above); without it (baseline,
-  // and S-VOC with the estimator off) they are off by more than 25 %. Measured: the baseline's healthy
-  // phases LOSE power (as the paper says); the S-VOC without the estimator OVER-delivers by ~+29 %
-  // (the paper's "lose" does not reproduce for that variant), so the test asserts the deviation.
-  const auto& with = W(Simulate("fig11_fault_a_0p1", ControllerKind::kSvoc), "fault");
-  for (int x = 1; x < 3; ++x) EXPECT_NEAR(with.p_mean_w[x], 200.0, 10.0);
-  for (auto kind : {ControllerKind::kBaseline, ControllerKind::kSvocNoEstimator}) {
-    const auto& w = W(Simulate("fig11_fault_a_0p1", kind), "fault");
-    double worst = 0.0;
-    for (int x = 1; x < 3; ++x) worst = std::max(worst, std::abs(w.p_mean_w[x] - 200.0) / 200.0);
-    EXPECT_GT(worst, 0.25) << control::ControllerKindName(kind);
-  }
-  // The baseline loses power on the healthy phases on average (paper Fig. 7).
-  const auto& base = W(Simulate("fig11_fault_a_0p1", ControllerKind::kBaseline), "fault");
-  EXPECT_LT((base.p_mean_w[1] + base.p_mean_w[2]) / 2.0, 0.75 * 200.0);
-}
-
-// ---- recovery and frequency -------------------------------------------------------------------
 TEST(PaperCases, AfterEachFaultClearsEveryPhaseRecoversWithin1sWithoutOvercurrent) {
-  for (const char* name : {"fig11_fault_a_0p1", "fig12_fault_bc_0p1", "fig19_fault_a_0p1_hw",
-                           "fig20_fault_bc_0p05_hw"}) {
-    const auto& r = Simulate(name, ControllerKind::kSvoc);
-    ASSERT_EQ(r.metrics.events.size(), 2u);
-    const auto& clear = r.metrics.events[1];
-    for (int x = 0; x < 3; ++x) {
-      ASSERT_TRUE(clear.recovery_s[x].has_value()) << name << " phase " << kPh[x] << " never recovered";
-      EXPECT_LE(*clear.recovery_s[x], 1.0) << name << " phase " << kPh[x];
-      // One-cycle rms from one cycle after the clearing (a window straddling the clearing mixes the
-      // fault current and the post-fault current at another phase angle: for a constant-amplitude
-      // sinusoid with a phase step its one-cycle rms can exceed amplitude/sqrt2 by up to ~15 %), and
-      // the instantaneous current from the clearing on, bounded by the peak of Imax.
-      const double i_max = Cfg().cp.loop.i_max_rms_a;
-      EXPECT_LE(W(r, "after_clear_1cyc").i_rms_max_a[x], i_max) << name << " phase " << kPh[x];
-      EXPECT_LE(W(r, "after_clear").i_peak_max_a[x], std::sqrt(2.0) * i_max) << name << " phase " << kPh[x];
-    }
+  for (const char* n : {"fig11_fault_a_0p1", "fig12_fault_bc_0p1", "fig19_fault_a_0p1_hw", "fig20_fault_bc_0p05_hw"})
+    ExpectPasses(n, kRecoveryCriteria);
+}
+
+TEST(PaperCases, TheSvocVariantsPassTheFaultCriteriaOfTheExistingVocCase) {
+  ExpectPasses("fig07_existing_voc_fault_a", kFaultCriteria);
+}
+
+// ---- the comparison the paper makes (Fig. 7 vs Fig. 11) -------------------------------------------
+TEST(PaperCases, WithoutTheEstimatorHealthyPhasesDeviateMoreThan25PercentInTheOnePhaseFault) {
+  // Per run (the criteria in fig11's table): the baseline and svoc-noest deviate by > 25 %, the
+  // baseline loses > 25 %. Measured: svoc-noest OVER-delivers (~+29 %), so the paper's "lose" is
+  // reported for it, not judged.
+  for (auto kind : {ControllerKind::kBaseline, ControllerKind::kSvocNoEstimator}) {
+    const sim::RunResult& r = Simulate("fig11_fault_a_0p1", kind).r;
+    for (const auto& v : Verdicts(r, "healthy_deviate_without_estimator")) EXPECT_TRUE(v.ok) << sim::FailureLine(v);
+  }
+  for (const auto& v : Verdicts(Simulate("fig11_fault_a_0p1", ControllerKind::kBaseline).r, "healthy_lose_power"))
+    EXPECT_TRUE(v.ok) << sim::FailureLine(v);
+  for (const auto& v : Verdicts(Simulate("fig11_fault_a_0p1", ControllerKind::kSvocNoEstimator).r, "healthy_lose_power_noest"))
+    EXPECT_FALSE(v.judged);
+  // Across runs (no single table can say it): the estimator is what holds the healthy phases. The
+  // S-VOC's worst healthy-phase one-cycle deviation is below both others' window-mean deviation.
+  double svoc_worst = 0.0;
+  for (const auto& v : Verdicts(Simulate("fig11_fault_a_0p1", ControllerKind::kSvoc).r, "healthy_p_held"))
+    svoc_worst = std::max(svoc_worst, v.value);
+  for (auto kind : {ControllerKind::kBaseline, ControllerKind::kSvocNoEstimator}) {
+    const auto v = Verdicts(Simulate("fig11_fault_a_0p1", kind).r, "healthy_deviate_without_estimator");
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_LT(svoc_worst, v[0].value) << control::ControllerKindName(kind);
   }
 }
 
-TEST(PaperCases, FrequencyStaysWithinHalfAHertzInEveryCase) {
-  for (const char* name : {"fig09_power_step", "fig16_power_step_hw", "fig10_sag_a_10pct",
-                           "fig17_sag_a_10pct_hw", "fig18_sag_bc_10pct_hw", "fig11_fault_a_0p1",
-                           "fig12_fault_bc_0p1", "fig19_fault_a_0p1_hw", "fig20_fault_bc_0p05_hw"}) {
-    const auto& m = Simulate(name, ControllerKind::kSvoc).metrics;
-    EXPECT_GE(m.f_min_hz, 49.5) << name;
-    EXPECT_LE(m.f_max_hz, 50.5) << name;
+TEST(PaperCases, TheExistingVocLosesHealthyPowerAndSupportsTheFaultyPhase) {
+  // Fig. 7's claims for the existing VOC, judged in its table (its current limit is judged there too
+  // and reported; README, "Paper comparison").
+  const sim::RunResult& r = Simulate("fig07_existing_voc_fault_a", ControllerKind::kBaseline).r;
+  for (const auto& v : Verdicts(r, "claim_healthy_lose_power")) EXPECT_TRUE(v.ok) << sim::FailureLine(v);
+  for (const auto& v : Verdicts(r, "claim_q_support")) EXPECT_TRUE(v.ok) << sim::FailureLine(v);
+  EXPECT_FALSE(Verdicts(r, "claim_current_limited").empty());
+}
+
+// ---- the verdicts agree with the window metrics of the same run --------------------------------
+TEST(PaperCases, VerdictsAgreeWithTheWindowMetricsOfTheSameRun) {
+  const sim::RunResult& step = Simulate("fig09_power_step", ControllerKind::kSvoc).r;
+  const auto fv = Verdicts(step, "final_value");
+  ASSERT_EQ(fv.size(), 3u);
+  for (int x = 0; x < 3; ++x) {
+    const double p_ref = step.metrics.events[0].p_ref_w[x];  // the P* of the step
+    EXPECT_NEAR(fv[static_cast<std::size_t>(x)].value, 100.0 * std::abs(W(step, "after").p_mean_w[x] - p_ref) / p_ref, 1e-9);
   }
+  const sim::RunResult& f = Simulate("fig11_fault_a_0p1", ControllerKind::kSvoc).r;
+  const auto lim = Verdicts(f, "faulty_current_limited");
+  ASSERT_EQ(lim.size(), 1u);
+  EXPECT_DOUBLE_EQ(lim[0].value, W(f, "fault_3cyc").i_rms_max_a[0]);
+  const auto rec = Verdicts(f, "recovery");
+  ASSERT_EQ(rec.size(), 3u);
+  for (int x = 0; x < 3; ++x) EXPECT_DOUBLE_EQ(rec[static_cast<std::size_t>(x)].value, *f.metrics.events[1].recovery_s[x]);
 }
 
 }  // namespace

@@ -61,7 +61,7 @@ TEST(Scenario, GoodFileParses) {
 TEST(Scenario, EveryShippedScenarioLoads) {
   int n = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(SVOC_SOURCE_DIR) + "/scenarios")) {
-    if (e.path().extension() != ".toml") continue;
+    if (e.path().extension() != ".toml" || e.path().parent_path().filename() == "envelope") continue;  // matrices
     EXPECT_NO_THROW(sim::LoadScenario(e.path().string())) << e.path();
     ++n;
   }
