@@ -284,6 +284,116 @@ def verdict_rows(vs):
     return lines
 
 
+def claims_lines(scs, ms, out):
+    """The "Paper claims vs measured" section: each figure's verdicts."""
+    L = []
+    # ---- claims: the verdicts of each figure's run -----------------------------------------------
+    byname = {sc["name"]: sc for sc in scs}
+
+    def fig_no(name):
+        return name.split("_")[0].replace("fig", "Fig. ").replace("Fig. 0", "Fig. ")
+
+    def verdicts(name, c):
+        return ms.get(name, {}).get(c, {}).get("verdicts", [])
+
+    texts = {"step": "power tracking (settling, overshoot, final value, frequency)",
+             "sag": "reactive support at the sagged phase(s); healthy phases nearly unaffected",
+             "fault": "faulty-phase current limited, reactive injection, healthy phases unaffected; "
+                      "recovery after clearing (not shown in the paper; the acceptance requires it)"}
+    rows = []  # (figure, claim, controller, scenario, [verdict])
+    for sc in scs:
+        n = sc["name"]
+        if n.startswith("fig07"):
+            vs = [v for v in verdicts(n, "baseline") if v["criterion"].startswith("claim_")]
+            rows.append(("Fig. 7", "existing VOC (baseline), phase a at 0.1 pu: phase-a current limited under Imax, "
+                         "reactive support; healthy phases stop feeding power", "baseline", n, vs))
+        elif sc["kind"] in texts and verdicts(n, "svoc"):
+            rows.append((fig_no(n), texts[sc["kind"]], "svoc", n, verdicts(n, "svoc")))
+        # The estimator contrast: the criteria that judge the controllers without the estimator.
+        for c in ["baseline", "svoc-noest"]:
+            vs = [v for v in verdicts(n, c) if v["check"] in ("p_deviation", "p_loss")]
+            if vs and not n.startswith("fig07"):
+                held = [v for v in verdicts(n, "svoc") if v["criterion"] == "healthy_p_held"]
+                rows.append((fig_no(n) + " vs Fig. 7", "estimator contrast: without the feedback estimator (%s) "
+                             "the healthy phases deviate from / lose their power in the one-phase fault; with it "
+                             "(svoc) they hold it" % c, "svoc vs " + c, n, held + vs))
+
+    L += ["", "## Paper claims vs measured", "",
+          "Each verdict is svoc-sim's (metrics.json `verdicts`): the criteria, their windows and limits are the "
+          "scenario's `[acceptance]` table (scenarios/paper/*.toml, format in scenarios/README.md), evaluated at "
+          "every one-cycle value of the window unless the criterion says `statistic = \"mean\"`. This report "
+          "holds no threshold of its own. `info` rows are reported, not judged (`report_only`).", ""]
+    L += ["| figure | claim | controller | scenario | verdict |", "|---|---|---|---|---|"]
+    for fig, claim, c, n, vs in rows:
+        ok = judged_ok(vs) and bool(vs)
+        failed = failed_names(vs)
+        info_nm = sorted({v["criterion"] for v in vs if not v.get("judged", True) and not v["ok"]})
+        L.append("| %s | %s | %s | %s | %s%s%s |" % (fig, claim, c, n, verdict(ok),
+                                                    "" if not failed else " (fails: " + "; ".join(failed) + ")",
+                                                    "" if not info_nm else " (info, not met: " + "; ".join(info_nm) + ")"))
+    L += ["", "### Details", ""]
+    for fig, claim, c, n, vs in rows:
+        L += ["#### %s (%s, %s): %s" % (fig, n, c, claim), ""] + verdict_rows(vs) + [""]
+        if byname[n]["kind"] == "step" and c == "svoc":
+            ev = [e for e in ms[n]["svoc"]["events"] if e["kind"] == "setpoint"][0]
+            shape = step_shape(os.path.join(out, "svoc", n, "timeseries.csv"), ev["t_s"], sc_p0(byname[n]),
+                               ev["p_ref_w"]["a"])
+            L += ["First-order shape (measured, not judged: a first-order lag is at 86 %% at 2 tau and 95 %% at 3 tau): "
+                  + ", ".join("%s tau = %.0f ms, %.0f %% / %.0f %%" % (x, 1000 * t, 100 * f2, 100 * f3)
+                              for x, (t, f2, f3) in shape.items()), ""]
+
+    L += ["### The same criteria on every controller (for comparison)", "",
+          "The paper's claims are about the proposed controller (svoc); this table shows each scenario's verdicts "
+          "for all three controllers (the criteria that apply to each: a criterion may name its controllers). "
+          "Cells: criteria passed / judged, and the failed ones.", "",
+          "| scenario | " + " | ".join(CONTROLLERS) + " |", "|---|" + "---|" * len(CONTROLLERS)]
+    for sc in scs:
+        cells = []
+        for c in CONTROLLERS:
+            vs = [v for v in verdicts(sc["name"], c) if v.get("judged", True)]
+            if not vs:
+                cells.append("-")
+                continue
+            names = sorted({v["criterion"] for v in vs})
+            bad = failed_names(vs)
+            cells.append("%d/%d%s" % (len(names) - len(bad), len(names), (" (" + "; ".join(bad) + ")") if bad else ""))
+        L.append("| %s | %s |" % (sc["name"], " | ".join(cells)))
+    return L
+
+
+def scenario_lines(scs, ms, out):
+    """The "Scenarios" section: metric tables, recovery times, figures."""
+    L = []
+    # ---- per scenario ---------------------------------------------------------------------------
+    L += ["", "## Scenarios", ""]
+    for sc in scs:
+        n = sc["name"]
+        L += ["### %s" % n, "", "%s (`%s`, %.1f s)." % (sc["description"], sc["file"], sc["duration_s"]), ""]
+        if n not in ms:
+            L += ["(no results)", ""]
+            continue
+        L += ["Per window, per phase: mean P, mean Q (one-cycle values), maximum one-cycle rms current; "
+              "frequency range of the controller's oscillator.", ""]
+        L += metrics_table(ms[n])
+        L += ["", "Recovery time per event (P back within +-5 % of its setpoint and staying there until the "
+              "next event or the end):", ""]
+        L += events_table(ms[n])
+        L.append("")
+        if sc["kind"] == "fault" and len(ms[n]) == len(CONTROLLERS):
+            rel = compare_figure(out, sc, ms[n])
+            L += ["![%s: controllers compared](%s)" % (n, rel), ""]
+        L.append("Figures: " + "; ".join(
+            "%s: %s" % (c, ", ".join("[%s](%s/%s/%s.png)" % (k, c, n, k)
+                                     for k in ("currents", "power", "voltages", "voltages_rms")))
+            for c in CONTROLLERS if c in ms[n]))
+        L += ["", "![%s svoc power](svoc/%s/power.png)" % (n, n), ""]
+        if sc["kind"] != "step":
+            L += ["![%s svoc currents](svoc/%s/currents.png)" % (n, n), ""]
+        if n.startswith("fig07"):
+            L += ["![%s baseline power](baseline/%s/power.png)" % (n, n), ""]
+    return L
+
+
 # ---- main --------------------------------------------------------------------------------------
 def main(argv):
     global IMAX
@@ -357,105 +467,8 @@ def main(argv):
     if problems:
         L += ["", "**Problems:**", ""] + ["- " + p for p in problems]
 
-    # ---- claims: the verdicts of each figure's run -----------------------------------------------
-    byname = {sc["name"]: sc for sc in scs}
-
-    def fig_no(name):
-        return name.split("_")[0].replace("fig", "Fig. ").replace("Fig. 0", "Fig. ")
-
-    def verdicts(name, c):
-        return ms.get(name, {}).get(c, {}).get("verdicts", [])
-
-    texts = {"step": "power tracking (settling, overshoot, final value, frequency)",
-             "sag": "reactive support at the sagged phase(s); healthy phases nearly unaffected",
-             "fault": "faulty-phase current limited, reactive injection, healthy phases unaffected; "
-                      "recovery after clearing (not shown in the paper; the acceptance requires it)"}
-    rows = []  # (figure, claim, controller, scenario, [verdict])
-    for sc in scs:
-        n = sc["name"]
-        if n.startswith("fig07"):
-            vs = [v for v in verdicts(n, "baseline") if v["criterion"].startswith("claim_")]
-            rows.append(("Fig. 7", "existing VOC (baseline), phase a at 0.1 pu: phase-a current limited under Imax, "
-                         "reactive support; healthy phases stop feeding power", "baseline", n, vs))
-        elif sc["kind"] in texts and verdicts(n, "svoc"):
-            rows.append((fig_no(n), texts[sc["kind"]], "svoc", n, verdicts(n, "svoc")))
-        # The estimator contrast: the criteria that judge the controllers without the estimator.
-        for c in ["baseline", "svoc-noest"]:
-            vs = [v for v in verdicts(n, c) if v["check"] in ("p_deviation", "p_loss")]
-            if vs and not n.startswith("fig07"):
-                held = [v for v in verdicts(n, "svoc") if v["criterion"] == "healthy_p_held"]
-                rows.append((fig_no(n) + " vs Fig. 7", "estimator contrast: without the feedback estimator (%s) "
-                             "the healthy phases deviate from / lose their power in the one-phase fault; with it "
-                             "(svoc) they hold it" % c, "svoc vs " + c, n, held + vs))
-
-    L += ["", "## Paper claims vs measured", "",
-          "Each verdict is svoc-sim's (metrics.json `verdicts`): the criteria, their windows and limits are the "
-          "scenario's `[acceptance]` table (scenarios/paper/*.toml, format in scenarios/README.md), evaluated at "
-          "every one-cycle value of the window unless the criterion says `statistic = \"mean\"`. This report "
-          "holds no threshold of its own. `info` rows are reported, not judged (`report_only`).", ""]
-    L += ["| figure | claim | controller | scenario | verdict |", "|---|---|---|---|---|"]
-    for fig, claim, c, n, vs in rows:
-        ok = judged_ok(vs) and bool(vs)
-        failed = failed_names(vs)
-        info_nm = sorted({v["criterion"] for v in vs if not v.get("judged", True) and not v["ok"]})
-        L.append("| %s | %s | %s | %s | %s%s%s |" % (fig, claim, c, n, verdict(ok),
-                                                    "" if not failed else " (fails: " + "; ".join(failed) + ")",
-                                                    "" if not info_nm else " (info, not met: " + "; ".join(info_nm) + ")"))
-    L += ["", "### Details", ""]
-    for fig, claim, c, n, vs in rows:
-        L += ["#### %s (%s, %s): %s" % (fig, n, c, claim), ""] + verdict_rows(vs) + [""]
-        if byname[n]["kind"] == "step" and c == "svoc":
-            ev = [e for e in ms[n]["svoc"]["events"] if e["kind"] == "setpoint"][0]
-            shape = step_shape(os.path.join(out, "svoc", n, "timeseries.csv"), ev["t_s"], sc_p0(byname[n]),
-                               ev["p_ref_w"]["a"])
-            L += ["First-order shape (measured, not judged: a first-order lag is at 86 %% at 2 tau and 95 %% at 3 tau): "
-                  + ", ".join("%s tau = %.0f ms, %.0f %% / %.0f %%" % (x, 1000 * t, 100 * f2, 100 * f3)
-                              for x, (t, f2, f3) in shape.items()), ""]
-
-    L += ["### The same criteria on every controller (for comparison)", "",
-          "The paper's claims are about the proposed controller (svoc); this table shows each scenario's verdicts "
-          "for all three controllers (the criteria that apply to each: a criterion may name its controllers). "
-          "Cells: criteria passed / judged, and the failed ones.", "",
-          "| scenario | " + " | ".join(CONTROLLERS) + " |", "|---|" + "---|" * len(CONTROLLERS)]
-    for sc in scs:
-        cells = []
-        for c in CONTROLLERS:
-            vs = [v for v in verdicts(sc["name"], c) if v.get("judged", True)]
-            if not vs:
-                cells.append("-")
-                continue
-            names = sorted({v["criterion"] for v in vs})
-            bad = failed_names(vs)
-            cells.append("%d/%d%s" % (len(names) - len(bad), len(names), (" (" + "; ".join(bad) + ")") if bad else ""))
-        L.append("| %s | %s |" % (sc["name"], " | ".join(cells)))
-
-    # ---- per scenario ---------------------------------------------------------------------------
-    L += ["", "## Scenarios", ""]
-    for sc in scs:
-        n = sc["name"]
-        L += ["### %s" % n, "", "%s (`%s`, %.1f s)." % (sc["description"], sc["file"], sc["duration_s"]), ""]
-        if n not in ms:
-            L += ["(no results)", ""]
-            continue
-        L += ["Per window, per phase: mean P, mean Q (one-cycle values), maximum one-cycle rms current; "
-              "frequency range of the controller's oscillator.", ""]
-        L += metrics_table(ms[n])
-        L += ["", "Recovery time per event (P back within +-5 % of its setpoint and staying there until the "
-              "next event or the end):", ""]
-        L += events_table(ms[n])
-        L.append("")
-        if sc["kind"] == "fault" and len(ms[n]) == len(CONTROLLERS):
-            rel = compare_figure(out, sc, ms[n])
-            L += ["![%s: controllers compared](%s)" % (n, rel), ""]
-        L.append("Figures: " + "; ".join(
-            "%s: %s" % (c, ", ".join("[%s](%s/%s/%s.png)" % (k, c, n, k)
-                                     for k in ("currents", "power", "voltages", "voltages_rms")))
-            for c in CONTROLLERS if c in ms[n]))
-        L += ["", "![%s svoc power](svoc/%s/power.png)" % (n, n), ""]
-        if sc["kind"] != "step":
-            L += ["![%s svoc currents](svoc/%s/currents.png)" % (n, n), ""]
-        if n.startswith("fig07"):
-            L += ["![%s baseline power](baseline/%s/power.png)" % (n, n), ""]
+    L += claims_lines(scs, ms, out)
+    L += scenario_lines(scs, ms, out)
 
     with open(os.path.join(out, "summary.md"), "w") as f:
         f.write("\n".join(L) + "\n")

@@ -1,9 +1,14 @@
 #include "app/sim_config.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <cstdint>
 
 #include "config/controller_config.hpp"
 #include "control/controller.hpp"
+
+extern char** environ;
 
 namespace svoc::app {
 
@@ -30,6 +35,18 @@ std::vector<std::string> ControllerNames() {
     out.push_back(n);
   }
   return out;
+}
+
+bool RunProgram(const std::vector<std::string>& args) {
+  std::vector<std::string> copy = args;
+  std::vector<char*> argv;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (argv[0] == nullptr || posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return false;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
 }  // namespace svoc::app

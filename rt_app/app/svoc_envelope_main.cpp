@@ -7,8 +7,6 @@
 // Exit codes: 0 every case completed and passed; 1 a case failed, did not complete, or an output could
 // not be written; 2 bad arguments, config or matrix (nothing runs).
 #include <CLI/CLI.hpp>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -23,8 +21,6 @@
 #include "app/sim_config.hpp"
 #include "sim/matrix.hpp"
 #include "sim/runner.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -86,7 +82,8 @@ bool ParseArgs(int argc, char** argv, Args* a, int* rc) {
                  "(scripts/envelope.sh --efficiency measures it): the parallel efficiency is quoted against it")
       ->check(CLI::Range(0.0, 1e7));
   app.add_flag("--list", a->list, "print the cases and exit");
-  app.add_flag("--check", a->check, "check the config and the matrix (every case and criterion), then exit");
+  app.add_flag("--check", a->check, "check the config and the matrix (every case and criterion), write the case "
+               "files if --out is given, then exit");
   app.add_flag("--no-plots", a->no_plots, "do not draw the heat maps");
   app.add_flag("-q,--quiet", a->quiet, "no progress line");
   try {
@@ -127,6 +124,10 @@ app::CaseOutcome Outcome(app::PoolResult&& r) {
     o.error = o.metrics["error"].get<std::string>();
     return o;
   }
+  // Keep what the outputs use (the windows and overall metrics stay in the case's own svoc-sim run).
+  nlohmann::json kept;
+  for (const char* k : {"ok", "completed", "trips", "verdicts", "events", "messages"}) kept[k] = std::move(o.metrics[k]);
+  o.metrics = std::move(kept);
   o.received = true;
   o.completed = o.metrics.value("completed", false);
   o.ok = o.metrics.value("ok", false);
@@ -137,16 +138,7 @@ app::CaseOutcome Outcome(app::PoolResult&& r) {
 }
 
 bool Plot(const std::string& dir) {
-  const std::string script = std::string(SVOC_SOURCE_DIR) + "/scripts/envelope_plots.py";
-  std::vector<std::string> args{"/usr/bin/python3", script, dir};
-  std::vector<char*> argv;
-  for (auto& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return false;
-  int st = 0;
-  if (waitpid(pid, &st, 0) < 0) return false;
-  return WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  return app::RunProgram({"/usr/bin/python3", std::string(SVOC_SOURCE_DIR) + "/scripts/envelope_plots.py", dir});
 }
 
 std::string Today() {
@@ -180,19 +172,22 @@ int Main(int argc, char** argv) {
     std::cerr << "svoc-envelope: no case matches --filter \"" << a.filter << "\"\n";
     return kExitBadInput;
   }
-  if (a.list || a.check) {
-    for (const auto& c : cases) {
-      if (a.list) std::printf("%-44s %s\n", c.name.c_str(), c.scenario.description.c_str());
-    }
-    std::printf("ok: %s: %zu cases in %zu families\n", a.matrix.c_str(), cases.size(), m.families.size());
-    return kExitAllPassed;
+  if (a.list) {
+    for (const auto& c : cases) std::printf("%-44s %s\n", c.name.c_str(), c.scenario.description.c_str());
   }
-  try {
-    std::filesystem::create_directories(a.out_dir + "/cases");
-    for (const auto& c : cases) app::WriteFileAtomically(c.file, c.text);
-  } catch (const std::exception& e) {
-    std::cerr << "svoc-envelope: " << e.what() << "\n";
-    return kExitSomeFailed;
+  if (!a.out_dir.empty()) {
+    try {
+      std::filesystem::create_directories(a.out_dir + "/cases");
+      for (const auto& c : cases) app::WriteFileAtomically(c.file, c.text);
+    } catch (const std::exception& e) {
+      std::cerr << "svoc-envelope: " << e.what() << "\n";
+      return kExitSomeFailed;
+    }
+  }
+  if (a.list || a.check) {
+    std::printf("ok: %s: %zu cases in %zu families%s%s\n", a.matrix.c_str(), cases.size(), m.families.size(),
+                a.out_dir.empty() ? "" : "; case files in ", a.out_dir.empty() ? "" : (a.out_dir + "/cases").c_str());
+    return kExitAllPassed;
   }
 
   sim::RunOptions opt;

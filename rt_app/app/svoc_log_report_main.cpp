@@ -31,6 +31,61 @@ namespace {
 
 using namespace svoc;
 
+// The run rebuilt from the log: telemetry samples into the metrics and the time series, the
+// controller's latched trips from svoc-rt's status messages.
+struct Replay {
+  Replay(const sim::Scenario& sc, const control::ControllerParams& cp, const plant::PlantParams& pp,
+         sim::TimeseriesWriter& out)
+      : acc(sc, cp.ts_s, cp.f_n_hz, cp.v_n_rms), grid(sc, pp.grid_v_rms, pp.grid_hz), csv(out), ts(cp.ts_s) {}
+
+  void Status(const lcm_eventlog_event_t& e) {
+    if (status->decode(e.data, 0, static_cast<int>(e.datalen)) < 0 || status->trip_cause == last_cause) return;
+    last_cause = status->trip_cause;  // a new latched trip (0: cleared by an operator reset)
+    if (last_cause == 0) return;
+    const control::TripInfo ti{static_cast<control::TripCause>(last_cause), status->trip_phase, status->trip_value,
+                               status->trip_limit, static_cast<std::uint64_t>(status->trip_sample)};
+    res.trips.push_back(sim::MakeTripRecord(ti, ts));
+  }
+
+  void Telemetry(const lcm_eventlog_event_t& e) {
+    if (batch->decode(e.data, 0, static_cast<int>(e.datalen)) < 0) {
+      ++decode_errors;
+      return;
+    }
+    for (int i = 0; i < batch->count; ++i) Sample(batch->samples[i]);
+  }
+
+  void Sample(const svoc_lcm::telemetry_t& t) {
+    if (last_seq >= 0 && t.seq != last_seq + 1) lost += t.seq - last_seq - 1;
+    last_seq = t.seq;
+    const control::Abc v{t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]};
+    const control::Abc iv{t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]};
+    const control::Abc pref{t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]};
+    const control::Abc qref{t.q_target_var[0], t.q_target_var[1], t.q_target_var[2]};
+    acc.Add({t.t_s, v, iv, t.freq_hz, grid.FrequencyHz(t.t_s), pref, qref});
+    const auto& cm = acc.meter();
+    sim::TimeseriesRow row{t.t_s, v, iv, {t.v_grid_v[0], t.v_grid_v[1], t.v_grid_v[2]}, cm.p_w(), cm.q_var(),
+                           cm.i_rms_a(), pref, t.freq_hz, {t.v_ref_re_v[0], t.v_ref_re_v[1], t.v_ref_re_v[2]}, 0, 0,
+                           t.estimator, t.gates_enabled != 0};
+    for (int x = 0; x < 3; ++x) {
+      row.limiting |= int(t.limiting[x]) << x;
+      row.faulty |= int(t.faulty[x]) << x;
+    }
+    csv.Write(row);
+    ++res.steps;
+  }
+
+  sim::RunResult res;
+  sim::MetricsAccumulator acc;
+  sim::GridReference grid;
+  sim::TimeseriesWriter& csv;
+  double ts;
+  std::int8_t last_cause = 0;
+  std::int64_t last_seq = -1, lost = 0, decode_errors = 0;
+  std::unique_ptr<svoc_lcm::status_t> status = std::make_unique<svoc_lcm::status_t>();
+  std::unique_ptr<svoc_lcm::telemetry_batch_t> batch = std::make_unique<svoc_lcm::telemetry_batch_t>();
+};
+
 int Main(int argc, char** argv) {
   CLI::App app{"svoc-log-report: timeseries.csv and metrics.json from a HIL run's LCM log"};
   app.footer("Exit codes: 0 the log holds the whole run and it passed the scenario's [acceptance]; 3 complete, but a\n"
@@ -107,11 +162,6 @@ int Main(int argc, char** argv) {
     return lost == 0 && bad == 0 && samples > 0 ? 0 : 1;
   }
   std::filesystem::create_directories(out_dir);
-  sim::RunResult res;
-  sim::MetricsAccumulator acc(sc, cp.ts_s, cp.f_n_hz, cp.v_n_rms);
-  sim::GridReference grid_ref(sc, pp.grid_v_rms, pp.grid_hz);
-  std::int8_t last_cause = 0;
-  auto status = std::make_unique<svoc_lcm::status_t>();
   std::unique_ptr<sim::TimeseriesWriter> csv;
   try {
     csv = std::make_unique<sim::TimeseriesWriter>(out_dir + "/timeseries.csv");
@@ -120,50 +170,18 @@ int Main(int argc, char** argv) {
     lcm_eventlog_destroy(log);
     return 2;
   }
-  std::int64_t last_seq = -1, lost = 0, decode_errors = 0;
-  auto batch = std::make_unique<svoc_lcm::telemetry_batch_t>();
+  Replay rp(sc, cp, pp, *csv);
   while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
     const std::string ch(e->channel, static_cast<std::size_t>(e->channellen));
-    if (ch == "SVOC_STATUS_RT" && status->decode(e->data, 0, static_cast<int>(e->datalen)) >= 0 &&
-        status->trip_cause != last_cause) {
-      last_cause = status->trip_cause;  // a new latched trip (0: cleared by an operator reset)
-      if (last_cause != 0) {
-        control::TripInfo ti{static_cast<control::TripCause>(last_cause), status->trip_phase, status->trip_value,
-                             status->trip_limit, static_cast<std::uint64_t>(status->trip_sample)};
-        res.trips.push_back(sim::MakeTripRecord(ti, cp.ts_s));
-      }
-    }
-    if (ch == "SVOC_TELEM_FULL") {
-      if (batch->decode(e->data, 0, static_cast<int>(e->datalen)) < 0) {
-        ++decode_errors;
-      } else {
-        for (int i = 0; i < batch->count; ++i) {
-          const svoc_lcm::telemetry_t& t = batch->samples[i];
-          if (last_seq >= 0 && t.seq != last_seq + 1) lost += t.seq - last_seq - 1;
-          last_seq = t.seq;
-          const control::Abc v{t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]};
-          const control::Abc iv{t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]};
-          const control::Abc pref{t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]};
-          const control::Abc qref{t.q_target_var[0], t.q_target_var[1], t.q_target_var[2]};
-          acc.Add({t.t_s, v, iv, t.freq_hz, grid_ref.FrequencyHz(t.t_s), pref, qref});
-          const auto& cm = acc.meter();
-          sim::TimeseriesRow row{t.t_s, v, iv, {t.v_grid_v[0], t.v_grid_v[1], t.v_grid_v[2]}, cm.p_w(),
-                                 cm.q_var(), cm.i_rms_a(), pref, t.freq_hz,
-                                 {t.v_ref_re_v[0], t.v_ref_re_v[1], t.v_ref_re_v[2]}, 0, 0, t.estimator,
-                                 t.gates_enabled != 0};
-          for (int x = 0; x < 3; ++x) {
-            row.limiting |= int(t.limiting[x]) << x;
-            row.faulty |= int(t.faulty[x]) << x;
-          }
-          csv->Write(row);
-          ++res.steps;
-        }
-      }
-    }
+    if (ch == "SVOC_STATUS_RT") rp.Status(*e);
+    if (ch == "SVOC_TELEM_FULL") rp.Telemetry(*e);
     lcm_eventlog_free_event(e);
   }
   lcm_eventlog_destroy(log);
   csv.reset();
+  sim::RunResult& res = rp.res;
+  sim::MetricsAccumulator& acc = rp.acc;
+  const std::int64_t lost = rp.lost, decode_errors = rp.decode_errors;
   const auto expected = static_cast<std::uint64_t>(std::llround(sc.duration_s / cp.ts_s));
   if (lost > 0) res.messages.push_back(std::to_string(lost) + " samples missing (sequence-counter gaps)");
   if (res.steps < expected) {

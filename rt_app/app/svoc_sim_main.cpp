@@ -7,8 +7,6 @@
 // or the controller tripped unexpectedly (one line per failure on stderr); 1 a run could not complete
 // (plant / solver error, output not written); 2 bad arguments / config / scenario (nothing runs).
 #include <CLI/CLI.hpp>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -17,24 +15,14 @@
 #include "app/sim_config.hpp"
 #include "sim/runner.hpp"
 
-extern char** environ;
-
 namespace {
 
 using namespace svoc;
 
 // Draws the run's PNGs with scripts/plot_run.py (Debian's python3-matplotlib). Returns success.
 bool Plot(const std::string& dir, const std::string& title) {
-  const std::string script = std::string(SVOC_SOURCE_DIR) + "/scripts/plot_run.py";
-  std::vector<std::string> args{"/usr/bin/python3", script, dir, "--title", title};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return false;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return false;
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return svoc::app::RunProgram(
+      {"/usr/bin/python3", std::string(SVOC_SOURCE_DIR) + "/scripts/plot_run.py", dir, "--title", title});
 }
 
 int Main(int argc, char** argv) {

@@ -52,6 +52,16 @@ bool OneOf(TableReader& t, const char* a, const char* b) {
   return ha;
 }
 
+// limit_a (A), or the limit scaled from the limiter's Imax.
+void ReadCurrentLimit(TableReader& t, const char* scaled_key, const char* unit, LimitScale scale, Criterion& c) {
+  if (OneOf(t, "limit_a", scaled_key)) {
+    c.limit = t.Number("limit_a", 1e-6, 1000.0, "A");
+  } else {
+    c.limit = t.Number(scaled_key, 1e-6, 100.0, unit);
+    c.scale = scale;
+  }
+}
+
 void ReadLimit(TableReader& t, Criterion& c) {
   switch (c.check) {
     case CheckKind::kPBand:
@@ -64,22 +74,8 @@ void ReadLimit(TableReader& t, Criterion& c) {
       if (t.Has("ref_var")) c.ref_value = t.Number("ref_var", -kBig, kBig, "var");
       if (t.Has("v_within_pct")) c.v_within_pct = t.Number("v_within_pct", 1e-6, 100.0, "% of the nominal voltage");
       break;
-    case CheckKind::kIRmsMax:
-      if (OneOf(t, "limit_a", "limit_imax")) {
-        c.limit = t.Number("limit_a", 1e-6, 1000.0, "A rms");
-      } else {
-        c.limit = t.Number("limit_imax", 1e-6, 100.0, "x Imax");
-        c.scale = LimitScale::kImax;
-      }
-      break;
-    case CheckKind::kIPeakMax:
-      if (OneOf(t, "limit_a", "limit_imax_peak")) {
-        c.limit = t.Number("limit_a", 1e-6, 1000.0, "A");
-      } else {
-        c.limit = t.Number("limit_imax_peak", 1e-6, 100.0, "x sqrt2 Imax");
-        c.scale = LimitScale::kImaxPeak;
-      }
-      break;
+    case CheckKind::kIRmsMax: ReadCurrentLimit(t, "limit_imax", "x Imax", LimitScale::kImax, c); break;
+    case CheckKind::kIPeakMax: ReadCurrentLimit(t, "limit_imax_peak", "x sqrt2 Imax", LimitScale::kImaxPeak, c); break;
     case CheckKind::kRecovery:
       c.limit = t.Number("max_s", 1e-6, 3600.0, "s");
       c.band_pct = t.NumberOr("band_pct", 5.0, 1e-6, 100.0, "% of |P*|");

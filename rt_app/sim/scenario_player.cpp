@@ -41,13 +41,23 @@ int SetpointPlayer::Apply(double t, control::Controller& c, std::vector<std::str
 }
 
 GridReference::GridReference(const Scenario& sc, double v_n_rms, double f_n_hz)
-    : grid_(v_n_rms, f_n_hz), player_(sc) {
+    : sc_(&sc), grid_(v_n_rms, f_n_hz), player_(sc) {
   grid_.ResetToNominal(0.0);
 }
 
 double GridReference::FrequencyHz(double t) noexcept {
+  if (!ramping_ && t < valid_until_) return f_;
   player_.Apply(t, grid_);
-  return (grid_.Status(0, t).frequency_hz + grid_.Status(1, t).frequency_hz + grid_.Status(2, t).frequency_hz) / 3.0;
+  while (next_event_ < sc_->grid.size() && sc_->grid[next_event_].t_s <= t + 1e-12) ++next_event_;
+  valid_until_ = next_event_ < sc_->grid.size() ? sc_->grid[next_event_].t_s - 1e-12 : 1e300;
+  f_ = 0.0;
+  ramping_ = false;
+  for (int x = 0; x < 3; ++x) {
+    const plant::GridPhaseStatus st = grid_.Status(x, t);
+    f_ += st.frequency_hz / 3.0;
+    ramping_ = ramping_ || st.ramping;
+  }
+  return f_;
 }
 
 plant::PlantParams WithScenarioLoad(const Scenario& sc, plant::PlantParams pp) {

@@ -66,12 +66,17 @@ class ScenarioPlant {
 class GridReference {
  public:
   GridReference(const Scenario& sc, double v_n_rms, double f_n_hz);
-  // Mean of the three phases' frequencies at t (t must not decrease between calls).
+  // Mean of the three phases' frequencies at t (t must not decrease between calls). Recomputed only
+  // while a ramp runs or when an event is due; constant in between.
   double FrequencyHz(double t_s) noexcept;
 
  private:
+  const Scenario* sc_;
   plant::GridEmulator grid_;
   GridEventPlayer player_;
+  std::size_t next_event_ = 0;
+  double f_ = 0.0, valid_until_ = -1.0;
+  bool ramping_ = true;
 };
 
 // The scenario's [plant] load overrides applied to a parameter set.

@@ -10,6 +10,7 @@
 #include "config/config_reader.hpp"
 #include "sim/metrics.hpp"
 #include "sim/scenario.hpp"
+#include "scenario_test_util.hpp"
 #include "sim/verdicts.hpp"
 
 namespace svoc::test {
@@ -69,14 +70,7 @@ const sim::Verdict& Find(const std::vector<sim::Verdict>& vs, const std::string&
   throw std::runtime_error("no verdict " + criterion + " phase " + phase);
 }
 
-std::string Error(const std::string& text) {
-  try {
-    sim::ParseScenario(text, "s.toml");
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string Error(const std::string& text) { return ScenarioError(text); }
 
 TEST(Acceptance, EveryCycleCatchesAOneCycleExcursionThatTheWindowMeanHides) {
   const sim::Scenario sc = sim::ParseScenario(ScenarioText(R"(

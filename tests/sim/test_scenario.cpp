@@ -5,6 +5,7 @@
 
 #include "config/config_reader.hpp"
 #include "sim/scenario.hpp"
+#include "scenario_test_util.hpp"
 
 namespace svoc::test {
 namespace {
@@ -32,14 +33,7 @@ t0_s = 0.6
 t1_s = 0.8
 )";
 
-std::string Error(const std::string& text) {
-  try {
-    sim::ParseScenario(text, "s.toml");
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string Error(const std::string& text) { return ScenarioError(text); }
 
 std::string Replace(std::string s, const std::string& from, const std::string& to) {
   const auto pos = s.find(from);
