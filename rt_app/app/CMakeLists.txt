@@ -1,19 +1,29 @@
-# The parameter table as the offline programs read it, and the controller names they accept.
-add_library(svoc_sim_config STATIC sim_config.cpp)
-target_link_libraries(svoc_sim_config PUBLIC svoc_controller_config svoc_plant_config svoc_control)
-svoc_target_options(svoc_sim_config)
+# The parameter table (config/svoc.toml) as every program loads it: all its tables, cross-table checks.
+add_library(svoc_param_table STATIC param_table.cpp hil_config.cpp)
+target_link_libraries(svoc_param_table PUBLIC svoc_controller_config svoc_plant_config svoc_security svoc_runtime)
+svoc_target_options(svoc_param_table)
+
+# The LCM log file format: svoc-rt's writer and svoc-log-report's strict reader.
+add_library(svoc_lcm_log STATIC lcm_log_format.cpp)
+target_include_directories(svoc_lcm_log PUBLIC ${PROJECT_SOURCE_DIR}/rt_app)
+svoc_target_options(svoc_lcm_log)
+
+# The controller names the offline programs accept, and how they run their plotting scripts.
+add_library(svoc_program_util STATIC program_util.cpp)
+target_link_libraries(svoc_program_util PUBLIC svoc_control)
+svoc_target_options(svoc_program_util)
 
 # svoc-sim: the offline simulator (controller + plant in one process, lock-step).
 add_executable(svoc-sim svoc_sim_main.cpp)
-target_link_libraries(svoc-sim PRIVATE svoc_sim svoc_sim_config CLI11::CLI11)
+target_link_libraries(svoc-sim PRIVATE svoc_sim svoc_param_table svoc_program_util CLI11::CLI11)
 target_compile_definitions(svoc-sim PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(svoc-sim)
 
 # svoc-rt: the real-time controller process (issue 4). The wiring is a library so tests can run it
 # in-process (zero-allocation test).
-add_library(svoc_rt_node STATIC rt_node.cpp hil_config.cpp log_writer.cpp)
+add_library(svoc_rt_node STATIC rt_node.cpp log_writer.cpp)
 target_link_libraries(svoc_rt_node PUBLIC svoc_sim svoc_control svoc_config svoc_runtime svoc_lcm_types
-                      svoc_io_lcm svoc_security)
+                      svoc_io_lcm svoc_security svoc_param_table svoc_lcm_log)
 svoc_target_options(svoc_rt_node)
 add_executable(svoc-rt svoc_rt_main.cpp)
 target_link_libraries(svoc-rt PRIVATE svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback
@@ -30,16 +40,16 @@ svoc_target_options(svoc-fault)
 
 # svoc-log-report: timeseries.csv + metrics.json from a HIL run's LCM log (same format as svoc-sim).
 add_executable(svoc-log-report svoc_log_report_main.cpp)
-target_link_libraries(svoc-log-report PRIVATE svoc_sim svoc_controller_config svoc_plant_config svoc_lcm_types CLI11::CLI11)
+target_link_libraries(svoc-log-report PRIVATE svoc_sim svoc_param_table svoc_lcm_log svoc_lcm_types CLI11::CLI11)
 target_compile_definitions(svoc-log-report PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(svoc-log-report)
 
 # svoc-envelope: a test matrix of scenarios run in parallel worker processes, every case judged.
 add_library(svoc_envelope STATIC process_pool.cpp envelope_report.cpp)
-target_link_libraries(svoc_envelope PUBLIC svoc_sim svoc_config nlohmann_json::nlohmann_json)
+target_link_libraries(svoc_envelope PUBLIC svoc_sim svoc_config svoc_output nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_envelope)
 add_executable(svoc-envelope svoc_envelope_main.cpp)
-target_link_libraries(svoc-envelope PRIVATE svoc_envelope svoc_sim_config CLI11::CLI11)
+target_link_libraries(svoc-envelope PRIVATE svoc_envelope svoc_param_table svoc_program_util CLI11::CLI11)
 target_compile_definitions(svoc-envelope PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(svoc-envelope svoc-sim)
 svoc_target_options(svoc-envelope)

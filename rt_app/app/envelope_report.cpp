@@ -2,12 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
-#include "config/config_reader.hpp"
+#include "sim/output_set.hpp"
 
 namespace svoc::app {
 namespace {
@@ -189,20 +187,6 @@ double Efficiency(const EnvelopeCounts& c, const EnvelopeInfo& info) {
   return (info.reference_s > 0 ? info.reference_s : c.case_s) / denom;
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw config::ConfigError(tmp + ": cannot write");
-    f << text;
-    f.flush();
-    if (!f) throw config::ConfigError(tmp + ": writing failed (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw config::ConfigError(path + ": cannot rename " + tmp + ": " + ec.message());
-}
-
 void WriteEnvelopeOutputs(const sim::Matrix& m, const std::vector<sim::MatrixCase>& cases,
                           const std::vector<CaseOutcome>& out, const EnvelopeInfo& info) {
   std::vector<json> rows;
@@ -231,9 +215,9 @@ void WriteEnvelopeOutputs(const sim::Matrix& m, const std::vector<sim::MatrixCas
                           {"reference_s", info.reference_s},
                           {"efficiency", info.reference_s > 0 ? json(Efficiency(n, info)) : json(nullptr)}}},
               {"cases", jc}, {"rows", rows}};
-  WriteFileAtomically(info.out_dir + "/results.json", doc.dump(1) + "\n");
-  WriteFileAtomically(info.out_dir + "/results.csv", CsvText(rows));
-  WriteFileAtomically(info.out_dir + "/summary.md", SummaryText(m, cases, out, info));
+  out::WriteWholeFile(info.out_dir + "/results.json", doc.dump(1) + "\n");
+  out::WriteWholeFile(info.out_dir + "/results.csv", CsvText(rows));
+  out::WriteWholeFile(info.out_dir + "/summary.md", SummaryText(m, cases, out, info));
 }
 
 }  // namespace svoc::app

@@ -1,8 +1,8 @@
 // svoc-envelope's outputs (format: scenarios/README.md, "svoc-envelope outputs"): results.csv and
 // results.json (one row per case x criterion x window x phase: value, limit, verdict), summary.md
 // (counts, speed, every failing case with the one svoc-sim command that reproduces it). Each file
-// is written to a temporary name in the output folder and renamed when complete, so a reader never
-// sees half a file; a write that fails throws config::ConfigError naming the file.
+// is written whole or not at all (out::WriteWholeFile: a temporary name, checked writes, rename); a
+// write that fails throws out::WriteError naming the file.
 // NOT real-time safe.
 #pragma once
 
@@ -44,8 +44,5 @@ double Efficiency(const EnvelopeCounts& c, const EnvelopeInfo& info);
 
 void WriteEnvelopeOutputs(const sim::Matrix& m, const std::vector<sim::MatrixCase>& cases,
                           const std::vector<CaseOutcome>& out, const EnvelopeInfo& info);
-
-// Writes `text` to path via path.tmp + rename (throws config::ConfigError on any failure).
-void WriteFileAtomically(const std::string& path, const std::string& text);
 
 }  // namespace svoc::app

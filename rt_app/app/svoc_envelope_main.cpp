@@ -18,8 +18,10 @@
 
 #include "app/envelope_report.hpp"
 #include "app/process_pool.hpp"
-#include "app/sim_config.hpp"
+#include "app/param_table.hpp"
+#include "app/program_util.hpp"
 #include "sim/matrix.hpp"
+#include "sim/output_set.hpp"
 #include "sim/runner.hpp"
 
 namespace {
@@ -152,15 +154,18 @@ int Main(int argc, char** argv) {
   Args a;
   int rc = 0;
   if (!ParseArgs(argc, argv, &a, &rc)) return rc;
-  app::SimConfig cfg;
+  app::ParameterTable cfg;
   sim::Matrix m;
   std::vector<sim::MatrixCase> cases;
   try {
-    cfg = app::LoadSimConfig(a.config);
-    m = sim::LoadMatrix(a.matrix, {a.out_dir.empty() ? "cases" : a.out_dir + "/cases", cfg.pc.params.grid_hz});
+    cfg = app::LoadParameterTable(a.config);
+    m = sim::LoadMatrix(a.matrix, {a.out_dir.empty() ? "cases" : a.out_dir + "/cases", cfg.plant.params.grid_hz});
     const std::regex re(a.filter.empty() ? ".*" : a.filter);
-    for (auto& c : m.cases)
-      if (std::regex_search(c.name, re)) cases.push_back(std::move(c));
+    for (auto& c : m.cases) {
+      if (!std::regex_search(c.name, re)) continue;
+      sim::CheckScenarioFits(c.scenario, cfg.controller);  // what svoc-sim would refuse for this case
+      cases.push_back(std::move(c));
+    }
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-envelope: " << e.what() << "\n";
     return kExitBadInput;
@@ -178,7 +183,7 @@ int Main(int argc, char** argv) {
   if (!a.out_dir.empty()) {
     try {
       std::filesystem::create_directories(a.out_dir + "/cases");
-      for (const auto& c : cases) app::WriteFileAtomically(c.file, c.text);
+      for (const auto& c : cases) out::WriteWholeFile(c.file, c.text);
     } catch (const std::exception& e) {
       std::cerr << "svoc-envelope: " << e.what() << "\n";
       return kExitSomeFailed;
@@ -204,7 +209,7 @@ int Main(int argc, char** argv) {
       cases.size(), {a.jobs, a.timeout_s},
       [&](std::size_t i) {
         try {
-          const sim::RunResult r = sim::RunScenario(cases[i].scenario, cfg.cp, cfg.pc.params, opt);
+          const sim::RunResult r = sim::RunScenario(cases[i].scenario, cfg.controller, cfg.plant.params, opt);
           return sim::MetricsJson(cases[i].scenario, opt, r);
         } catch (const config::ConfigError& e) {
           return nlohmann::json{{"error", e.what()}}.dump();
@@ -249,4 +254,4 @@ int Main(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return Main(argc, argv); }
+int main(int argc, char** argv) { return svoc::out::RunGuarded("svoc-envelope", Main, argc, argv); }

@@ -1,97 +1,217 @@
 // svoc-log-report: turns the full-rate telemetry of a HIL run (an LCM log of SVOC_TELEM_FULL, written
 // by `svoc-rt --log` or by lcm-logger) into the same timeseries.csv and metrics.json as svoc-sim, so
 // the plots and reports read HIL and offline runs alike. The sequence counters prove whether any
-// sample was lost; lost samples are reported (and make the exit code 1). The run is judged against
-// the scenario's [acceptance] like an svoc-sim run; the controller's trips come from the status
-// messages (SVOC_STATUS_RT) svoc-rt --log writes into the same log.
+// sample was lost; lost samples are reported (and make the exit code 1). The log is read strictly
+// (app/lcm_log_format.hpp): bytes that are not part of a whole event (a torn or corrupt event, a
+// truncated end) are counted and reported, and make the exit code 1. The run is judged against the
+// scenario's [acceptance] like an svoc-sim run; the controller's trips come from svoc-rt's status
+// messages (SVOC_STATUS_RT) in the same log.
 //
 //   svoc-log-report --log rt.lcmlog --scenario scenarios/paper/fig11_fault_a_0p1.toml -o out/hil/fig11
 // Exit codes (sim::kExit*): 0 complete and passed; 3 complete, but a verdict failed or the controller
-// tripped unexpectedly; 1 samples missing from the log (or metrics not written); 2 bad arguments /
-// unreadable files.
+// tripped unexpectedly (one line per failure on stderr); 1 samples missing or the log damaged, or a
+// result file could not be written; 2 bad arguments / unreadable files / unusable output folder;
+// 130 / 143 interrupted (SIGINT / SIGTERM; with -o the outputs so far are written, marked "interrupted").
 #include <CLI/CLI.hpp>
-#include <lcm/eventlog.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <svoc_lcm/status_t.hpp>
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
-#include <svoc_lcm/status_t.hpp>
-
-#include "config/controller_config.hpp"
-#include "model/plant_config.hpp"
+#include "app/lcm_log_format.hpp"
+#include "app/param_table.hpp"
 #include "sim/metrics.hpp"
+#include "sim/output_set.hpp"
 #include "sim/runner.hpp"
 #include "sim/scenario_player.hpp"
+#include "sim/stop_signal.hpp"
 #include "sim/timeseries.hpp"
 
 namespace {
 
 using namespace svoc;
 
-// The run rebuilt from the log: telemetry samples into the metrics and the time series, the
-// controller's latched trips from svoc-rt's status messages.
-struct Replay {
-  Replay(const sim::Scenario& sc, const control::ControllerParams& cp, const plant::PlantParams& pp,
-         sim::TimeseriesWriter& out)
-      : acc(sc, cp.ts_s, cp.f_n_hz, cp.v_n_rms), grid(sc, pp.grid_v_rms, pp.grid_hz), csv(out), ts(cp.ts_s) {}
-
-  void Status(const lcm_eventlog_event_t& e) {
-    if (status->decode(e.data, 0, static_cast<int>(e.datalen)) < 0 || status->trip_cause == last_cause) return;
-    last_cause = status->trip_cause;  // a new latched trip (0: cleared by an operator reset)
-    if (last_cause == 0) return;
-    const control::TripInfo ti{static_cast<control::TripCause>(last_cause), status->trip_phase, status->trip_value,
-                               status->trip_limit, static_cast<std::uint64_t>(status->trip_sample)};
-    res.trips.push_back(sim::MakeTripRecord(ti, ts));
+// Sequence counters of the full-rate samples: a gap is lost samples, a step back a repeat.
+struct SeqCheck {
+  std::int64_t first = -1, last = -1, lost = 0, samples = 0;
+  void Add(std::int64_t q) {
+    if (first < 0) first = q;
+    if (last >= 0 && q != last + 1) lost += q > last ? q - last - 1 : 1;
+    last = q;
+    ++samples;
   }
+};
 
-  void Telemetry(const lcm_eventlog_event_t& e) {
-    if (batch->decode(e.data, 0, static_cast<int>(e.datalen)) < 0) {
-      ++decode_errors;
+bool IsTelemetry(const app::LcmLogEvent& e) { return e.channel == "SVOC_TELEM_FULL"; }
+
+// svoc-rt's own count of the log events it lost, as its status_t in the log says (the latest one
+// that made it into the file): a loss before a later event shows here even without a sample gap.
+struct WriterLosses {
+  std::int64_t dropped = 0;
+  void Add(const app::LcmLogEvent& e) {
+    if (e.channel != "SVOC_STATUS_RT") return;
+    svoc_lcm::status_t st;
+    if (st.decode(e.data, 0, e.data_len) >= 0 && st.log_dropped > dropped) dropped = st.log_dropped;
+  }
+  std::string Describe() const {
+    return "svoc-rt's status in the log counts " + std::to_string(dropped) + " log events lost (status_t.log_dropped)";
+  }
+};
+
+// The controller's latched trips, from svoc-rt's status messages: a new trip_cause is a new trip (0:
+// an operator reset cleared it).
+struct TripWatch {
+  double ts_s = 0.0;
+  std::int8_t last = 0;
+  std::vector<sim::TripRecord> trips;
+  void Add(const app::LcmLogEvent& e) {
+    if (e.channel != "SVOC_STATUS_RT") return;
+    svoc_lcm::status_t st;
+    if (st.decode(e.data, 0, e.data_len) < 0 || st.trip_cause == last) return;
+    last = st.trip_cause;
+    if (last == 0) return;
+    const control::TripInfo ti{static_cast<control::TripCause>(last), st.trip_phase, st.trip_value, st.trip_limit,
+                               static_cast<std::uint64_t>(st.trip_sample)};
+    trips.push_back(sim::MakeTripRecord(ti, ts_s));
+  }
+};
+
+int Interrupted(const char* what) {
+  const int sig = sim::StopSignal().load();
+  std::fprintf(stderr, "svoc-log-report: interrupted by %s: %s\n", sim::SignalName(sig), what);
+  return 128 + sig;
+}
+
+// Every full-rate sample of the log, in order, to `on_sample`; the log's damage and losses.
+struct TelemetryRead {
+  app::LcmLogScan scan;
+  SeqCheck seq;
+  WriterLosses losses;
+  TripWatch trips;
+  std::int64_t undecodable = 0;
+};
+TelemetryRead ReadTelemetry(const std::string& log_path, const std::function<void(const svoc_lcm::telemetry_t&)>& on_sample,
+                            const std::function<bool()>& stopped, double ts_s = 0.0) {
+  TelemetryRead r;
+  r.trips.ts_s = ts_s;
+  auto b = std::make_unique<svoc_lcm::telemetry_batch_t>();
+  r.scan = app::ScanLcmLog(log_path, [&](const app::LcmLogEvent& e) {
+    r.losses.Add(e);
+    r.trips.Add(e);
+    if (!IsTelemetry(e)) return;
+    if (b->decode(e.data, 0, e.data_len) < 0) {
+      ++r.undecodable;
       return;
     }
-    for (int i = 0; i < batch->count; ++i) Sample(batch->samples[i]);
-  }
-
-  void Sample(const svoc_lcm::telemetry_t& t) {
-    if (last_seq >= 0 && t.seq != last_seq + 1) lost += t.seq - last_seq - 1;
-    last_seq = t.seq;
-    const control::Abc v{t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]};
-    const control::Abc iv{t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]};
-    const control::Abc pref{t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]};
-    const control::Abc qref{t.q_target_var[0], t.q_target_var[1], t.q_target_var[2]};
-    acc.Add({t.t_s, v, iv, t.freq_hz, grid.FrequencyHz(t.t_s), pref, qref});
-    const auto& cm = acc.meter();
-    sim::TimeseriesRow row{t.t_s, v, iv, {t.v_grid_v[0], t.v_grid_v[1], t.v_grid_v[2]}, cm.p_w(), cm.q_var(),
-                           cm.i_rms_a(), pref, t.freq_hz, {t.v_ref_re_v[0], t.v_ref_re_v[1], t.v_ref_re_v[2]}, 0, 0,
-                           t.estimator, t.gates_enabled != 0};
-    for (int x = 0; x < 3; ++x) {
-      row.limiting |= int(t.limiting[x]) << x;
-      row.faulty |= int(t.faulty[x]) << x;
+    for (int i = 0; i < b->count; ++i) {
+      r.seq.Add(b->samples[i].seq);
+      if (on_sample) on_sample(b->samples[i]);
     }
-    csv.Write(row);
-    ++res.steps;
-  }
+  }, stopped);
+  return r;
+}
 
+int CheckOnly(const std::string& log_path, const std::function<bool()>& stopped) {
+  const TelemetryRead r = ReadTelemetry(log_path, nullptr, stopped);
+  const app::LcmLogScan& scan = r.scan;
+  const SeqCheck& seq = r.seq;
+  const std::string where = out::Printable(log_path);
+  if (!scan.error.empty()) {
+    std::fprintf(stderr, "svoc-log-report: %s\n", out::Printable(scan.error).c_str());
+    return 2;
+  }
+  if (stopped()) return Interrupted("the check did not finish");
+  std::printf("svoc-log-report: %s: %lld samples (seq %lld..%lld), %lld lost, %lld undecodable; log: %s\n",
+              where.c_str(), static_cast<long long>(seq.samples), static_cast<long long>(seq.first),
+              static_cast<long long>(seq.last), static_cast<long long>(seq.lost), static_cast<long long>(r.undecodable),
+              scan.Describe().c_str());
+  if (!scan.whole()) {
+    std::fprintf(stderr, "svoc-log-report: %s: the log is damaged: %s\n", where.c_str(), scan.Describe().c_str());
+  }
+  if (r.losses.dropped > 0) std::fprintf(stderr, "svoc-log-report: %s: %s\n", where.c_str(), r.losses.Describe().c_str());
+  return seq.lost == 0 && r.undecodable == 0 && seq.samples > 0 && scan.whole() && r.losses.dropped == 0 ? 0 : 1;
+}
+
+// One telemetry sample -> the accumulator (with the grid emulator's frequency as the scenario plays
+// it) and the CSV row.
+void AddSample(const svoc_lcm::telemetry_t& t, sim::GridReference& grid, sim::MetricsAccumulator& acc,
+               sim::TimeseriesWriter& csv) {
+  const control::Abc v{t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]};
+  const control::Abc iv{t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]};
+  const control::Abc pref{t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]};
+  const control::Abc qref{t.q_target_var[0], t.q_target_var[1], t.q_target_var[2]};
+  acc.Add({t.t_s, v, iv, t.freq_hz, grid.FrequencyHz(t.t_s), pref, qref});
+  const auto& cm = acc.meter();
+  sim::TimeseriesRow row{t.t_s, v, iv, {t.v_grid_v[0], t.v_grid_v[1], t.v_grid_v[2]}, cm.p_w(),
+                         cm.q_var(), cm.i_rms_a(), pref, t.freq_hz,
+                         {t.v_ref_re_v[0], t.v_ref_re_v[1], t.v_ref_re_v[2]}, 0, 0, t.estimator,
+                         t.gates_enabled != 0};
+  for (int x = 0; x < 3; ++x) {
+    row.limiting |= int(t.limiting[x]) << x;
+    row.faulty |= int(t.faulty[x]) << x;
+  }
+  csv.Write(row);
+}
+
+int Report(const std::string& log_path, const sim::Scenario& sc, const app::ParameterTable& table,
+           const std::string& controller, const std::string& label, out::OutputSet& set,
+           const std::function<bool()>& stopped) {
+  const control::ControllerParams& cp = table.controller;
   sim::RunResult res;
-  sim::MetricsAccumulator acc;
-  sim::GridReference grid;
-  sim::TimeseriesWriter& csv;
-  double ts;
-  std::int8_t last_cause = 0;
-  std::int64_t last_seq = -1, lost = 0, decode_errors = 0;
-  std::unique_ptr<svoc_lcm::status_t> status = std::make_unique<svoc_lcm::status_t>();
-  std::unique_ptr<svoc_lcm::telemetry_batch_t> batch = std::make_unique<svoc_lcm::telemetry_batch_t>();
-};
+  sim::MetricsAccumulator acc(sc, cp.ts_s, cp.f_n_hz, cp.v_n_rms);
+  sim::GridReference grid(sc, table.plant.params.grid_v_rms, table.plant.params.grid_hz);
+  sim::TimeseriesWriter csv(set.Path("timeseries.csv"));
+  const TelemetryRead r = ReadTelemetry(log_path, [&](const svoc_lcm::telemetry_t& t) {
+    AddSample(t, grid, acc, csv);
+    ++res.steps;
+  }, stopped, cp.ts_s);
+  const app::LcmLogScan& scan = r.scan;
+  const std::int64_t lost = r.seq.lost;
+  if (!scan.error.empty()) {
+    std::fprintf(stderr, "svoc-log-report: %s\n", out::Printable(scan.error).c_str());
+    return 2;
+  }
+  csv.Close();
+  const auto expected = static_cast<std::uint64_t>(std::llround(sc.duration_s / cp.ts_s));
+  if (stopped()) {
+    res.interrupted_by = sim::StopSignal().load();
+    res.messages.push_back(std::string("interrupted by ") + sim::SignalName(res.interrupted_by) +
+                           ": the results cover the log up to there only");
+  }
+  if (lost > 0) res.messages.push_back(std::to_string(lost) + " samples missing (sequence-counter gaps)");
+  if (res.steps < expected) {
+    res.messages.push_back("log holds " + std::to_string(res.steps) + " of " + std::to_string(expected) +
+                           " samples of the scenario");
+  }
+  if (r.undecodable > 0) res.messages.push_back(std::to_string(r.undecodable) + " undecodable messages");
+  if (!scan.whole()) res.messages.push_back("the log is damaged: " + scan.Describe());
+  if (r.losses.dropped > 0) res.messages.push_back(r.losses.Describe());
+  res.completed = res.messages.empty();
+  res.metrics = acc.Finish();
+  res.trips = r.trips.trips;
+  sim::JudgeRun(acc, cp, controller, &res);
+  sim::RunOptions opt;
+  control::ParseControllerKind(controller, &opt.controller);
+  opt.label = label;
+  sim::WriteMetricsJson(set.Path("metrics.json"), sc, opt, res);
+  set.Commit();
+  std::printf("svoc-log-report: %s: %llu samples, %lld lost, %s -> %s\n", sc.name.c_str(),
+              static_cast<unsigned long long>(res.steps), static_cast<long long>(lost),
+              !res.completed ? "INCOMPLETE" : (res.ok ? "passed" : "FAILED"), out::Printable(set.dir()).c_str());
+  for (const auto& m : res.messages) std::fprintf(stderr, "svoc-log-report: %s\n", m.c_str());
+  for (const auto& m : sim::FailureLines(res)) std::fprintf(stderr, "svoc-log-report: %s: %s\n", sc.name.c_str(), m.c_str());
+  if (res.interrupted_by) return 128 + res.interrupted_by;
+  return !res.completed ? sim::kExitIncomplete : (res.ok ? sim::kExitOk : sim::kExitFailed);
+}
 
 int Main(int argc, char** argv) {
   CLI::App app{"svoc-log-report: timeseries.csv and metrics.json from a HIL run's LCM log"};
   app.footer("Exit codes: 0 the log holds the whole run and it passed the scenario's [acceptance]; 3 complete, but a\n"
              "verdict failed or the controller tripped and the scenario did not expect it (one line per failure on\n"
-             "stderr); 1 samples missing (sequence-counter gaps, short log) or metrics not written; 2 bad arguments\n"
-             "or unreadable files.");
+             "stderr); 1 samples missing, the log damaged, or a result file not written; 2 bad arguments, unreadable\n"
+             "files or an unusable output folder; 130 / 143 interrupted.");
   std::string log_path, scenario_path, out_dir, controller = "svoc", label = "hil-lcm";
   std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
   app.add_option("--log", log_path, "LCM log with the SVOC_TELEM_FULL channel")->required()->check(CLI::ExistingFile);
@@ -116,99 +236,36 @@ int Main(int argc, char** argv) {
     std::cerr << "svoc-log-report: --out is required (or --check-only)\n";
     return 2;
   }
-  control::ControllerParams cp;
-  plant::PlantParams pp;
+  app::ParameterTable table;
   sim::Scenario sc;
   try {
-    const toml::table root = config::ParseFile(config_path);
-    config::TableReader r(root, config_path);
-    config::TableReader ct = r.Table("controller");
-    cp = config::LoadControllerParams(ct);
-    config::TableReader pt = r.Table("plant");
-    pp = plant::LoadPlantConfig(pt).params;
-    sc = sim::LoadScenario(scenario_path);
+    table = app::LoadParameterTable(config_path);
+    sc = sim::LoadScenario(scenario_path, table.controller);
   } catch (const config::ConfigError& e) {
-    std::cerr << "svoc-log-report: " << e.what() << "\n";
+    std::cerr << "svoc-log-report: " << out::Printable(e.what()) << "\n";
     return 2;
   }
-  lcm_eventlog_t* log = lcm_eventlog_create(log_path.c_str(), "r");
-  if (!log) {
-    std::cerr << "svoc-log-report: " << log_path << ": cannot open as an LCM log\n";
-    return 2;
-  }
-  if (check_only) {
-    std::int64_t last = -1, lost = 0, samples = 0, bad = 0, first = -1;
-    auto b = std::make_unique<svoc_lcm::telemetry_batch_t>();
-    while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
-      if (std::string(e->channel, static_cast<std::size_t>(e->channellen)) == "SVOC_TELEM_FULL") {
-        if (b->decode(e->data, 0, static_cast<int>(e->datalen)) < 0) {
-          ++bad;
-        } else {
-          for (int i = 0; i < b->count; ++i) {
-            const std::int64_t q = b->samples[i].seq;
-            if (first < 0) first = q;
-            if (last >= 0 && q != last + 1) lost += q > last ? q - last - 1 : 1;
-            last = q;
-            ++samples;
-          }
-        }
-      }
-      lcm_eventlog_free_event(e);
+  std::unique_ptr<out::OutputSet> set;
+  if (!check_only) {
+    try {
+      set = std::make_unique<out::OutputSet>(out_dir, std::initializer_list<std::string_view>{"timeseries.csv", "metrics.json"},
+                                             "metrics.json");
+    } catch (const out::FolderError& e) {
+      std::cerr << "svoc-log-report: -o: " << e.what() << "\n";
+      return 2;
     }
-    lcm_eventlog_destroy(log);
-    std::printf("svoc-log-report: %s: %lld samples (seq %lld..%lld), %lld lost, %lld undecodable\n", log_path.c_str(),
-                static_cast<long long>(samples), static_cast<long long>(first), static_cast<long long>(last),
-                static_cast<long long>(lost), static_cast<long long>(bad));
-    return lost == 0 && bad == 0 && samples > 0 ? 0 : 1;
   }
-  std::filesystem::create_directories(out_dir);
-  std::unique_ptr<sim::TimeseriesWriter> csv;
+  sim::InstallStopSignals();
+  const auto stopped = [] { return sim::StopSignal().load(std::memory_order_relaxed) != 0; };
   try {
-    csv = std::make_unique<sim::TimeseriesWriter>(out_dir + "/timeseries.csv");
-  } catch (const config::ConfigError& e) {
-    std::cerr << "svoc-log-report: " << e.what() << "\n";
-    lcm_eventlog_destroy(log);
-    return 2;
+    return check_only ? CheckOnly(log_path, stopped) : Report(log_path, sc, table, controller, label, *set, stopped);
+  } catch (const out::WriteError& e) {
+    std::cerr << "svoc-log-report: the results could not be written, nothing was kept: "
+              << (set ? set->Unstaged(e.what()) : std::string(e.what())) << "\n";
+    return 1;
   }
-  Replay rp(sc, cp, pp, *csv);
-  while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
-    const std::string ch(e->channel, static_cast<std::size_t>(e->channellen));
-    if (ch == "SVOC_STATUS_RT") rp.Status(*e);
-    if (ch == "SVOC_TELEM_FULL") rp.Telemetry(*e);
-    lcm_eventlog_free_event(e);
-  }
-  lcm_eventlog_destroy(log);
-  csv.reset();
-  sim::RunResult& res = rp.res;
-  sim::MetricsAccumulator& acc = rp.acc;
-  const std::int64_t lost = rp.lost, decode_errors = rp.decode_errors;
-  const auto expected = static_cast<std::uint64_t>(std::llround(sc.duration_s / cp.ts_s));
-  if (lost > 0) res.messages.push_back(std::to_string(lost) + " samples missing (sequence-counter gaps)");
-  if (res.steps < expected) {
-    res.messages.push_back("log holds " + std::to_string(res.steps) + " of " + std::to_string(expected) +
-                           " samples of the scenario");
-  }
-  if (decode_errors > 0) res.messages.push_back(std::to_string(decode_errors) + " undecodable messages");
-  res.completed = res.messages.empty();
-  res.metrics = acc.Finish();
-  sim::RunOptions opt;
-  control::ParseControllerKind(controller, &opt.controller);
-  opt.label = label;
-  sim::JudgeRun(acc, cp, controller, &res);
-  try {
-    sim::WriteMetricsJson(out_dir + "/metrics.json", sc, opt, res);
-  } catch (const config::ConfigError& e) {
-    std::cerr << "svoc-log-report: " << e.what() << "\n";
-    return sim::kExitIncomplete;
-  }
-  std::printf("svoc-log-report: %s: %llu samples, %lld lost, %s -> %s\n", sc.name.c_str(),
-              static_cast<unsigned long long>(res.steps), static_cast<long long>(lost),
-              !res.completed ? "INCOMPLETE" : (res.ok ? "passed" : "FAILED"), out_dir.c_str());
-  for (const auto& m : res.messages) std::fprintf(stderr, "svoc-log-report: %s\n", m.c_str());
-  for (const auto& m : sim::FailureLines(res)) std::fprintf(stderr, "svoc-log-report: %s: %s\n", sc.name.c_str(), m.c_str());
-  return !res.completed ? sim::kExitIncomplete : (res.ok ? sim::kExitOk : sim::kExitFailed);
 }
 
 }  // namespace
 
-int main(int argc, char** argv) { return Main(argc, argv); }
+int main(int argc, char** argv) { return svoc::out::RunGuarded("svoc-log-report", Main, argc, argv); }

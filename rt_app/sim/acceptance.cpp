@@ -165,7 +165,7 @@ void ReadApplicability(TableReader& t, Criterion& c, const AcceptanceOptions& op
 Criterion ReadCriterion(TableReader& t, const std::string& name, const AcceptanceOptions& opt) {
   Criterion c;
   c.name = name;
-  c.where = t.Location();
+  c.where = t.Where("");
   std::string allowed;
   for (const auto& k : kChecks) allowed += std::string(allowed.empty() ? "" : " ") + k.name;
   const std::string check = t.String("check");

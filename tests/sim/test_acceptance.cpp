@@ -329,7 +329,7 @@ TEST(Acceptance, ErrorsNameFileLineKeyAndTheAllowedRange) {
        "acceptance.x.colour: unknown key"},
       {"[acceptance.x]\ncheck = \"i_rms_mux\"\nduring = \"run\"\n", "acceptance.x.check: \"i_rms_mux\" is not a check"},
       {"[acceptance.x]\ncheck = \"p_band\"\nduring = \"run\"\nband_pct = 5000.0\n",
-       "acceptance.x.band_pct: 5000 is out of range [1e-06, 1000] % of |P*|"},
+       "acceptance.x.band_pct: 5000.0 is out of range [1e-06, 1000] % of |P*|"},
       {"[acceptance.x]\ncheck = \"p_band\"\nduring = \"run\"\nband_pct = 5.0\nband_w = 5.0\n", "give band_pct or band_w, not both"},
       {"[acceptance.x]\ncheck = \"p_band\"\nduring = \"run\"\n", "missing: give band_pct or band_w"},
       {"[acceptance.x]\ncheck = \"p_band\"\nwindow = \"nowhere\"\nband_pct = 5.0\n",

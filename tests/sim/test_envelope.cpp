@@ -194,7 +194,7 @@ TEST(Envelope, BadMatrixFilesExitTwoNamingFileLineAndKey) {
       {"name = \"x\"\n[[family]]\nname = \"f\"\nkind = \"fault\"\nphases = [\"a\"]\nresidual_pu = [0.1]\nduration_s = [0.1]\nspeed = 2\n",
        "m.toml:8:9: family[0].speed: unknown key"},
       {"name = \"x\"\n[[family]]\nname = \"f\"\nkind = \"fault\"\nphases = [\"a\"]\nresidual_pu = [2.0]\nduration_s = [0.1]\n",
-       "m.toml:6:15: family[0].residual_pu: element 0 = 2 is out of range [0, 1.2] pu"},
+       "m.toml:6:15: family[0].residual_pu: element 0 = 2.0 is out of range [0, 1.2] pu"},
       {"name = \"x\"\n[acceptance.s]\ncheck = \"sync\"\nduring = \"frequency\"\nmax_hz = 0.1\n[[family]]\nname = \"f\"\n"
        "kind = \"fault\"\nphases = [\"a\"]\nresidual_pu = [0.1]\nduration_s = [0.1]\n",
        "m.toml:2:1: acceptance.s: the scenario has no frequency event"},
@@ -280,7 +280,7 @@ TEST(SvocSim, ExitCodesSayWhetherTheRunPassedFailedOrWasRefused) {
   EXPECT_TRUE(ReadJson(d + "/o_fail.toml/metrics.json")["completed"].get<bool>());
   const Result bad = run("bad.toml");
   EXPECT_EQ(bad.rc, 2);
-  EXPECT_NE(bad.out.find("bad.toml:11:11: acceptance.tight.limit_a: -1 is out of range"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("bad.toml:11:11: acceptance.tight.limit_a: -1.0 is out of range"), std::string::npos) << bad.out;
   // An unexpected trip (provoked through the table): exit 3, its cause on stderr, ok false.
   const std::string cfg = ConfigWith(d, "vdc_min_v", 210.0);
   const Result trip = run("pass.toml", {"-c", cfg});

@@ -1,31 +1,13 @@
-#include "app/sim_config.hpp"
+#include "app/program_util.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
 
-#include <cstdint>
-
-#include "config/controller_config.hpp"
 #include "control/controller.hpp"
 
 extern char** environ;
 
 namespace svoc::app {
-
-SimConfig LoadSimConfig(const std::string& path) {
-  const toml::table root = config::ParseFile(path);
-  config::TableReader r(root, path);
-  SimConfig c;
-  config::TableReader ct = r.Table("controller");
-  c.cp = config::LoadControllerParams(ct);
-  config::TableReader pt = r.Table("plant");
-  c.pc = plant::LoadPlantConfig(pt);
-  for (const char* other : {"rt", "hil", "security"}) {  // svoc-rt's and svoc-plant's tables
-    if (r.Has(other)) r.Table(other);
-  }
-  r.Finish();
-  return c;
-}
 
 std::vector<std::string> ControllerNames() {
   std::vector<std::string> out;

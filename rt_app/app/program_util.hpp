@@ -1,0 +1,18 @@
+// What the offline programs (svoc-sim, svoc-envelope) share besides the parameter table: the
+// controller names they accept, from the one table (control::ControllerKindName), and the way they
+// run their plotting scripts. NOT real-time safe.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace svoc::app {
+
+// "svoc", "svoc-noest", "baseline": every control::ControllerKind by its name.
+std::vector<std::string> ControllerNames();
+
+// Runs argv[0] (an absolute path) with the arguments and waits: true if it exited with status 0
+// (the plotting scripts, with Debian's /usr/bin/python3).
+bool RunProgram(const std::vector<std::string>& argv);
+
+}  // namespace svoc::app
