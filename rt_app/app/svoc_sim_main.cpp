@@ -33,6 +33,23 @@ bool Plot(const std::string& dir, const std::string& title) {
       {"/usr/bin/python3", std::string(SVOC_SOURCE_DIR) + "/scripts/plot_run.py", dir, "--title", title});
 }
 
+// The run's messages and failures on stderr (one line each), its summary line on stdout.
+void PrintRun(const sim::Scenario& sc, const sim::RunResult& r, const std::string& controller, double ts_s,
+              const std::string& dir, bool quiet) {
+  for (const auto& m : r.messages) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+  for (const auto& m : sim::FailureLines(r)) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+  if (quiet) return;
+  const char* outcome = !r.completed ? "INCOMPLETE" : (r.ok ? "passed" : "FAILED");
+  std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time) %s%s%s\n", sc.name.c_str(),
+              controller.c_str(), double(r.steps) * ts_s, r.wall_s, r.realtime_factor, outcome,
+              dir.empty() ? "" : " -> ", out::Printable(dir).c_str());
+}
+
+int ExitCode(bool incomplete, bool failed) {
+  if (incomplete) return sim::kExitIncomplete;
+  return failed ? sim::kExitFailed : sim::kExitOk;
+}
+
 // Two scenarios with one name would write one folder: refused, naming both files.
 void CheckDistinctNames(const std::vector<sim::Scenario>& scs) {
   std::map<std::string, const sim::Scenario*> seen;
@@ -134,14 +151,7 @@ int Main(int argc, char** argv) {
       if (set) sim::WriteMetricsJson(set->Path("metrics.json"), sc, opt, r);
       sim_total += static_cast<double>(r.steps) * cp.ts_s;
       wall_total += r.wall_s;
-      for (const auto& m : r.messages) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
-      for (const auto& m : sim::FailureLines(r)) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
-      if (!quiet) {
-        std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time) %s%s%s\n", sc.name.c_str(),
-                    controller.c_str(), double(r.steps) * cp.ts_s, r.wall_s, r.realtime_factor,
-                    !r.completed ? "INCOMPLETE" : (r.ok ? "passed" : "FAILED"), dir.empty() ? "" : " -> ",
-                    out::Printable(dir).c_str());
-      }
+      PrintRun(sc, r, controller, cp.ts_s, dir, quiet);
       if (plots && !opt.timeseries_csv.empty() && !r.interrupted_by &&
           !Plot(set->staging(), sc.name + " (" + controller + ")")) {
         std::fprintf(stderr, "svoc-sim: %s: plotting failed (scripts/plot_run.py)\n", sc.name.c_str());
@@ -168,7 +178,7 @@ int Main(int argc, char** argv) {
   std::printf("total: %.3f s simulated in %.3f s wall: %.1fx real time (%s, %s)\n", sim_total,
               wall_total, wall_total > 0 ? sim_total / wall_total : 0.0, controller.c_str(),
               opt.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode");
-  return incomplete ? sim::kExitIncomplete : (failed ? sim::kExitFailed : sim::kExitOk);
+  return ExitCode(incomplete, failed);
 }
 
 }  // namespace

@@ -9,7 +9,7 @@ target_compile_definitions(test_paper_cases PRIVATE ${_defs})
 
 # Acceptance criteria and verdicts on synthetic signals; test matrices.
 svoc_add_test(test_acceptance LABELS unit SOURCES test_acceptance.cpp LIBS svoc_sim)
-svoc_add_test(test_matrix LABELS unit SOURCES test_matrix.cpp LIBS svoc_sim)
+svoc_add_test(test_matrix LABELS unit SOURCES test_matrix.cpp LIBS svoc_sim svoc_controller_config)
 target_compile_definitions(test_matrix PRIVATE ${_defs})
 
 # The programs as processes: svoc-envelope (runner, outputs, reproducers), and the exit codes of

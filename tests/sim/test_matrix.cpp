@@ -9,6 +9,7 @@
 #include <set>
 
 #include "config/config_reader.hpp"
+#include "config/controller_config.hpp"
 #include "sim/matrix.hpp"
 
 namespace svoc::test {
@@ -24,11 +25,15 @@ std::size_t CountIf(const sim::Matrix& m, const std::string& family,
   return n;
 }
 
-TEST(Matrix, EveryShippedMatrixLoads) {
+TEST(Matrix, EveryShippedMatrixLoadsAndEveryCaseFitsTheShippedController) {
+  const control::ControllerParams cp =
+      config::LoadControllerParamsFromFile(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(kDir)) {
     if (e.path().extension() != ".toml") continue;
-    EXPECT_NO_THROW(sim::LoadMatrix(e.path().string(), {})) << e.path();
+    sim::Matrix m;
+    ASSERT_NO_THROW(m = sim::LoadMatrix(e.path().string(), {})) << e.path();
+    for (const auto& c : m.cases) EXPECT_NO_THROW(sim::CheckScenarioFits(c.scenario, cp)) << c.name;
     ++n;
   }
   EXPECT_GE(n, 2);
