@@ -127,7 +127,9 @@ def grid_figure(doc, family, criterion, cases, rows, out):
     fig.suptitle("%s, %s (%s): %s\n%s%s" % (doc["matrix"], family, doc["controller"], criterion, what,
                                            " - worst value in %s; green pass, red FAIL, grey not applicable" % unit
                                            if unit else " - green pass, red FAIL, grey not applicable"), fontsize=9)
-    fig.tight_layout()
+    # (tight_layout costs seconds per figure of 14 panels; a fixed layout does not)
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.12 if len(durs) > 1 else 0.22, top=0.84 if len(durs) > 1 else 0.74,
+                        wspace=0.08, hspace=0.12)
     fig.savefig(os.path.join(out, "%s_%s.png" % (family, criterion)), dpi=110)
     plt.close(fig)
 
