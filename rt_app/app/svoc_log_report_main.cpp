@@ -3,12 +3,15 @@
 // the plots and reports read HIL and offline runs alike. The sequence counters prove whether any
 // sample was lost; lost samples are reported (and make the exit code 1). The log is read strictly
 // (app/lcm_log_format.hpp): bytes that are not part of a whole event (a torn or corrupt event, a
-// truncated end) are counted and reported, and make the exit code 1.
+// truncated end) are counted and reported, and make the exit code 1. The run is judged against the
+// scenario's [acceptance] like an svoc-sim run; the controller's trips come from svoc-rt's status
+// messages (SVOC_STATUS_RT) in the same log.
 //
 //   svoc-log-report --log rt.lcmlog --scenario scenarios/paper/fig11_fault_a_0p1.toml -o out/hil/fig11
-// Exit codes: 0 ok, 1 samples missing or the log damaged, or a result file could not be written,
-// 2 bad arguments / unreadable files / unusable output folder, 130 / 143 interrupted (SIGINT /
-// SIGTERM; with -o the outputs so far are written, marked "interrupted").
+// Exit codes (sim::kExit*): 0 complete and passed; 3 complete, but a verdict failed or the controller
+// tripped unexpectedly (one line per failure on stderr); 1 samples missing or the log damaged, or a
+// result file could not be written; 2 bad arguments / unreadable files / unusable output folder;
+// 130 / 143 interrupted (SIGINT / SIGTERM; with -o the outputs so far are written, marked "interrupted").
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -22,6 +25,7 @@
 #include "sim/metrics.hpp"
 #include "sim/output_set.hpp"
 #include "sim/runner.hpp"
+#include "sim/scenario_player.hpp"
 #include "sim/stop_signal.hpp"
 #include "sim/timeseries.hpp"
 
@@ -56,6 +60,24 @@ struct WriterLosses {
   }
 };
 
+// The controller's latched trips, from svoc-rt's status messages: a new trip_cause is a new trip (0:
+// an operator reset cleared it).
+struct TripWatch {
+  double ts_s = 0.0;
+  std::int8_t last = 0;
+  std::vector<sim::TripRecord> trips;
+  void Add(const app::LcmLogEvent& e) {
+    if (e.channel != "SVOC_STATUS_RT") return;
+    svoc_lcm::status_t st;
+    if (st.decode(e.data, 0, e.data_len) < 0 || st.trip_cause == last) return;
+    last = st.trip_cause;
+    if (last == 0) return;
+    const control::TripInfo ti{static_cast<control::TripCause>(last), st.trip_phase, st.trip_value, st.trip_limit,
+                               static_cast<std::uint64_t>(st.trip_sample)};
+    trips.push_back(sim::MakeTripRecord(ti, ts_s));
+  }
+};
+
 int Interrupted(const char* what) {
   const int sig = sim::StopSignal().load();
   std::fprintf(stderr, "svoc-log-report: interrupted by %s: %s\n", sim::SignalName(sig), what);
@@ -67,14 +89,17 @@ struct TelemetryRead {
   app::LcmLogScan scan;
   SeqCheck seq;
   WriterLosses losses;
+  TripWatch trips;
   std::int64_t undecodable = 0;
 };
 TelemetryRead ReadTelemetry(const std::string& log_path, const std::function<void(const svoc_lcm::telemetry_t&)>& on_sample,
-                            const std::function<bool()>& stopped) {
+                            const std::function<bool()>& stopped, double ts_s = 0.0) {
   TelemetryRead r;
+  r.trips.ts_s = ts_s;
   auto b = std::make_unique<svoc_lcm::telemetry_batch_t>();
   r.scan = app::ScanLcmLog(log_path, [&](const app::LcmLogEvent& e) {
     r.losses.Add(e);
+    r.trips.Add(e);
     if (!IsTelemetry(e)) return;
     if (b->decode(e.data, 0, e.data_len) < 0) {
       ++r.undecodable;
@@ -109,12 +134,15 @@ int CheckOnly(const std::string& log_path, const std::function<bool()>& stopped)
   return seq.lost == 0 && r.undecodable == 0 && seq.samples > 0 && scan.whole() && r.losses.dropped == 0 ? 0 : 1;
 }
 
-// One telemetry sample -> the accumulator and the CSV row.
-void AddSample(const svoc_lcm::telemetry_t& t, sim::MetricsAccumulator& acc, sim::TimeseriesWriter& csv) {
+// One telemetry sample -> the accumulator (with the grid emulator's frequency as the scenario plays
+// it) and the CSV row.
+void AddSample(const svoc_lcm::telemetry_t& t, sim::GridReference& grid, sim::MetricsAccumulator& acc,
+               sim::TimeseriesWriter& csv) {
   const control::Abc v{t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]};
   const control::Abc iv{t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]};
   const control::Abc pref{t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]};
-  acc.Add(t.t_s, v, iv, t.freq_hz, pref);
+  const control::Abc qref{t.q_target_var[0], t.q_target_var[1], t.q_target_var[2]};
+  acc.Add({t.t_s, v, iv, t.freq_hz, grid.FrequencyHz(t.t_s), pref, qref});
   const auto& cm = acc.meter();
   sim::TimeseriesRow row{t.t_s, v, iv, {t.v_grid_v[0], t.v_grid_v[1], t.v_grid_v[2]}, cm.p_w(),
                          cm.q_var(), cm.i_rms_a(), pref, t.freq_hz,
@@ -127,16 +155,18 @@ void AddSample(const svoc_lcm::telemetry_t& t, sim::MetricsAccumulator& acc, sim
   csv.Write(row);
 }
 
-int Report(const std::string& log_path, const sim::Scenario& sc, const control::ControllerParams& cp,
+int Report(const std::string& log_path, const sim::Scenario& sc, const app::ParameterTable& table,
            const std::string& controller, const std::string& label, out::OutputSet& set,
            const std::function<bool()>& stopped) {
+  const control::ControllerParams& cp = table.controller;
   sim::RunResult res;
-  sim::MetricsAccumulator acc(sc, cp.ts_s, cp.f_n_hz);
+  sim::MetricsAccumulator acc(sc, cp.ts_s, cp.f_n_hz, cp.v_n_rms);
+  sim::GridReference grid(sc, table.plant.params.grid_v_rms, table.plant.params.grid_hz);
   sim::TimeseriesWriter csv(set.Path("timeseries.csv"));
   const TelemetryRead r = ReadTelemetry(log_path, [&](const svoc_lcm::telemetry_t& t) {
-    AddSample(t, acc, csv);
+    AddSample(t, grid, acc, csv);
     ++res.steps;
-  }, stopped);
+  }, stopped, cp.ts_s);
   const app::LcmLogScan& scan = r.scan;
   const std::int64_t lost = r.seq.lost;
   if (!scan.error.empty()) {
@@ -158,23 +188,30 @@ int Report(const std::string& log_path, const sim::Scenario& sc, const control::
   if (r.undecodable > 0) res.messages.push_back(std::to_string(r.undecodable) + " undecodable messages");
   if (!scan.whole()) res.messages.push_back("the log is damaged: " + scan.Describe());
   if (r.losses.dropped > 0) res.messages.push_back(r.losses.Describe());
-  res.ok = res.messages.empty();
+  res.completed = res.messages.empty();
   res.metrics = acc.Finish();
+  res.trips = r.trips.trips;
+  sim::JudgeRun(acc, cp, controller, &res);
   sim::RunOptions opt;
   control::ParseControllerKind(controller, &opt.controller);
   opt.label = label;
   sim::WriteMetricsJson(set.Path("metrics.json"), sc, opt, res);
   set.Commit();
-  std::printf("svoc-log-report: %s: %llu samples, %lld lost -> %s\n", sc.name.c_str(),
+  std::printf("svoc-log-report: %s: %llu samples, %lld lost, %s -> %s\n", sc.name.c_str(),
               static_cast<unsigned long long>(res.steps), static_cast<long long>(lost),
-              out::Printable(set.dir()).c_str());
+              !res.completed ? "INCOMPLETE" : (res.ok ? "passed" : "FAILED"), out::Printable(set.dir()).c_str());
   for (const auto& m : res.messages) std::fprintf(stderr, "svoc-log-report: %s\n", m.c_str());
+  for (const auto& m : sim::FailureLines(res)) std::fprintf(stderr, "svoc-log-report: %s: %s\n", sc.name.c_str(), m.c_str());
   if (res.interrupted_by) return 128 + res.interrupted_by;
-  return res.ok ? 0 : 1;
+  return !res.completed ? sim::kExitIncomplete : (res.ok ? sim::kExitOk : sim::kExitFailed);
 }
 
 int Main(int argc, char** argv) {
   CLI::App app{"svoc-log-report: timeseries.csv and metrics.json from a HIL run's LCM log"};
+  app.footer("Exit codes: 0 the log holds the whole run and it passed the scenario's [acceptance]; 3 complete, but a\n"
+             "verdict failed or the controller tripped and the scenario did not expect it (one line per failure on\n"
+             "stderr); 1 samples missing, the log damaged, or a result file not written; 2 bad arguments, unreadable\n"
+             "files or an unusable output folder; 130 / 143 interrupted.");
   std::string log_path, scenario_path, out_dir, controller = "svoc", label = "hil-lcm";
   std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
   app.add_option("--log", log_path, "LCM log with the SVOC_TELEM_FULL channel")->required()->check(CLI::ExistingFile);
@@ -199,11 +236,11 @@ int Main(int argc, char** argv) {
     std::cerr << "svoc-log-report: --out is required (or --check-only)\n";
     return 2;
   }
-  control::ControllerParams cp;
+  app::ParameterTable table;
   sim::Scenario sc;
   try {
-    cp = app::LoadParameterTable(config_path).controller;
-    sc = sim::LoadScenario(scenario_path, cp);
+    table = app::LoadParameterTable(config_path);
+    sc = sim::LoadScenario(scenario_path, table.controller);
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-log-report: " << out::Printable(e.what()) << "\n";
     return 2;
@@ -221,7 +258,7 @@ int Main(int argc, char** argv) {
   sim::InstallStopSignals();
   const auto stopped = [] { return sim::StopSignal().load(std::memory_order_relaxed) != 0; };
   try {
-    return check_only ? CheckOnly(log_path, stopped) : Report(log_path, sc, cp, controller, label, *set, stopped);
+    return check_only ? CheckOnly(log_path, stopped) : Report(log_path, sc, table, controller, label, *set, stopped);
   } catch (const out::WriteError& e) {
     std::cerr << "svoc-log-report: the results could not be written, nothing was kept: "
               << (set ? set->Unstaged(e.what()) : std::string(e.what())) << "\n";

@@ -3,14 +3,14 @@
 //
 //   svoc-sim --scenario scenarios/paper/fig11_fault_a_0p1.toml --controller svoc --out out/fig11
 //   svoc-sim --scenario FILE --check            (validate the scenario and config, run nothing)
-// Exit codes: 0 ok, 1 run failed (plant/solver error, a result file could not be written), 2 bad
-// arguments / config / scenario / output folder (nothing runs), 130 / 143 interrupted (SIGINT /
-// SIGTERM: the run's outputs so far are written, marked "interrupted" in metrics.json).
+// Exit codes (sim::kExit*): 0 every run completed and passed its acceptance; 3 ran, but a verdict failed
+// or the controller tripped unexpectedly (one line per failure on stderr); 1 a run could not complete
+// (plant / solver error, a result file could not be written); 2 bad arguments / config / scenario /
+// output folder (nothing runs); 130 / 143 interrupted (SIGINT / SIGTERM: the run's outputs so far are
+// written, marked "interrupted" in metrics.json).
 // Each scenario's outputs are one set (sim/output_set.hpp): written whole, or the folder keeps the
 // previous complete set; metrics.json is moved in last.
 #include <CLI/CLI.hpp>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <iostream>
@@ -18,11 +18,10 @@
 #include <memory>
 
 #include "app/param_table.hpp"
+#include "app/program_util.hpp"
 #include "sim/output_set.hpp"
 #include "sim/runner.hpp"
 #include "sim/stop_signal.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -30,16 +29,25 @@ using namespace svoc;
 
 // Draws the run's PNGs with scripts/plot_run.py (Debian's python3-matplotlib). Returns success.
 bool Plot(const std::string& dir, const std::string& title) {
-  const std::string script = std::string(SVOC_SOURCE_DIR) + "/scripts/plot_run.py";
-  std::vector<std::string> args{"/usr/bin/python3", script, dir, "--title", title};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return false;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return false;
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return svoc::app::RunProgram(
+      {"/usr/bin/python3", std::string(SVOC_SOURCE_DIR) + "/scripts/plot_run.py", dir, "--title", title});
+}
+
+// The run's messages and failures on stderr (one line each), its summary line on stdout.
+void PrintRun(const sim::Scenario& sc, const sim::RunResult& r, const std::string& controller, double ts_s,
+              const std::string& dir, bool quiet) {
+  for (const auto& m : r.messages) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+  for (const auto& m : sim::FailureLines(r)) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+  if (quiet) return;
+  const char* outcome = !r.completed ? "INCOMPLETE" : (r.ok ? "passed" : "FAILED");
+  std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time) %s%s%s\n", sc.name.c_str(),
+              controller.c_str(), double(r.steps) * ts_s, r.wall_s, r.realtime_factor, outcome,
+              dir.empty() ? "" : " -> ", out::Printable(dir).c_str());
+}
+
+int ExitCode(bool incomplete, bool failed) {
+  if (incomplete) return sim::kExitIncomplete;
+  return failed ? sim::kExitFailed : sim::kExitOk;
 }
 
 // Two scenarios with one name would write one folder: refused, naming both files.
@@ -57,6 +65,10 @@ void CheckDistinctNames(const std::vector<sim::Scenario>& scs) {
 
 int Main(int argc, char** argv) {
   CLI::App app{"svoc-sim: offline lock-step simulation of the S-VOC controller and the virtual plant"};
+  app.footer("Exit codes: 0 every run completed and passed its [acceptance] (scenarios/README.md); 3 ran, but a\n"
+             "verdict failed or the controller tripped and the scenario did not expect it (one line per failure on\n"
+             "stderr; metrics.json \"ok\": false); 1 a run could not complete (plant or solver error, a result file\n"
+             "not written); 2 bad arguments, config, scenario or output folder (nothing runs); 130 / 143 interrupted.");
   std::vector<std::string> scenarios;
   std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
   std::string controller = "svoc";
@@ -68,8 +80,7 @@ int Main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
-  app.add_option("--controller", controller, "controller")
-      ->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
+  app.add_option("--controller", controller, "controller")->check(CLI::IsMember(svoc::app::ControllerNames()));
   app.add_option("--solver", solver, "plant integrator (default: [plant] solver of the config)")
       ->check(CLI::IsMember({"arkode", "exact"}));
   app.add_option("-o,--out", out_dir, "output folder (one sub-folder per scenario if several)");
@@ -83,7 +94,7 @@ int Main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    return rc == 0 ? sim::kExitOk : sim::kExitBadInput;
   }
 
   app::ParameterTable table;
@@ -94,7 +105,7 @@ int Main(int argc, char** argv) {
     if (!out_dir.empty()) CheckDistinctNames(scs);
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-sim: " << out::Printable(e.what()) << "\n";
-    return 2;
+    return sim::kExitBadInput;
   }
   const control::ControllerParams& cp = table.controller;
   plant::PlantConfig& pc = table.plant;
@@ -128,7 +139,7 @@ int Main(int argc, char** argv) {
   }
   sim::InstallStopSignals();
   opt.stop = &sim::StopSignal();
-  int rc = 0;
+  bool incomplete = false, failed = false;
   double sim_total = 0, wall_total = 0;
   for (std::size_t i = 0; i < scs.size(); ++i) {
     const sim::Scenario& sc = scs[i];
@@ -140,16 +151,11 @@ int Main(int argc, char** argv) {
       if (set) sim::WriteMetricsJson(set->Path("metrics.json"), sc, opt, r);
       sim_total += static_cast<double>(r.steps) * cp.ts_s;
       wall_total += r.wall_s;
-      for (const auto& m : r.messages) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
-      if (!quiet) {
-        std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time)%s%s\n", sc.name.c_str(),
-                    controller.c_str(), double(r.steps) * cp.ts_s, r.wall_s, r.realtime_factor,
-                    dir.empty() ? "" : " -> ", out::Printable(dir).c_str());
-      }
+      PrintRun(sc, r, controller, cp.ts_s, dir, quiet);
       if (plots && !opt.timeseries_csv.empty() && !r.interrupted_by &&
           !Plot(set->staging(), sc.name + " (" + controller + ")")) {
         std::fprintf(stderr, "svoc-sim: %s: plotting failed (scripts/plot_run.py)\n", sc.name.c_str());
-        rc = 1;
+        incomplete = true;
       }
       if (set) set->Commit();
       if (r.interrupted_by) {
@@ -158,20 +164,21 @@ int Main(int argc, char** argv) {
                      sim::SignalName(r.interrupted_by), dir.empty() ? "(no -o)" : out::Printable(dir).c_str());
         return 128 + r.interrupted_by;
       }
-      if (!r.ok) rc = 1;
+      incomplete = incomplete || !r.completed;
+      failed = failed || !r.ok;
     } catch (const config::ConfigError& e) {
       std::cerr << "svoc-sim: " << out::Printable(e.what()) << "\n";
-      return 2;
+      return sim::kExitBadInput;
     } catch (const out::WriteError& e) {
       std::cerr << "svoc-sim: " << sc.name << ": the results could not be written, nothing was kept: "
                 << (set ? set->Unstaged(e.what()) : std::string(e.what())) << "\n";
-      return 1;
+      return sim::kExitIncomplete;
     }
   }
   std::printf("total: %.3f s simulated in %.3f s wall: %.1fx real time (%s, %s)\n", sim_total,
               wall_total, wall_total > 0 ? sim_total / wall_total : 0.0, controller.c_str(),
               opt.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode");
-  return rc;
+  return ExitCode(incomplete, failed);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "control/params.hpp"
 #include "control/setpoints.hpp"
+#include "sim/acceptance.hpp"
 
 namespace svoc::sim {
 
@@ -67,10 +68,14 @@ struct Scenario {
   std::vector<SetpointEvent> setpoints;    // time-sorted
   std::vector<GridEvent> grid;             // time-sorted
   std::vector<Window> windows;
+  std::vector<Criterion> acceptance;       // [acceptance] (acceptance.hpp), in file order
 };
 
 // The file's own rules (format, ranges, limits, the name). Throws config::ConfigError.
 Scenario LoadScenario(const std::string& path);
+// The setpoint keys of [initial] / [[setpoint]] (p_total_w, q_total_var or p_w, q_var) of a table;
+// the caller Finish()es the table.
+control::PowerSetpoint ReadSetpoint(config::TableReader& t);
 Scenario ParseScenario(const std::string& text, const std::string& name);
 // LoadScenario, then everything a run with this controller would refuse (CheckScenarioFits). Every
 // program that runs a scenario loads it this way, so --check refuses what the run would.

@@ -6,6 +6,7 @@
 #include "config/config_reader.hpp"
 #include "config/controller_config.hpp"
 #include "sim/scenario.hpp"
+#include "scenario_test_util.hpp"
 
 namespace svoc::test {
 namespace {
@@ -33,14 +34,7 @@ t0_s = 0.6
 t1_s = 0.8
 )";
 
-std::string Error(const std::string& text) {
-  try {
-    sim::ParseScenario(text, "s.toml");
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string Error(const std::string& text) { return ScenarioError(text); }
 
 std::string Replace(std::string s, const std::string& from, const std::string& to) {
   const auto pos = s.find(from);
@@ -64,7 +58,7 @@ TEST(Scenario, EveryShippedScenarioLoadsAndFitsTheShippedController) {
       config::LoadControllerParamsFromFile(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");
   int n = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(SVOC_SOURCE_DIR) + "/scenarios")) {
-    if (e.path().extension() != ".toml") continue;
+    if (e.path().extension() != ".toml" || e.path().parent_path().filename() == "envelope") continue;  // matrices
     EXPECT_NO_THROW(sim::LoadScenario(e.path().string(), cp)) << e.path();
     ++n;
   }
