@@ -1,6 +1,7 @@
 #include "app/param_table.hpp"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "config/controller_config.hpp"
@@ -22,9 +23,10 @@ ParameterTable Load(const toml::table& root, const std::string& file, TableNeeds
   t.controller = config::LoadControllerParams(ct);
   config::TableReader pt = r.Table("plant");
   t.plant = plant::LoadPlantConfig(pt);
+  std::optional<config::TableReader> rt;
   if (needs.rt || r.Has("rt")) {
-    config::TableReader rt = r.Table("rt");
-    t.rt = LoadRtConfig(rt);
+    rt.emplace(r.Table("rt"));
+    t.rt = LoadRtConfig(*rt);
     t.has_rt = true;
   }
   if (needs.hil || r.Has("hil")) {
@@ -45,10 +47,21 @@ ParameterTable Load(const toml::table& root, const std::string& file, TableNeeds
                               ct.Key("ts_s") + " = " + Seconds(ts_c) + " (" + ct.Where("ts_s") +
                               "): lock-step runs one plant step per controller sample, so both must be the same");
   }
+  // The wall-clock loop runs one controller sample per period: another period would run the
+  // controller's discrete-time dynamics (designed for ts_s) faster or slower than real time.
+  // (svoc-rt --period-ns overrides it on purpose, for timing studies, with a warning.)
+  if (rt && t.rt.period_ns != ExpectedPeriodNs(ts_c)) {
+    throw config::ConfigError(rt->Where("period_ns") + ": " + rt->Key("period_ns") + ": " + std::to_string(t.rt.period_ns) +
+                              " ns differs from " + ct.Key("ts_s") + " = " + Seconds(ts_c) + " (" + ct.Where("ts_s") +
+                              "): the wall-clock loop runs one controller sample per period, so it must be " +
+                              std::to_string(ExpectedPeriodNs(ts_c)) + " ns");
+  }
   return t;
 }
 
 }  // namespace
+
+std::int64_t ExpectedPeriodNs(double ts_s) { return std::llround(ts_s * 1e9); }
 
 ParameterTable LoadParameterTable(const std::string& path, TableNeeds needs) {
   return Load(config::ParseFile(path), path, needs);

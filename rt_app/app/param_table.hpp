@@ -4,10 +4,12 @@
 // at load, so no program accepts a file another one refuses:
 //   * [plant] ts_s == [controller] ts_s (lock-step runs one plant step per controller sample; the
 //     error names both places, file:line:col).
+//   * [rt] period_ns == [controller] ts_s (the wall-clock loop runs one controller sample per period).
 // [controller] and [plant] are always required; [rt], [hil], [security] when `needs` says so, and
 // validated whenever present. Throws config::ConfigError. NOT real-time safe (start-up only).
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "app/hil_config.hpp"
@@ -30,6 +32,9 @@ struct ParameterTable {
   security::SecurityConfig security;
   bool has_rt = false, has_hil = false, has_security = false;
 };
+
+// [controller] ts_s as a wall-clock period, ns (rounded).
+std::int64_t ExpectedPeriodNs(double ts_s);
 
 ParameterTable LoadParameterTable(const std::string& path, TableNeeds needs = {});
 ParameterTable ParseParameterTable(const std::string& text, const std::string& name, TableNeeds needs = {});

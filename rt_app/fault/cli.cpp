@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/param_table.hpp"
 #include "config/config_reader.hpp"
 #include "control/setpoints.hpp"
 #include "fault/bench.hpp"
@@ -64,7 +65,10 @@ std::array<bool, 3> Phases(const std::string& arg, const std::string& s) {
   return p;
 }
 
-// [plant] grid_v_rms / grid_hz and [controller] s_rated_va of the parameter table.
+// What svoc-fault uses of the parameter table: [plant] grid_v_rms / grid_hz / ts_s, [controller]
+// s_rated_va, the [hil] buses and [security]. The file is loaded by the one loader every program uses
+// (app::LoadParameterTable): every table present validated, the cross-table checks made, so
+// svoc-fault never accepts a file svoc-rt or svoc-plant refuses.
 struct PlantTable {
   Nominal nominal;
   double s_rated_va = 1000.0;
@@ -75,34 +79,18 @@ struct PlantTable {
 };
 PlantTable ReadSvocToml(const std::string& path) {
   try {
-    const toml::table root = config::ParseFile(path);
+    const app::ParameterTable p = app::LoadParameterTable(path);
     PlantTable t;
-    const toml::table* plant = root["plant"].as_table();
-    const toml::table* ctl = root["controller"].as_table();
-    if (!plant || !ctl) throw InputError(path + ": needs tables [plant] and [controller]");
-    config::TableReader pr(*plant, path, "plant");
-    t.nominal.v_rms = pr.Number("grid_v_rms", 1.0, 1000.0, "V rms");
-    t.nominal.hz = pr.Number("grid_hz", 45.0, 65.0, "Hz");
-    config::TableReader cr(*ctl, path, "controller");
-    t.s_rated_va = cr.Number("s_rated_va", 1.0, 1e6, "VA");
-    t.ts_s = pr.Number("ts_s", 1e-6, 1e-2, "s");
-    if (const toml::table* hil = root["hil"].as_table()) {  // optional: the LCM buses
-      config::TableReader hr(*hil, path, "hil");
-      t.allow_lan = hr.BoolOr("allow_lan", false);
-      // The [hil] table as every process reads it (security::CheckHilBusUrls): one parser, the
-      // canonical URLs go to LCM.
-      if (hr.Has("control_url") || hr.Has("ops_url")) {
-        const security::BusUrls b = security::CheckHilBusUrls(hr, "control_url", "ops_url", t.allow_lan);
-        t.control_url = b.control.text;
-        t.ops_url = b.ops.text;
-      }
+    t.nominal.v_rms = p.plant.params.grid_v_rms;
+    t.nominal.hz = p.plant.params.grid_hz;
+    t.s_rated_va = p.controller.s_rated_va;
+    t.ts_s = p.plant.params.ts_s;
+    if (p.has_hil) {  // the canonical URLs (one parser: io_drivers/lcm/lcm_url.hpp), as every process gets them
+      t.allow_lan = p.hil.allow_lan;
+      t.control_url = p.hil.control_url;
+      t.ops_url = p.hil.ops_url;
     }
-    if (const toml::table* sec = root["security"].as_table()) {  // optional: command authentication
-      config::TableReader sr(*sec, path, "security");
-      t.security.key_file = sr.StringOr("key_file", t.security.key_file);
-      t.security.require_auth = sr.BoolOr("require_auth", t.security.require_auth);
-      t.security.replay_window_s = sr.NumberOr("replay_window_s", t.security.replay_window_s, 0.1, 3600.0, "s");
-    }
+    if (p.has_security) t.security = p.security;
     return t;
   } catch (const config::ConfigError& e) {
     throw InputError(e.what());

@@ -43,6 +43,27 @@ inline std::string TempFile(const std::string& name, const std::string& content)
   return p.string();
 }
 
+// The shipped parameter table (config/svoc.toml) with the first line of each `key = ...` replaced by
+// `key = value` (a key that is not there is added to [hil]).
+inline std::string ShippedTableWith(const std::vector<std::pair<std::string, std::string>>& keys) {
+  std::ifstream f(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string text = ss.str();
+  for (const auto& [key, value] : keys) {
+    const std::string head = "\n" + key + " = ";
+    std::size_t at = text.find(head);
+    if (at == std::string::npos) {
+      at = text.find("\n[hil]\n");
+      text.insert(at + 7, key + " = " + value + "\n");
+      continue;
+    }
+    const std::size_t end = text.find_first_of("#\n", at + head.size());
+    text.replace(at + head.size(), end - at - head.size(), value + " ");
+  }
+  return text;
+}
+
 // A bench file like config/bench.toml with some limits replaced.
 inline std::string BenchFile(const std::string& name, double min_res = 0.0, double max_dur = 5.0, bool open = false,
                              const std::string& phases = R"(["a", "b", "c", "ab", "bc", "ca", "abc"])",

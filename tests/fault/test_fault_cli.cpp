@@ -366,10 +366,8 @@ TEST(fault_cli_errors, ProfileCannotDoIt) {
 // Outside a HIL (no svoc-plant heartbeat on the bus) the virtual target is a target error, exit 1.
 TEST(fault_cli, VirtualTargetWithoutPlantIsATargetError) {
   // A parameter table on LCM groups no HIL uses, so a HIL running on this host cannot answer.
-  const std::string cfg = test::TempFile("lonely.toml", "[controller]\ns_rated_va = 1000.0\n[plant]\ngrid_v_rms = 50.0\n"
-                                                        "grid_hz = 50.0\nts_s = 50e-6\n[hil]\n"
-                                                        "control_url = \"udpm://239.255.76.99:7997?ttl=0\"\n"
-                                                        "ops_url = \"udpm://239.255.76.99:7998?ttl=0\"\n");
+  const std::string cfg = test::TempFile("lonely.toml", test::ShippedTableWith({{"control_url", "\"udpm://239.255.76.99:7997?ttl=0\""},
+                                                                          {"ops_url", "\"udpm://239.255.76.99:7998?ttl=0\""}}));
   const std::string key = test::TempFile("lonely.key", "");
   std::filesystem::remove(key);
   ASSERT_EQ(Cli({"--key-file", key, "keygen"}).rc, kExitOk);
@@ -412,15 +410,40 @@ TEST(fault_cli, KeygenAndMissingKeyRefusesToSend) {
   EXPECT_TRUE(Has(r.err, "0640")) << r.err;
 }
 
+// svoc-fault reads the parameter table with the loader every program uses: a file svoc-rt or
+// svoc-plant refuses ([rt] broken, the plant's ts_s not the controller's) is refused here too,
+// exit 2 naming the key, before anything is sent.
+TEST(fault_cli, ATableAnotherToolRefusesIsRefusedBeforeAnythingIsSent) {
+  const std::vector<std::pair<std::vector<std::pair<std::string, std::string>>, std::string>> cases{
+      {{{"period_ns", "100000"}}, "rt.period_ns: 100000 ns differs from controller.ts_s"},
+      {{{"log_queue_batches", "1000000"}}, "rt.log_queue_batches: 1000000 is out of range"},
+      {{{"ts_s", "100e-6"}}, "differs from controller.ts_s = 0.0001 s"},
+      {{{"plant_give_up_s", "-1.0"}}, "hil.plant_give_up_s"},
+  };
+  int n = 0;
+  for (const auto& [keys, message] : cases) {
+    const std::string cfg = test::TempFile("refused" + std::to_string(++n) + ".toml", test::ShippedTableWith(keys));
+    const CliResult r = Cli({"--config", cfg, "--dry-run", "sag", "a", "0.1pu", "--for", "100ms"});
+    EXPECT_EQ(r.rc, kExitInput) << message << ": " << r.out << r.err;
+    EXPECT_TRUE(Has(r.err, cfg + ":")) << r.err;
+    EXPECT_TRUE(Has(r.err, message)) << r.err;
+    EXPECT_FALSE(Has(r.out, "dry run")) << r.out;
+  }
+  EXPECT_EQ(Cli({"--config", test::TempFile("shipped.toml", test::ShippedTableWith({})), "--dry-run", "sag", "a", "0.1pu",
+                 "--for", "100ms"}).rc, kExitOk);
+}
+
 // ttl > 0 leaves the host: refused unless [hil] allow_lan = true, and then a warning.
 TEST(fault_cli, LanUrlNeedsAllowLanAndWarns) {
-  const std::string head = "[controller]\ns_rated_va = 1000.0\n[plant]\ngrid_v_rms = 50.0\ngrid_hz = 50.0\nts_s = 50e-6\n[hil]\n"
-                           "control_url = \"udpm://239.255.76.99:7997?ttl=1\"\nops_url = \"udpm://239.255.76.99:7998?ttl=0\"\n";
-  CliResult r = Cli({"--config", test::TempFile("lan.toml", head), "--dry-run", "sag", "a", "0.1pu"});
+  const std::vector<std::pair<std::string, std::string>> lan{{"control_url", "\"udpm://239.255.76.99:7997?ttl=1\""},
+                                                             {"ops_url", "\"udpm://239.255.76.99:7998?ttl=0\""}};
+  CliResult r = Cli({"--config", test::TempFile("lan.toml", test::ShippedTableWith(lan)), "--dry-run", "sag", "a", "0.1pu"});
   EXPECT_EQ(r.rc, kExitInput);
   EXPECT_TRUE(Has(r.err, "control_url")) << r.err;
   EXPECT_TRUE(Has(r.err, "allow_lan = true")) << r.err;
-  r = Cli({"--config", test::TempFile("lan_ok.toml", head + "allow_lan = true\n"), "--dry-run", "sag", "a", "0.1pu"});
+  auto allowed = lan;
+  allowed.emplace_back("allow_lan", "true");
+  r = Cli({"--config", test::TempFile("lan_ok.toml", test::ShippedTableWith(allowed)), "--dry-run", "sag", "a", "0.1pu"});
   EXPECT_EQ(r.rc, kExitOk) << r.err;
   EXPECT_TRUE(Has(r.err, "WARNING")) << r.err;
   EXPECT_TRUE(Has(r.err, "ttl=1")) << r.err;

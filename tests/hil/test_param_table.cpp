@@ -47,6 +47,15 @@ TEST(ParameterTable, APlantSampleTimeOtherThanTheControllersIsRefusedNamingBothP
       << e;
 }
 
+TEST(ParameterTable, AWallClockPeriodOtherThanTheControllersSampleTimeIsRefusedNamingBothPlaces) {
+  const std::string e = ErrorWith("\\nperiod_ns = 50000 ", "\nperiod_ns = 100000 ");
+  EXPECT_TRUE(std::regex_search(e, std::regex("^svoc\\.toml:143:[0-9]+: rt\\.period_ns: 100000 ns differs from "
+                                              "controller\\.ts_s = 5e-05 s \\(svoc\\.toml:10:[0-9]+\\): .* must be 50000 ns")))
+      << e;
+  EXPECT_EQ(app::ExpectedPeriodNs(50e-6), 50000);
+  EXPECT_EQ(app::ExpectedPeriodNs(1.0 / 20000.0), 50000);  // rounded, not truncated
+}
+
 TEST(ParameterTable, RtHilAndSecurityAreValidatedByEveryToolThatReadsTheFile) {
   // A tool that does not use [rt] (svoc-sim, svoc-log-report) still refuses a broken one.
   EXPECT_NE(ErrorWith("\\nperiod_ns = 50000 ", "\nperiod_nss = 50000 ").find("rt.period_nss: unknown key (misspelt? "
