@@ -7,7 +7,8 @@
 // sample: sim::ScenarioPlant's wiring) and the run lasts the scenario's samples, so a lock-step run
 // against `svoc-rt --frontend can|serial -s SAME` reproduces the in-process simulator up to the
 // protocol's quantisation (docs/HIL.md "Board link").
-// Exit codes: 0 ok, 1 open / plant failure, 2 bad arguments / configuration.
+// Exit codes: 0 ok, 1 open / plant failure / --record not written, 2 bad arguments / configuration,
+// 128 + signal interrupted (SIGINT 130, SIGTERM 143, SIGHUP 129: the record holds the run up to there).
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -15,8 +16,10 @@
 #include <optional>
 #include <string>
 
+#include "sim/output_set.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_player.hpp"
+#include "sim/stop_signal.hpp"
 
 #include "app/param_table.hpp"
 #include "can_board_emulator.hpp"
@@ -37,6 +40,22 @@ void PrintDecoder(const svoc::board::CanDecodeStats& d) {
               "lost_frames=%llu\n",
               (unsigned long long)d.ok, (unsigned long long)d.unknown_id, (unsigned long long)d.bad_length,
               (unsigned long long)d.repeated, (unsigned long long)d.bad_counter, (unsigned long long)d.lost_frames);
+}
+// One row of --record: the measurement sent, the board's status, the reference and gates applied,
+// and (cmd_*) the valid command the board accepted for this sample as decoded from the wire (cmd_ok
+// = 0: none, the last reference was held): what the link delivered.
+template <class Emulator>
+void RecordRow(svoc::out::AtomicFile& rec, long long k, const Emulator& emu) {
+  const auto& m = emu.last_measurement();
+  const auto& o = emu.last_output();
+  const bool ok = emu.logic().has_command();
+  const auto& c = emu.logic().command();
+  rec.Printf("%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u,%d,%.17g,%.17g,%.17g,%d,"
+             "%d,%.17g,%.17g,%.17g,%d\n", k,
+             m.i_inv_a[0], m.i_inv_a[1], m.i_inv_a[2], m.v_pcc_v[0], m.v_pcc_v[1], m.v_pcc_v[2], m.v_grid_v[0],
+             m.v_grid_v[1], m.v_grid_v[2], m.v_dc_v, static_cast<unsigned>(emu.logic().status()),
+             emu.logic().latched() ? 1 : 0, o.u_leg_v[0], o.u_leg_v[1], o.u_leg_v[2], o.gates_enabled ? 1 : 0,
+             ok ? 1 : 0, ok ? c.ref[0] : 0.0, ok ? c.ref[1] : 0.0, ok ? c.ref[2] : 0.0, ok && c.gate_enable ? 1 : 0);
 }
 }  // namespace
 
@@ -113,16 +132,21 @@ int main(int argc, char** argv) {
     auto* h = static_cast<GridHook*>(ctx);
     h->player->Apply(static_cast<double>(k) * h->ts_s, h->plant->grid());
   };
-  std::FILE* rec = nullptr;
+  // The record is written whole or not at all (sim/output_set.hpp): it grows as record.partial
+  // while the run goes on and is renamed to its name when the run ends (also on SIGINT / SIGTERM /
+  // SIGHUP: the rows up to the last whole sample); a write error is exit 1 naming the file.
+  std::unique_ptr<out::AtomicFile> rec;
   if (!record_path.empty()) {
-    rec = std::fopen(record_path.c_str(), "w");
-    if (!rec) {
-      std::fprintf(stderr, "svoc-board-emu: cannot write %s\n", record_path.c_str());
+    try {
+      rec = std::make_unique<out::AtomicFile>(record_path, ".partial");
+      rec->Write("sample,i_a,i_b,i_c,v_pcc_a,v_pcc_b,v_pcc_c,v_grid_a,v_grid_b,v_grid_c,v_dc,status,latched,"
+                 "u_a,u_b,u_c,gates,cmd_ok,cmd_a,cmd_b,cmd_c,cmd_gate\n");
+    } catch (const out::WriteError& e) {
+      std::fprintf(stderr, "svoc-board-emu: --record %s\n", e.what());
       return 2;
     }
-    std::fprintf(rec, "sample,i_a,i_b,i_c,v_pcc_a,v_pcc_b,v_pcc_c,v_grid_a,v_grid_b,v_grid_c,v_dc,status,latched,"
-                      "u_a,u_b,u_c,gates,cmd_ok,cmd_a,cmd_b,cmd_c,cmd_gate\n");
   }
+  sim::InstallStopSignals();
   board::BoardLogicConfig lc;
   lc.sample_period_s = pc.params.ts_s;
   const auto wait_ns = static_cast<std::int64_t>(wait_ms * 1e6);
@@ -133,25 +157,21 @@ int main(int argc, char** argv) {
       return 1;
     }
     int rc = 0;
-    for (long long k = 0; samples == 0 || k < samples; ++k) {
-      if (emu.RunSample() != plant::StepStatus::kOk) rc = 1;
-      if (rec) {
-        const auto& m = emu.last_measurement();
-        const auto& o = emu.last_output();
-        // cmd_*: the valid command the board accepted for this sample (cmd_ok = 0: none, the last
-        // reference was held), as decoded from the wire: what the link delivered.
-        const bool ok = emu.logic().has_command();
-        const auto& c = emu.logic().command();
-        std::fprintf(rec, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u,%d,%.17g,%.17g,%.17g,%d,"
-                          "%d,%.17g,%.17g,%.17g,%d\n", k,
-                     m.i_inv_a[0], m.i_inv_a[1], m.i_inv_a[2], m.v_pcc_v[0], m.v_pcc_v[1], m.v_pcc_v[2], m.v_grid_v[0],
-                     m.v_grid_v[1], m.v_grid_v[2], m.v_dc_v, static_cast<unsigned>(emu.logic().status()),
-                     emu.logic().latched() ? 1 : 0, o.u_leg_v[0], o.u_leg_v[1], o.u_leg_v[2], o.gates_enabled ? 1 : 0,
-                     ok ? 1 : 0, ok ? c.ref[0] : 0.0, ok ? c.ref[1] : 0.0, ok ? c.ref[2] : 0.0,
-                     ok && c.gate_enable ? 1 : 0);
+    long long k = 0;
+    try {
+      for (; (samples == 0 || k < samples) && sim::StopSignal().load(std::memory_order_relaxed) == 0; ++k) {
+        if (emu.RunSample() != plant::StepStatus::kOk) rc = 1;
+        if (rec) RecordRow(*rec, k, emu);
       }
+      if (rec) rec->Commit();
+    } catch (const out::WriteError& e) {
+      std::fprintf(stderr, "svoc-board-emu: --record %s: nothing was kept\n", e.what());
+      rc = 1;
     }
-    if (rec) std::fclose(rec);
+    if (const int sig = sim::StopSignal().load(); sig != 0) {
+      std::fprintf(stderr, "svoc-board-emu: interrupted by %s after %lld samples\n", sim::SignalName(sig), k);
+      rc = 128 + sig;
+    }
     const auto& s = emu.logic().stats();
     std::printf("svoc-board-emu: %llu samples, %llu commands ok, %llu late, %llu missed, %llu rejected frames, "
                 "%llu trips, latched %d\n",

@@ -250,6 +250,9 @@ int Main(int argc, char** argv) {
     try {
       set = std::make_unique<out::OutputSet>(out_dir, std::initializer_list<std::string_view>{"timeseries.csv", "metrics.json"},
                                              "metrics.json");
+      for (const auto& d : set->removed_stale()) {
+        std::cerr << "svoc-log-report: removed " << out::Printable(d) << ": the staging folder of a run that was killed\n";
+      }
     } catch (const out::FolderError& e) {
       std::cerr << "svoc-log-report: -o: " << e.what() << "\n";
       return 2;

@@ -30,6 +30,7 @@
 #include "model/plant_config.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth_config.hpp"
+#include "sim/output_set.hpp"
 #include "sim/scenario.hpp"
 
 namespace {
@@ -52,11 +53,38 @@ std::string CheckOpsUrl(const std::string& url, const app::HilConfig& hil, bool 
   return why;
 }
 
-// --histogram FILE, for writing (nullptr and the reason on stderr if it cannot be).
-std::FILE* OpenHistogram(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) std::cerr << "svoc-rt: --histogram " << path << ": cannot write: " << std::strerror(errno) << "\n";
-  return f;
+// --histogram FILE can be written (the whole-file writer's temporary made in its folder, then
+// removed): false and the reason on stderr if not. The file itself is written whole at the end.
+bool CanWriteHistogram(const std::string& path) {
+  try {
+    out::AtomicFile probe(path);
+    return true;
+  } catch (const out::WriteError& e) {
+    std::cerr << "svoc-rt: --histogram " << e.what() << "\n";
+    return false;
+  }
+}
+
+// --histogram FILE at the end, whole (a temporary renamed into place) or not at all; false and the
+// reason on stderr if the write failed.
+bool WriteHistogram(const std::string& path, const rt::LatencyHistogram& lat) {
+  try {
+    out::WriteWholeFile(path, lat.CyclictestText());
+    return true;
+  } catch (const out::WriteError& e) {
+    std::fprintf(stderr, "svoc-rt: --histogram %s\n", e.what());
+    return false;
+  }
+}
+
+// --period-ns (a timing study) other than the controller's ts_s: said, since the controller then runs
+// slower or faster than real time. The table's [rt] period_ns must equal ts_s (param_table.hpp).
+void NoteOtherPeriod(const app::RtNodeOptions& o) {
+  const std::int64_t want = app::ExpectedPeriodNs(o.cp.ts_s);
+  if (o.rt.clock != "wallclock" || o.rt.period_ns == want) return;
+  std::cerr << "svoc-rt: NOTE: --period-ns " << o.rt.period_ns << " is not the controller's ts_s (" << want
+            << " ns): the controller runs " << static_cast<double>(want) / static_cast<double>(o.rt.period_ns)
+            << " x real time\n";
 }
 
 // The start line, printed by the RT thread once it is set up: the degradation is what it really got.
@@ -163,6 +191,7 @@ int Main(int argc, char** argv) {
   }
   if (!clock.empty()) o.rt.clock = clock;
   if (period_ns > 0) o.rt.period_ns = period_ns;
+  if (!quiet) NoteOtherPeriod(o);
   if (o.rt.clock == "lockstep") {  // simulated time: the lock-step placement (docs/HIL.md)
     o.rt.fifo_priority = o.rt.lockstep_fifo_priority;
     o.rt.io_fifo_priority = o.rt.lockstep_io_fifo_priority;
@@ -272,8 +301,8 @@ int Main(int argc, char** argv) {
   }
   std::cerr << security::LanWarnings("svoc-rt", {{"[hil] ops_url", o.ops_url},
                                                  {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}});
-  std::FILE* histogram = nullptr;  // opened before the run: an unwritable path is refused before anything runs
-  if (!histogram_path.empty() && !(histogram = OpenHistogram(histogram_path))) return 2;
+  // An unwritable --histogram is refused before anything runs.
+  if (!histogram_path.empty() && !CanWriteHistogram(histogram_path)) return 2;
   std::string err;
   if (!fe->Open(&err)) {
     std::cerr << "svoc-rt: front end " << fe->name() << ": " << err << "\n";
@@ -357,13 +386,7 @@ int Main(int argc, char** argv) {
                 (unsigned long long)l.heartbeats_rx, (unsigned long long)l.faults_rx,
                 static_cast<unsigned>(l.last_fault.code));
   }
-  if (histogram) {
-    lat.WriteCyclictest(histogram);
-    if (std::ferror(histogram) || std::fclose(histogram) != 0) {
-      std::fprintf(stderr, "svoc-rt: --histogram %s: write failed: %s\n", histogram_path.c_str(), std::strerror(errno));
-      return rc == 0 ? 1 : rc;
-    }
-  }
+  if (!histogram_path.empty() && !WriteHistogram(histogram_path, lat)) return rc == 0 ? 1 : rc;
   return rc;
 }
 

@@ -132,6 +132,9 @@ int Main(int argc, char** argv) {
       sets[i] = std::make_unique<out::OutputSet>(
           dir, std::initializer_list<std::string_view>{"timeseries.csv", "metrics.json", "currents.png", "power.png", "voltages.png"},
           "metrics.json");
+      for (const auto& d : sets[i]->removed_stale()) {
+        std::fprintf(stderr, "svoc-sim: removed %s: the staging folder of a run that was killed\n", out::Printable(d).c_str());
+      }
     }
   } catch (const out::FolderError& e) {
     std::cerr << "svoc-sim: -o: " << e.what() << "\n";

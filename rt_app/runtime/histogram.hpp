@@ -3,7 +3,7 @@
 // bins are relaxed atomics written with load+store by the single writer, so readers see a
 // consistent-enough snapshot without locks. Negative samples (clock jitter) count in bin 0.
 // Real-time safety: Add() is wait-free, noexcept, allocation-free. Percentile() is O(kBins) and
-// allocation-free (fine at 10 Hz on a non-RT thread). WriteCyclictest() is NOT real-time safe.
+// allocation-free (fine at 10 Hz on a non-RT thread). CyclictestText() is NOT real-time safe.
 #pragma once
 
 #include <array>
@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 namespace svoc::rt {
 
@@ -63,15 +64,22 @@ class LatencyHistogram {
   }
   // cyclictest -h format: "%06d %06llu" per non-empty bin, then "# Total:", "# Min/Avg/Max Latencies"
   // and "# Histogram Overflows" lines (NOT real-time safe).
-  void WriteCyclictest(std::FILE* f) const {
+  std::string CyclictestText() const {
+    std::string out;
+    char line[64];
+    auto add = [&](const char* fmt, auto... v) {
+      std::snprintf(line, sizeof line, fmt, v...);
+      out += line;
+    };
     for (int us = 0; us < kBins; ++us) {
-      if (bin(us)) std::fprintf(f, "%06d %06llu\n", us, static_cast<unsigned long long>(bin(us)));
+      if (bin(us)) add("%06d %06llu\n", us, static_cast<unsigned long long>(bin(us)));
     }
-    std::fprintf(f, "# Total: %09llu\n", static_cast<unsigned long long>(count()));
-    std::fprintf(f, "# Min Latencies: %05lld\n", static_cast<long long>(min_ns() / 1000));
-    std::fprintf(f, "# Avg Latencies: %05lld\n", static_cast<long long>(mean_ns() / 1000));
-    std::fprintf(f, "# Max Latencies: %05lld\n", static_cast<long long>(max_ns() / 1000));
-    std::fprintf(f, "# Histogram Overflows: %05llu\n", static_cast<unsigned long long>(overflow()));
+    add("# Total: %09llu\n", static_cast<unsigned long long>(count()));
+    add("# Min Latencies: %05lld\n", static_cast<long long>(min_ns() / 1000));
+    add("# Avg Latencies: %05lld\n", static_cast<long long>(mean_ns() / 1000));
+    add("# Max Latencies: %05lld\n", static_cast<long long>(max_ns() / 1000));
+    add("# Histogram Overflows: %05llu\n", static_cast<unsigned long long>(overflow()));
+    return out;
   }
 
  private:

@@ -1,6 +1,7 @@
 #include "sim/output_set.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -70,6 +71,31 @@ void RemoveIfThere(const std::string& path) {
   }
 }
 
+constexpr std::string_view kStagingPrefix = ".staging-";
+constexpr const char* kLockName = "/.lock";
+
+// Removes the staging folders in `dir` left by runs that died (SIGKILL, power cut): a folder whose
+// lock file exists and can be locked. A live run holds its lock; a folder without a lock file is
+// one being made this instant (mkdtemp before the lock) or not ours: both are left alone.
+std::vector<std::string> RemoveStaleStaging(const std::string& dir) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!name.starts_with(kStagingPrefix) || !it->is_directory(ec) || it->is_symlink(ec)) continue;
+    const std::string path = it->path().string();
+    const int fd = ::open((path + kLockName).c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      std::error_code rec;
+      fs::remove_all(path, rec);
+      if (!rec) removed.push_back(path);
+    }
+    ::close(fd);
+  }
+  return removed;
+}
+
 }  // namespace
 
 std::string Printable(std::string_view s) {
@@ -90,9 +116,17 @@ std::string Printable(std::string_view s) {
   return out;
 }
 
-AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
-  tmp_ = Parent(path_) + "/." + fs::path(path_).filename().string() + ".tmp-XXXXXX";
-  const int fd = ::mkostemp(tmp_.data(), O_CLOEXEC);
+AtomicFile::AtomicFile(std::string path) : AtomicFile(std::move(path), std::string_view{}) {}
+
+AtomicFile::AtomicFile(std::string path, std::string_view partial_suffix) : path_(std::move(path)) {
+  int fd = -1;
+  if (partial_suffix.empty()) {
+    tmp_ = Parent(path_) + "/." + fs::path(path_).filename().string() + ".tmp-XXXXXX";
+    fd = ::mkostemp(tmp_.data(), O_CLOEXEC);
+  } else {
+    tmp_ = path_ + std::string(partial_suffix);
+    fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0600);
+  }
   if (fd < 0) {
     const int err = errno;
     tmp_.clear();
@@ -173,9 +207,24 @@ OutputSet::OutputSet(std::string dir, std::initializer_list<std::string_view> ow
   if (!fs::is_directory(dir_, ec)) {
     throw FolderError(Printable(dir_) + ": cannot create the output folder: " + std::error_code(ENOTDIR, std::generic_category()).message());
   }
-  std::string t = dir_ + "/.staging-XXXXXX";
+  removed_stale_ = RemoveStaleStaging(dir_);
+  std::string t = dir_ + "/" + std::string(kStagingPrefix) + "XXXXXX";
   if (!::mkdtemp(t.data())) throw FolderError(Printable(dir_) + ": cannot write in the output folder: " + Reason(errno));
   staging_ = t;
+  // Locked, then checked still there: another program's clean-up may have taken the folder in the
+  // instant between creating the lock file and locking it.
+  const std::string lock = staging_ + kLockName;
+  errno = 0;
+  lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  struct stat mine {}, there {};
+  if (lock_fd_ < 0 || ::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0 || ::fstat(lock_fd_, &mine) != 0 ||
+      ::stat(lock.c_str(), &there) != 0 || mine.st_ino != there.st_ino || mine.st_dev != there.st_dev) {
+    const int err = errno ? errno : EAGAIN;
+    if (lock_fd_ >= 0) ::close(lock_fd_);
+    lock_fd_ = -1;
+    fs::remove_all(staging_, ec);
+    throw FolderError(Printable(dir_) + ": cannot write in the output folder: " + Reason(err));
+  }
 }
 
 OutputSet::~OutputSet() {
@@ -183,6 +232,7 @@ OutputSet::~OutputSet() {
     std::error_code ec;
     fs::remove_all(staging_, ec);
   }
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // after the removal: no one else removes a folder we still use
 }
 
 std::string OutputSet::Path(std::string_view name) const {

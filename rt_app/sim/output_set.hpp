@@ -10,6 +10,9 @@
 //                then the new files are renamed in, the marker last. A folder holding the marker
 //                holds one complete set; files the tool does not own (a log, notes) are never touched.
 //                Never committed = the staging folder is removed, the folder is as it was.
+//                The staging folder holds a lock (flock(2) on `.staging-*/.lock`) for the set's
+//                life; an OutputSet made on a folder first removes the staging folders whose lock
+//                nobody holds (a run killed by SIGKILL or a power cut), never one of a live run.
 //
 // Exit codes the callers map these to: FolderError (the folder cannot be created or written: nothing
 // ran) -> 2; WriteError (a write failed during or after the run: disk full, I/O error) -> 1.
@@ -41,6 +44,10 @@ std::string Printable(std::string_view s);
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);  // throws WriteError (cannot create the temporary)
+  // A file others may watch grow (a record read while the run goes on): the temporary is the
+  // visible `path` + `partial_suffix` (e.g. "board.csv.partial"; one left by a killed run is
+  // replaced), still renamed to `path` only by Commit().
+  AtomicFile(std::string path, std::string_view partial_suffix);
   ~AtomicFile();                          // not committed: the temporary is removed
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
@@ -84,10 +91,14 @@ class OutputSet {
   std::string Unstaged(std::string message) const;
   const std::string& dir() const { return dir_; }
   const std::string& staging() const { return staging_; }
+  // The staging folders of dead runs removed when this set was made (their paths).
+  const std::vector<std::string>& removed_stale() const { return removed_stale_; }
 
  private:
   std::string dir_, staging_, marker_;
   std::vector<std::string> owned_;
+  std::vector<std::string> removed_stale_;
+  int lock_fd_ = -1;  // flock(LOCK_EX) on staging_/.lock: this set is alive
   bool committed_ = false;
 };
 

@@ -23,7 +23,7 @@ expect() {  # description, expected rc, text that must appear, command...
     echo "ok: $what (rc $rc): $(grep -m1 -F -- "$text" <<<"$out" | cut -c1-160)"
   fi
 }
-expect "svoc-rt --histogram to an unwritable path" 2 "--histogram $d/no/such/dir/h.txt: cannot write" \
+expect "svoc-rt --histogram to an unwritable path" 2 "--histogram $d/no/such/dir/h.txt: cannot create" \
   "$RT" --frontend loopback -s "$SC" --steps 10 --histogram "$d/no/such/dir/h.txt"
 expect "svoc-rt --histogram written" 0 "run ended" "$RT" --frontend loopback -s "$SC" --steps 10 --histogram "$d/h.txt"
 [[ -s $d/h.txt ]] || { echo "FAIL: no histogram written"; fail=1; }

@@ -1,4 +1,4 @@
-// The full HIL loop over the board link, as separate processes (issue 6 acceptance):
+// The full HIL loop over the board link, as separate processes:
 //
 //   svoc-rt --frontend can|serial  <-- vcan0 (classic / FD) or a pty pair -->  svoc-board-emu -s SCENARIO
 //   (controller, lock-step: one step per measurement)      (board logic + ScenarioPlant: one plant step per command)
@@ -380,7 +380,7 @@ TEST(BoardHil, BoardDisablesTheGatesWhenSvocRtIsKilled) {
                     dir + "/emu.out");
   // Kill svoc-rt once the gates have been enabled for a while (the record shows it).
   auto gates_on_since = [&]() -> long {
-    std::ifstream f(rec);
+    std::ifstream f(std::filesystem::exists(rec + ".partial") ? rec + ".partial" : rec);  // growing while it runs
     std::string line;
     long first_on = -1, last = -1;
     std::getline(f, line);

@@ -45,9 +45,10 @@ svoc_add_test(test_output_set LABELS unit SOURCES test_output_set.cpp LIBS svoc_
 # The result-writing and scenario-reading programs as processes: full / read-only disks, interrupted
 # runs, reused folders, hostile names and paths, cross-table and rating checks, torn logs.
 svoc_add_test(test_result_integrity LABELS integration SOURCES test_result_integrity.cpp
-  LIBS svoc_private_disks svoc_lcm_log svoc_lcm_types)
+  LIBS svoc_private_disks svoc_lcm_log svoc_lcm_types svoc_output)
 target_include_directories(test_result_integrity PRIVATE ${PROJECT_SOURCE_DIR}/tests/hil)
 target_compile_definitions(test_result_integrity PRIVATE ${_defs} SVOC_SIM_BIN="$<TARGET_FILE:svoc-sim>"
   SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>"
-  SVOC_BOARD_EMU_BIN="$<TARGET_FILE:svoc-board-emu>" SVOC_LOG_REPORT_BIN="$<TARGET_FILE:svoc-log-report>")
-add_dependencies(test_result_integrity svoc-sim svoc-rt svoc-plant svoc-board-emu svoc-log-report)
+  SVOC_BOARD_EMU_BIN="$<TARGET_FILE:svoc-board-emu>" SVOC_LOG_REPORT_BIN="$<TARGET_FILE:svoc-log-report>"
+  SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
+add_dependencies(test_result_integrity svoc-sim svoc-rt svoc-plant svoc-board-emu svoc-log-report svoc-fault)

@@ -2,7 +2,9 @@
 // 256 KiB tmpfs) and a read-only one, in this test's private mount namespace (no root needed).
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -127,6 +129,56 @@ TEST_F(OutputSetTest, AnUncreatableFolderIsAFolderErrorWithTheReason) {
   const std::string ro_existing = reason(Disks().readonly);  // exists, but nothing can be written in it
   EXPECT_NE(ro_existing.find("cannot write in the output folder: " + std::string(std::strerror(EROFS))), std::string::npos)
       << ro_existing;
+}
+
+TEST_F(OutputSetTest, AStagingFolderOfADeadRunIsRemovedByTheNextSetNeverOneOfALiveRunOrAForeignOne) {
+  const std::string dir = small() + "/run";
+  // A run in another process: alive while it waits on the pipe, then killed without cleaning up.
+  int ready[2], hold[2];
+  ASSERT_EQ(pipe(ready), 0);
+  ASSERT_EQ(pipe(hold), 0);
+  const pid_t child = fork();
+  if (child == 0) {
+    out::OutputSet set(dir, {"metrics.json"}, "metrics.json");
+    const std::string path = set.staging();
+    (void)!write(ready[1], path.c_str(), path.size());
+    char c;
+    (void)!read(hold[0], &c, 1);  // blocks until killed
+    _exit(0);
+  }
+  char buf[4096] = {};
+  ASSERT_GT(read(ready[0], buf, sizeof buf - 1), 0);
+  const std::string theirs = buf;
+  fs::create_directories(dir + "/.staging-foreign");  // no lock file: not a set's (or one being made)
+  {
+    out::OutputSet live(dir, {"metrics.json"}, "metrics.json");
+    EXPECT_TRUE(live.removed_stale().empty());
+    EXPECT_TRUE(fs::is_directory(theirs)) << "the staging folder of a live run was removed";
+  }
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  ASSERT_TRUE(fs::is_directory(theirs)) << "a killed run leaves its staging folder";
+  out::OutputSet next(dir, {"metrics.json"}, "metrics.json");
+  EXPECT_EQ(next.removed_stale(), std::vector<std::string>{theirs});
+  EXPECT_FALSE(fs::exists(theirs));
+  EXPECT_TRUE(fs::is_directory(dir + "/.staging-foreign"));
+  for (int fd : {ready[0], ready[1], hold[0], hold[1]}) close(fd);
+}
+
+TEST_F(OutputSetTest, AWatchedFileGrowsUnderItsPartialNameAndIsRenamedWholeOrRemoved) {
+  const std::string path = small() + "/board.csv";
+  {
+    out::AtomicFile f(path, ".partial");
+    f.Write("header\n");
+    EXPECT_TRUE(fs::exists(path + ".partial"));
+    EXPECT_FALSE(fs::exists(path));
+    f.Commit();
+  }
+  EXPECT_EQ(Slurp(path), "header\n");
+  EXPECT_EQ(Names(small()), std::vector<std::string>{"board.csv"});
+  { out::AtomicFile f(path, ".partial"); }  // not committed
+  EXPECT_EQ(Names(small()), std::vector<std::string>{"board.csv"});
+  EXPECT_EQ(Slurp(path), "header\n");
 }
 
 TEST(Printable, InvalidUtf8AndControlBytesAreEscapedValidTextIsKept) {

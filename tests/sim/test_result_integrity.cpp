@@ -8,9 +8,15 @@
 // The disks are tmpfs in this test's private mount namespace (tests/support/private_disks.hpp).
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
+#include <stdlib.h>
+#include <termios.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <cmath>
@@ -24,6 +30,7 @@
 #include "app/lcm_log_format.hpp"
 #include "hil_test_util.hpp"
 #include "private_disks.hpp"
+#include "sim/output_set.hpp"
 
 namespace svoc::test {
 namespace {
@@ -271,6 +278,131 @@ TEST_F(ResultIntegrity, AReusedOutputFolderHoldsOnlyTheNewRunsFilesAndKeepsForei
       << "the previous run's timeseries.csv was kept next to the new metrics.json";
 }
 
+TEST_F(ResultIntegrity, ASvocSimRunKilledBySigkillLeavesNoStagingFolderOnceTheNextRunStarts) {
+  const std::string sc = Write(tmp_ + "/long.toml", "name = \"long\"\nduration_s = 60.0\n[initial]\np_total_w = 300.0\n");
+  const std::string dir = tmp_ + "/run";
+  const Child c = Spawn({SVOC_SIM_BIN, "-c", kConfig, "-s", sc, "-o", dir, "--decimate", "10"}, tmp_ + "/killed.log");
+  auto staging = [&] {
+    std::vector<std::string> v;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.path().filename().string().starts_with(".staging-")) v.push_back(e.path().string());
+    return v;
+  };
+  for (int i = 0; i < 600 && staging().empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // running, its outputs half written
+  kill(c.pid, SIGKILL);
+  ASSERT_EQ(Wait(c), 128 + SIGKILL);
+  const std::vector<std::string> debris = staging();
+  ASSERT_EQ(debris.size(), 1u) << "the killed run left no staging folder to clean: " << Slurp(tmp_ + "/killed.log");
+  {
+    const out::OutputSet next(dir, {"metrics.json"}, "metrics.json");  // the next set made there removes it
+    EXPECT_EQ(next.removed_stale(), debris);
+  }
+  ASSERT_TRUE(staging().empty());
+  // Again, beside a live run's staging folder (this test's set holds its lock): that one is never taken.
+  const out::OutputSet live(dir, {"metrics.json"}, "metrics.json");
+  const Child again = Spawn({SVOC_SIM_BIN, "-c", kConfig, "-s", sc, "-o", dir, "--decimate", "10"}, tmp_ + "/killed.log");
+  for (int i = 0; i < 600 && staging().size() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(again.pid, SIGKILL);
+  ASSERT_EQ(Wait(again), 128 + SIGKILL);
+  std::vector<std::string> dead = staging();
+  dead.erase(std::remove(dead.begin(), dead.end(), live.staging()), dead.end());
+  ASSERT_EQ(dead.size(), 1u);
+  const std::string short_sc = Write(tmp_ + "/short.toml", Scenario("short"));
+  const Result r = Sim({"-s", short_sc, "-o", dir, "-q"});
+  EXPECT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("removed " + dead[0] + ": the staging folder of a run that was killed"), std::string::npos) << r.out;
+  EXPECT_EQ(staging(), std::vector<std::string>{live.staging()}) << "a live run's staging folder was removed";
+  EXPECT_TRUE(fs::exists(dir + "/metrics.json"));
+}
+
+// ---- other outputs: svoc-rt --histogram, svoc-board-emu --record ----
+
+// Fills the small disk to its last bytes.
+void FillDisk(const std::string& disk) {
+  std::ofstream fill(disk + "/filler");
+  const std::string block(512, 'f');
+  while (fill.write(block.data(), block.size())) fill.flush();
+}
+
+TEST_F(ResultIntegrity, SvocRtHistogramOnAFullDiskIsExitOneAndLeavesNoEmptyFile) {
+  const std::string sc = Write(tmp_ + "/short.toml", Scenario("short"));
+  FillDisk(small());
+  const std::string h = small() + "/h.txt";
+  const Result r = RunTool({SVOC_RT_BIN, "-c", kConfig, "--frontend", "loopback", "--no-mlock", "-s", sc, "--steps", "200",
+                            "--histogram", h}, tmp_);
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_NE(r.out.find("--histogram " + h + ": write failed: " + std::strerror(ENOSPC)), std::string::npos) << r.out;
+  EXPECT_EQ(Names(small()), std::vector<std::string>{"filler"}) << "a half-written histogram or its temporary was left";
+  // Written whole where it fits.
+  const Result ok = RunTool({SVOC_RT_BIN, "-c", kConfig, "--frontend", "loopback", "--no-mlock", "-s", sc, "--steps", "200",
+                             "--histogram", tmp_ + "/h.txt"}, tmp_);
+  EXPECT_EQ(ok.rc, 0) << ok.out;
+  EXPECT_NE(Slurp(tmp_ + "/h.txt").find("# Total: 000000200\n# Min Latencies"), std::string::npos) << Slurp(tmp_ + "/h.txt");
+}
+
+// The board emulator on a pty nobody answers (no controller: every exchange misses after --wait-ms).
+struct SilentPty {
+  int master = -1;
+  std::thread drain;
+  std::atomic<bool> stop{false};
+  SilentPty() {
+    master = posix_openpt(O_RDWR | O_NOCTTY);
+    grantpt(master);
+    unlockpt(master);
+    const int slave = ::open(ptsname(master), O_RDWR | O_NOCTTY);
+    termios t{};
+    tcgetattr(slave, &t);
+    cfmakeraw(&t);
+    tcsetattr(slave, TCSANOW, &t);
+    drain = std::thread([this, slave] {  // reads what the board sends, so its writes never block
+      char buf[4096];
+      while (!stop) {
+        pollfd p{slave, POLLIN, 0};
+        if (::poll(&p, 1, 20) > 0 && ::read(slave, buf, sizeof buf) <= 0) break;
+      }
+      ::close(slave);
+    });
+  }
+  ~SilentPty() {
+    stop = true;
+    drain.join();
+    ::close(master);
+  }
+};
+
+TEST_F(ResultIntegrity, SvocBoardEmuRecordOnAFullDiskIsExitOneAndLeavesNoHalfRecord) {
+  const std::string sc = Write(tmp_ + "/short.toml", Scenario("short"));
+  const std::string rec = small() + "/board.csv";
+  SilentPty pty;  // 2000 rows of ~400 bytes: 0.8 MB into 256 KiB
+  const Result r = RunTool({SVOC_BOARD_EMU_BIN, "--config", kConfig, "--serial-fd", std::to_string(pty.master), "-s", sc,
+                            "--samples", "2000", "--wait-ms", "1", "--record", rec}, tmp_);
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_NE(r.out.find("--record " + rec + ": write failed: " + std::strerror(ENOSPC)), std::string::npos) << r.out;
+  EXPECT_TRUE(Names(small()).empty()) << "a half-written record was left";
+  // An interrupted run keeps the record of the samples it ran, whole rows, under its name.
+  const std::string rec2 = tmp_ + "/board.csv";
+  const Child c = Spawn({SVOC_BOARD_EMU_BIN, "--config", kConfig, "--serial-fd", std::to_string(pty.master), "-s", sc,
+                         "--samples", "0", "--wait-ms", "1", "--record", rec2}, tmp_ + "/emu.log");
+  for (int i = 0; i < 500 && !(fs::exists(rec2 + ".partial") && fs::file_size(rec2 + ".partial") > 20000); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(c.pid, SIGTERM);
+  EXPECT_EQ(Wait(c), 143) << Slurp(tmp_ + "/emu.log");
+  EXPECT_FALSE(fs::exists(rec2 + ".partial"));
+  const std::string csv = Slurp(rec2);
+  ASSERT_FALSE(csv.empty()) << Slurp(tmp_ + "/emu.log");
+  EXPECT_EQ(csv.back(), '\n');
+  std::istringstream lines(csv);
+  std::size_t n = 0;
+  for (std::string line; std::getline(lines, line); ++n) EXPECT_EQ(std::count(line.begin(), line.end(), ','), 21) << line;
+  EXPECT_GT(n, 20u);
+  EXPECT_NE(Slurp(tmp_ + "/emu.log").find("interrupted by SIGTERM after " + std::to_string(n - 1) + " samples"),
+            std::string::npos) << Slurp(tmp_ + "/emu.log");
+}
+
 // ---- scenario names and paths ----
 
 TEST_F(ResultIntegrity, UnsafeOrDuplicateScenarioNamesAreRefusedWithExit2AndNothingIsWritten) {
@@ -344,6 +476,7 @@ TEST_F(ResultIntegrity, APlantSampleTimeOtherThanTheControllersIsRefusedByEveryT
       {SVOC_PLANT_BIN, "-c", cfg, "-s", sc},
       {SVOC_BOARD_EMU_BIN, "--config", cfg, "--can", "vcan0", "-s", sc},
       {SVOC_LOG_REPORT_BIN, "-c", cfg, "--log", log, "-s", sc, "--check-only"},
+      {SVOC_FAULT_BIN, "--config", cfg, "--dry-run", "sag", "a", "0.1pu", "--for", "100ms"},
   };
   for (const auto& argv : tools) {
     const Result r = RunTool(argv, tmp_);
