@@ -1,5 +1,5 @@
 // Link faults between svoc-rt and svoc-board-emu, as real processes, through the seeded fault-injecting
-// man in the middle of tests/support/faulty_link.hpp (issue 7):
+// man in the middle of tests/support/faulty_link.hpp:
 //
 //   svoc-rt --frontend serial --serial-dev LINK <-> pty <-> SerialFaultProxy <-> pty <-> svoc-board-emu --serial-fd
 //   svoc-rt --frontend can --can-if vcan0 <-> CanFaultGateway <-> vcan1 <-> svoc-board-emu --can vcan1
@@ -22,6 +22,7 @@
 // stall of svoc-rt on a loaded host (else the board counts a miss the proxy did not cause): 100 ms for
 // the fraction cases, 1 s for the burst cases (a stall of ~300 ms was seen on the shared 2-core host).
 #include <gtest/gtest.h>
+#include <gtest/gtest-spi.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
@@ -123,8 +124,9 @@ bool WaitStarted(const Child& c, double timeout_s) {
   return false;
 }
 
+// The board's --record while it runs (it grows as REC.partial and is renamed to REC at the end).
 long LastRecordedSample(const std::string& rec) {
-  std::ifstream f(rec);
+  std::ifstream f(std::filesystem::exists(rec + ".partial") ? rec + ".partial" : rec);
   std::string line, last;
   while (std::getline(f, line)) {
     if (std::count(line.begin(), line.end(), ',') == 21) last = line;
@@ -200,7 +202,7 @@ std::set<std::int64_t> PredictLostMeas(const FaultConfig& f, int samples) {
   return s;
 }
 
-RunResult RunLink(const RunCfg& rc, const std::string& name) {
+RunResult RunLinkOnce(const RunCfg& rc, const std::string& name) {
   RunResult r;
   r.dir = TmpDir(name);
   const std::string rec = r.dir + "/board.csv";
@@ -278,6 +280,47 @@ RunResult RunLink(const RunCfg& rc, const std::string& name) {
               (unsigned long long)r.b2c.duplicated, (unsigned long long)r.b2c.delayed, (unsigned long long)r.b2c.staled,
               (unsigned long long)r.b2c.unplugged, r.rt_out.c_str(), r.emu_out.c_str());
   return r;
+}
+
+// A counter `key=N` of a summary line (0 if absent).
+std::uint64_t SummaryCounter(const std::string& out, const std::string& key) {
+  const auto at = out.find(" " + key + "=");
+  return at == std::string::npos ? 0 : std::stoull(out.substr(at + key.size() + 2));
+}
+
+// One run of the link, judged only if the host kept up. Every expectation above assumes that svoc-rt
+// answers each measurement within the board's deadline (--wait-ms) unless the proxy took a frame
+// away. A host that stalls svoc-rt (or the proxy) longer than that (seen on the shared 2-core host
+// under parallel builds: one 100 ms step) makes the board give up and send the next measurement, and
+// svoc-rt then finds two measurements and steps only the newer one: `rx_dropped` > 0 in its summary.
+// No configured fault does that (a dropped or corrupted measurement never reaches svoc-rt, so none
+// is superseded), so rx_dropped > 0 means the run did not test the link: it is run again with the
+// same seed (the same faults), at most kAttempts times, and every expectation is judged on the run
+// kept. A run that stalls in every attempt fails, saying so.
+constexpr int kAttempts = 3;
+RunResult RunLink(const RunCfg& rc, const std::string& name) {
+  for (int attempt = 1;; ++attempt) {
+    ::testing::TestPartResultArray failures;
+    RunResult r;
+    {
+      ::testing::ScopedFakeTestPartResultReporter intercept(
+          ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
+      r = RunLinkOnce(rc, name);
+    }
+    const std::uint64_t superseded = SummaryCounter(r.rt_out, "rx_dropped");
+    if (superseded == 0 || attempt == kAttempts) {
+      for (int i = 0; i < failures.size(); ++i) {
+        const ::testing::TestPartResult& f = failures.GetTestPartResult(i);
+        ADD_FAILURE_AT(f.file_name() ? f.file_name() : "?", f.line_number()) << f.message();
+      }
+      EXPECT_EQ(superseded, 0u) << "the host stalled svoc-rt past the board's " << rc.wait_ms << " ms deadline in all "
+                                << kAttempts << " attempts: the link was not tested";
+      return r;
+    }
+    std::printf("[%s] attempt %d not judged: the host stalled svoc-rt past the board's %d ms deadline (%llu "
+                "measurements superseded before svoc-rt read them, %d expectations it broke); again, same seed\n",
+                name.c_str(), attempt, rc.wait_ms, static_cast<unsigned long long>(superseded), failures.size());
+  }
 }
 
 // The samples the board must miss: those whose measurement or command the proxy took away.
