@@ -45,4 +45,8 @@ bool CommandGuard::Gate(bool gates_requested) noexcept {
   return gates_requested && !latched_;
 }
 
+std::uint32_t PlantCommandWatchdog::board_status() const noexcept {
+  return timed_out_ ? board::status::kTripCmdTimeout : 0u;
+}
+
 }  // namespace svoc::plant_app

@@ -22,6 +22,7 @@
 
 #include <svoc_lcm/command_t.hpp>
 
+#include "io_drivers/board/command_watchdog.hpp"
 #include "io_drivers/frontend.hpp"
 
 namespace svoc::plant_app {
@@ -44,6 +45,37 @@ class CommandGuard {
   bool latched_ = false, saw_disable_ = false, over_ = false;
   std::uint32_t trip_bits_ = 0;
   std::uint64_t rejected_ = 0, trips_ = 0;
+};
+
+// svoc-plant's wall-clock command watchdog, the board's (board::CommandWatchdog): judged before each
+// step k against the newest accepted command. N_miss samples without one -> the gates are off and
+// the measurements say CMD_TIMEOUT; not latched: the next fresh command (from a restarted svoc-rt that
+// synchronises with its gates off) re-enables them. Before the first command the gates are off
+// too, but that is not a timeout. Pure, allocation-free, noexcept: its clock is the sample counter.
+class PlantCommandWatchdog {
+ public:
+  explicit PlantCommandWatchdog(int miss_limit) noexcept : wd_(miss_limit) {}
+  void OnCommand(std::uint64_t sample) noexcept { wd_.OnCommand(sample); }
+  // Before step k: true = the newest command may be applied, false = gates off.
+  bool Judge(std::uint64_t k) noexcept {
+    const bool fresh = wd_.armed() && !wd_.Expired(k);
+    const bool timed_out = wd_.armed() && !fresh;
+    if (timed_out) {
+      if (!timed_out_) ++timeouts_;
+      ++timeout_samples_;
+    }
+    timed_out_ = timed_out;
+    return fresh;
+  }
+  // measurement_t.board_status bits of the watchdog (CMD_TIMEOUT while timed out).
+  std::uint32_t board_status() const noexcept;
+  std::uint64_t timeouts() const noexcept { return timeouts_; }                // silences
+  std::uint64_t timeout_samples() const noexcept { return timeout_samples_; }  // samples with the gates off
+
+ private:
+  board::CommandWatchdog wd_;
+  bool timed_out_ = false;
+  std::uint64_t timeouts_ = 0, timeout_samples_ = 0;
 };
 
 }  // namespace svoc::plant_app

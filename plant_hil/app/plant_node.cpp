@@ -17,6 +17,7 @@
 #include <svoc_lcm/status_t.hpp>
 
 #include "command_guard.hpp"
+#include "app/verified_message.hpp"
 #include "grid_event_msg.hpp"
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
@@ -49,7 +50,8 @@ namespace {
 class PlantNode {
  public:
   PlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o)
-      : o_(o), plant_(sc, pp, o.solver, o.preroll_s), lcm_player_(lcm_sc_), guard_(board::kTripCurrentA) {
+      : o_(o), plant_(sc, pp, o.solver, o.preroll_s), lcm_player_(lcm_sc_), guard_(board::kTripCurrentA),
+        cmd_watchdog_(o.cmd_miss_limit) {
     ts_ = plant_.ts_s();
     n_ = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts_));
   }
@@ -78,6 +80,7 @@ class PlantNode {
   sim::Scenario lcm_sc_;  // grid events received over LCM
   sim::GridEventPlayer lcm_player_;
   CommandGuard guard_;
+  PlantCommandWatchdog cmd_watchdog_;  // wall clock
   double ts_ = 50e-6;
   std::uint64_t n_ = 0;
   std::unique_ptr<lcm::LCM> bus_, ops_;  // publish only
@@ -91,7 +94,6 @@ class PlantNode {
   std::uint64_t waiting_for_ = 0;
   bool have_cmd_ = false;
   io::Command cmd_{};  // newest accepted command (wall clock: any sample)
-  bool any_cmd_ = false;
   std::uint64_t next_free_sample_ = 0;  // LCM events apply at >= this sample
   std::int64_t meas_seq_ = 0, status_seq_ = 0;
   io::Measurement meas_;
@@ -158,7 +160,7 @@ void PlantNode::OnCommand(const std::uint8_t* data, std::size_t size) {
   io::Command c;
   if (!guard_.Accept(m, &c)) return;  // counted: the last good command stays in force
   cmd_ = c;
-  any_cmd_ = true;
+  cmd_watchdog_.OnCommand(c.sample);
   if (c.sample == waiting_for_) {
     have_cmd_ = true;
   } else {
@@ -166,42 +168,38 @@ void PlantNode::OnCommand(const std::uint8_t* data, std::size_t size) {
   }
 }
 
+// SVOC_GRID_EVENT: verified like svoc-rt's commands (app/verified_message.hpp), then judged and
+// scheduled (grid_event_msg.hpp); every outcome is acked.
 void PlantNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel) {
-  svoc_lcm::grid_event_t e{};
   svoc_lcm::grid_event_ack_t ack{};
   ack.utime = io::UtimeNow();
-  const bool decoded = e.decode(data, 0, static_cast<int>(size)) >= 0;
-  // Authenticate the raw bytes before anything of the message is used.
-  if (verifier_) {
-    const security::Reason r = verifier_->CheckAs<svoc_lcm::grid_event_t>(channel, data, size, security::UtimeNow());
-    sum_.auth = verifier_->counts();
-    if (r != security::Reason::kOk) {
-      ack.seq = decoded ? e.seq : -1;
-      ack.accepted = false;
-      ack.sample = -1;
-      ack.error = security::AckError(r);
-      bus_->publish(ch::kGridEventAck, &ack);
-      auth_log_.Print(security::DescribeRejection("svoc-plant", "grid event", decoded, std::string(channel), r, data, size,
-                                                  ack.seq, "nothing applied"));
-      return;
-    }
-  }
-  if (!decoded) {
-    ++sum_.decode_errors;
-    return;
-  }
-  ack.seq = e.seq;
-  const GridEventCheck chk = ApplyGridEvent(e, ts_, next_free_sample_, &lcm_sc_, &sum_, &ack);
-  if (!o_.quiet) {
-    if (chk.ok()) {
-      std::fprintf(stderr, "svoc-plant: grid event seq %lld accepted for sample %llu\n", static_cast<long long>(e.seq),
-                   static_cast<unsigned long long>(ack.sample));
-    } else {
-      std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq),
-                   chk.Describe().c_str());
-    }
-  }
-  bus_->publish(ch::kGridEventAck, &ack);
+  app::HandleVerified<svoc_lcm::grid_event_t>(
+      verifier_.get(), auth_log_, {"svoc-plant", "grid event", "nothing applied"}, channel, data, size,
+      &sum_.decode_errors,
+      [&](std::int64_t seq, std::int8_t error) {
+        if (verifier_) sum_.auth = verifier_->counts();
+        ack.seq = seq;
+        ack.accepted = false;
+        ack.sample = -1;
+        ack.error = error;
+        bus_->publish(ch::kGridEventAck, &ack);
+      },
+      [&](const svoc_lcm::grid_event_t& e) {
+        if (verifier_) sum_.auth = verifier_->counts();
+        ack.seq = e.seq;
+        const GridEventCheck chk = ApplyGridEvent(e, ts_, next_free_sample_, &lcm_sc_, &sum_, &ack);
+        if (!o_.quiet) {
+          if (chk.ok()) {
+            std::fprintf(stderr, "svoc-plant: grid event seq %lld accepted for sample %llu\n", static_cast<long long>(e.seq),
+                         static_cast<unsigned long long>(ack.sample));
+          } else {
+            std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq),
+                         chk.Describe().c_str());
+          }
+        }
+        bus_->publish(ch::kGridEventAck, &ack);
+      });
+  if (verifier_) sum_.auth = verifier_->counts();
 }
 
 // SVOC_STATUS_RT: svoc-rt's signed announcement of the end of its run ends this one (run_end.hpp).
@@ -293,6 +291,8 @@ void PlantNode::End(app::StopCause cause, const std::string& why) {
   if (!sum_.ok) sum_.error = why;
   sum_.commands_rejected = guard_.rejected();
   sum_.oc_trips = guard_.trips();
+  sum_.cmd_timeouts = cmd_watchdog_.timeouts();
+  sum_.cmd_timeout_samples = cmd_watchdog_.timeout_samples();
   sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? 3 : 4);  // end of run (repeated: udp)
@@ -348,7 +348,6 @@ void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
 }
 
 void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
-  bool cmd_stale = false;
   std::int64_t deadline = rt::MonotonicNs(), next_status_ns = deadline;
   PublishMeasurement();
   while (plant_.sample() < n_) {
@@ -360,19 +359,11 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
     next_free_sample_ = plant_.sample() + 1;
     bus_rx_->Poll();
     if (ops_rx_) ops_rx_->Poll();
-    // Command watchdog, as on the gate-driver board: the command answering measurement k is due
-    // before step k; after cmd_miss_limit samples without one the gates are off (not latched: the
-    // next fresh command, from a restarted svoc-rt that synchronises with its gates off, re-enables
-    // them) and measurement_t.board_status says CMD_TIMEOUT.
-    const std::uint64_t k_now = plant_.sample();
-    const bool stale = !any_cmd_ || k_now >= cmd_.sample + static_cast<std::uint64_t>(o_.cmd_miss_limit);
-    if (stale && any_cmd_) {
-      if (!cmd_stale) ++sum_.cmd_timeouts;
-      ++sum_.cmd_timeout_samples;
-    }
-    cmd_stale = stale && any_cmd_;
-    meas_.board_status = cmd_stale ? board::status::kTripCmdTimeout : 0u;
-    const plant::PlantInputs in = !stale ? Inputs(cmd_, true) : plant::PlantInputs{{0.0, 0.0, 0.0}, false};
+    // The command watchdog (command_guard.hpp): the command answering measurement k is due before
+    // step k; measurement_t.board_status says CMD_TIMEOUT while it is missing.
+    const bool fresh = cmd_watchdog_.Judge(plant_.sample());
+    meas_.board_status = cmd_watchdog_.board_status();
+    const plant::PlantInputs in = fresh ? Inputs(cmd_, true) : plant::PlantInputs{{0.0, 0.0, 0.0}, false};
     if (plant_.Step(in) != plant::StepStatus::kOk) return End(app::StopCause::kFailed, "plant step failed");
     ++sum_.steps;
     PublishMeasurement();

@@ -20,6 +20,7 @@ void BoardLogic::Trip(FaultCode code, std::uint16_t bits) noexcept {
 
 std::uint16_t BoardLogic::BeginSample(std::uint64_t sample, const std::array<double, 3>& i, double v_dc_v) noexcept {
   sample_ = sample;
+  if (!cmd_watchdog_.armed()) cmd_watchdog_.Arm(sample);
   now_s_ = static_cast<double>(sample) * cfg_.sample_period_s;
   v_dc_v_ = v_dc_v;
   have_cmd_ = false;
@@ -64,14 +65,14 @@ void BoardLogic::OnCommand(const CommandPayload& c) noexcept {
 BoardOutput BoardLogic::EndSample() noexcept {
   BoardOutput out;
   if (have_cmd_) {
-    misses_ = 0;
+    cmd_watchdog_.OnCommand(sample_);
     missed_last_ = false;
     last_ = cmd_;
     have_last_ = true;
   } else {
     ++stats_.missed;
     missed_last_ = true;
-    if (++misses_ >= cfg_.cmd_miss_limit) Trip(FaultCode::kCmdTimeout, status::kTripCmdTimeout);
+    if (cmd_watchdog_.Expired(sample_)) Trip(FaultCode::kCmdTimeout, status::kTripCmdTimeout);
   }
   // Re-arm a latched trip: cause gone + a valid GATE_ENABLE 0 -> 1 edge.
   if (latched_ && have_cmd_ && cmd_.gate_enable && saw_disable_) {

@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "board_protocol.hpp"
+#include "command_watchdog.hpp"
 
 namespace svoc::board {
 
@@ -42,7 +43,7 @@ struct BoardLogicStats {
 
 class BoardLogic {
  public:
-  explicit BoardLogic(const BoardLogicConfig& cfg = {}) : cfg_(cfg) {}
+  explicit BoardLogic(const BoardLogicConfig& cfg = {}) : cfg_(cfg), cmd_watchdog_(cfg.cmd_miss_limit) {}
 
   std::uint16_t BeginSample(std::uint64_t sample, const std::array<double, 3>& i_inv_a, double v_dc_v) noexcept;
   void OnCommand(const CommandPayload& c) noexcept;
@@ -81,7 +82,7 @@ class BoardLogic {
   bool have_cmd_ = false;           // a valid command for the present sample
   bool have_last_ = false;          // a valid command ever (for the hold)
   CommandPayload cmd_{}, last_{};
-  int misses_ = 0;
+  CommandWatchdog cmd_watchdog_;  // armed at the first sample
   bool rejected_this_sample_ = false;
   bool missed_last_ = false;
   bool fault_pending_ = false;

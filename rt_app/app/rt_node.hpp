@@ -1,5 +1,10 @@
 // svoc-rt's wiring: the controller, the cyclic runner on its RT thread, a front end, and a non-RT
 // service thread that does all LCM on the OPS bus (telemetry, status/heartbeat, run-time setpoints).
+// The parts, each with one job: the RT thread runs the ControlCycle (control_cycle.hpp), whose
+// StreamSupervisor (stream_supervisor.hpp) holds the process safety logic (sessions, watchdog,
+// restarts, repeats, board trips, resets); the service thread runs the OpsBridge (ops_bridge.hpp);
+// between them NodeShared (node_shared.hpp). Time comes from the node's cycle clock, which a test
+// may inject (RtNodeOptions::clock).
 //
 //   front end --Read--> [RT thread: setpoint events, Controller::Step, safe-state override]
 //                            --Write--> front end
@@ -24,6 +29,7 @@
 #include "app/hil_config.hpp"
 #include "app/log_writer.hpp"
 #include "app/run_end.hpp"
+#include "app/stream_supervisor.hpp"
 #include "control/controller.hpp"
 #include "io_drivers/frontend.hpp"
 #include "runtime/cyclic_runner.hpp"
@@ -55,7 +61,14 @@ struct RtNodeOptions {
   std::function<void(std::uint32_t degraded)> on_started;
   // Test hooks, called on the RT thread right before / after the cyclic loop.
   std::function<void()> on_rt_start, on_rt_end;
+  // The cycle clock and time source (not owned; must outlive the node). Null: the real one that
+  // rt.clock names (WallClock at rt.period_ns, or LockStepClock on the front end).
+  rt::CycleClock* clock = nullptr;
 };
+
+// The supervisor's settings from the [rt] table.
+StreamSupervisorConfig SupervisorConfig(const RtConfig& rt, bool lock_step);
+struct NodeSnapshot;
 
 struct RtSummary {
   std::uint64_t cycles = 0, samples = 0, duplicates = 0, stalls = 0, overruns = 0;
@@ -105,14 +118,15 @@ class RtNode {
  private:
   struct Impl;
   bool OpenOpsBus(std::string* error);
+  rt::RunExit RunRtThread();
   void SettleStopCause(rt::RunExit exit, bool reached_end) noexcept;
-  bool ReachedEnd(std::uint64_t samples, std::uint64_t stop_after) noexcept;
   void FillSummary(rt::RunExit exit, double wall);
-  void FillStatus(svoc_lcm::status_t* st);
+  NodeSnapshot Snapshot() const;  // the counters now (any thread, after Start)
   RtNodeOptions opt_;
   io::FrontEnd* fe_;
   std::unique_ptr<Impl> impl_;
-  std::unique_ptr<rt::CycleClock> clock_;
+  std::unique_ptr<rt::CycleClock> own_clock_;
+  rt::CycleClock* clock_ = nullptr;
   std::unique_ptr<rt::CyclicRunner> runner_;
   std::atomic<bool> stop_{false};
   std::atomic<std::int8_t> stop_cause_{0};

@@ -64,9 +64,10 @@ add_test(NAME HilLcm.PythonReadsTheFullRateLogWithEverySample
 set_tests_properties(HilLcm.PythonReadsTheFullRateLogWithEverySample PROPERTIES LABELS integration TIMEOUT 300)
 
 # svoc-rt's measurement watchdog and stream handling, in-process (RtNode + loopback plant + a
-# scripted front end that goes silent / restarts / jumps its counter). No network.
+# scripted front end that goes silent / restarts / jumps its counter) on a fake clock, and one
+# smoke test on the real lock-step clock. No network.
 svoc_add_test(test_rt_watchdog LABELS integration SOURCES test_rt_watchdog.cpp
-              LIBS svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback)
+              LIBS svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback svoc_malloc_guard)
 target_compile_definitions(test_rt_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Process-level faults over real LCM (netns): the plant killed mid-run, restarted, operator reset.
@@ -95,9 +96,9 @@ add_executable(test_plant_watchdog test_plant_watchdog.cpp)
 target_link_libraries(test_plant_watchdog PRIVATE svoc_plant_node svoc_plant_config GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_plant_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(test_plant_watchdog)
-add_test(NAME PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne
+add_test(NAME PlantWatchdog.SmokeOnTheWallClockASilentControllerTurnsTheGatesOffAndAnAnswerTurnsThemOn
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_plant_watchdog>)
-set_tests_properties(PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWithAFreshOne
+set_tests_properties(PlantWatchdog.SmokeOnTheWallClockASilentControllerTurnsTheGatesOffAndAnAnswerTurnsThemOn
                      PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
 
 # Command authentication at start-up (docs/HIL.md "Security"): no key / an unprotected or short key /

@@ -16,3 +16,8 @@ target_link_libraries(bench_plant PRIVATE svoc_plant_solver benchmark::benchmark
 svoc_target_options(bench_plant)
 add_test(NAME bench_plant COMMAND bench_plant --benchmark_min_time=0.01)
 set_tests_properties(bench_plant PROPERTIES LABELS benchmark TIMEOUT 120)
+
+# The board's missed-command watchdog and svoc-plant's use of it, on a fake clock (the sample counter).
+svoc_add_test(test_command_watchdog LABELS unit
+  SOURCES test_command_watchdog.cpp
+  LIBS svoc_plant_node svoc_board_logic)

@@ -11,6 +11,10 @@ svoc_add_test(test_control_alloc LABELS unit SOURCES test_zero_alloc.cpp
   LIBS ${_common} svoc_malloc_guard)
 target_compile_definitions(test_control_alloc PRIVATE ${_defs})
 
+# svoc-rt's stream supervisor (rt_app/app/stream_supervisor.hpp) on a fake clock.
+svoc_add_test(test_stream_supervisor LABELS unit SOURCES test_stream_supervisor.cpp
+  LIBS svoc_rt_node svoc_malloc_guard)
+
 add_executable(bench_controller bench_controller.cpp)
 target_link_libraries(bench_controller PRIVATE ${_common} benchmark::benchmark)
 target_compile_definitions(bench_controller PRIVATE ${_defs})
