@@ -48,3 +48,31 @@ add_custom_command(
   COMMENT "lcm-gen: Python types svoc_lcm.*"
   VERBATIM)
 add_custom_target(svoc_lcm_types_py ALL DEPENDS ${_pys})
+
+# Java types for lcm-spy (Debian's liblcm-java): lcm-gen --java, compiled against /usr/share/java/lcm.jar
+# into build/lcm_types/svoc_lcm_types.jar (scripts/lcm_spy.sh puts it on lcm-spy's class path, so the
+# spy decodes every svoc_lcm message by its fingerprint). Only when a JDK and lcm.jar are installed
+# (scripts/setup.sh installs both).
+find_package(Java COMPONENTS Development QUIET)
+find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
+if(Java_JAVAC_EXECUTABLE AND Java_JAR_EXECUTABLE AND LCM_JAR)
+  set(_java_dir ${CMAKE_CURRENT_BINARY_DIR}/java)
+  set(_jar ${CMAKE_CURRENT_BINARY_DIR}/svoc_lcm_types.jar)
+  set(_javas)
+  foreach(t ${_lcm_types})
+    list(APPEND _javas ${_java_dir}/src/svoc_lcm/${t}.java)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${_jar}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${_java_dir}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_java_dir}/src ${_java_dir}/classes
+    COMMAND ${LCM_GEN} --java --jpath ${_java_dir}/src ${_srcs}
+    COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -encoding UTF-8 -cp ${LCM_JAR} -d ${_java_dir}/classes ${_javas}
+    COMMAND ${Java_JAR_EXECUTABLE} cf ${_jar} -C ${_java_dir}/classes .
+    DEPENDS ${_srcs}
+    COMMENT "lcm-gen + javac: svoc_lcm_types.jar for lcm-spy"
+    VERBATIM)
+  add_custom_target(svoc_lcm_types_java ALL DEPENDS ${_jar})
+else()
+  message(STATUS "lcm_types: no JDK or /usr/share/java/lcm.jar: svoc_lcm_types.jar (lcm-spy) not built")
+endif()

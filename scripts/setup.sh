@@ -19,6 +19,8 @@ PKGS=(
   python3 python3-numpy python3-matplotlib   # plots and report (Debian's /usr/bin/python3)
   iproute2 util-linux                # private network namespace for LCM (ip, unshare)
   rt-tests                           # cyclictest (scripts/target_check.sh, scripts/rt_timing_report.sh)
+  chromium chromium-driver           # svoc-console tests: a real headless browser (Selenium via chromedriver)
+  xvfb xauth imagemagick liblcm-java libjchart2d-java default-jdk-headless  # lcm-spy (Java LCM; javac for the types) under Xvfb, screenshot with import
   clang-14 libclang-rt-14-dev        # fuzzing (scripts/fuzz.sh): clang + libFuzzer/ASan/UBSan runtimes
   libomp-14-dev                      # ... and OpenMP for clang (SUNDIALS' CMake config asks for it)
 )

@@ -6,7 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-scripts/pyvenv.sh          # build/venv: cantools, lcm (PyPI-only packages the tests use)
+scripts/pyvenv.sh          # build/venv: cantools, lcm, aiohttp, selenium (PyPI packages the tests use)
+scripts/console_assets.sh  # build/console_web: uPlot (npm registry) for the svoc-console page tests
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|benchmark'

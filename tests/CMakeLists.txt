@@ -22,3 +22,4 @@ add_subdirectory(hil)      # issue 4: LCM HIL (two processes in a network namesp
 add_subdirectory(fault)    # issue 5: svoc-fault
 add_subdirectory(fuzz)     # issue 7: libFuzzer harnesses (and their corpus replay as unit tests)
 add_subdirectory(security) # issue 7: command authentication
+add_subdirectory(console)  # svoc-console: unit tests of its parts, headless chromium against the HIL

@@ -1,0 +1,34 @@
+# svoc-console (scripts/console/, docs/CONSOLE.md): Python, no build step. The interpreter is the
+# project's venv (scripts/pyvenv.sh: PyPI lcm, aiohttp, selenium); the page's uPlot comes from
+# scripts/console_assets.sh (npm registry) into build/console_web. Both are made by scripts/test.sh.
+set(SVOC_VENV_PYTHON ${PROJECT_SOURCE_DIR}/build/venv/bin/python CACHE FILEPATH "Python of the project's venv")
+set(_console_env PYTHONPATH=${PROJECT_SOURCE_DIR}/scripts/console:${CMAKE_CURRENT_SOURCE_DIR}
+                 SVOC_BUILD=${PROJECT_BINARY_DIR})
+
+# The pure parts: telemetry view and grid estimator, command -> svoc-fault argv, tokens, past runs.
+foreach(suite GridEstimatorTest ConsoleViewTest CommandsTest AccessTest RunsTest)
+  add_test(NAME ConsoleUnit.${suite}
+           COMMAND ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_unit.${suite})
+  set_tests_properties(ConsoleUnit.${suite} PROPERTIES LABELS unit TIMEOUT 60)
+endforeach()
+
+# Debian's headless chromium drives the page against a lock-step HIL (svoc-plant + svoc-rt over LCM
+# udpm), each test in its own private network namespace. Screenshots: build/tests/console/artifacts/.
+# Serial: a browser, the HIL and the console share the machine's 2 cores.
+foreach(case LiveValuesMatchTheTelemetryWithinOneUpdate
+             AFaultInjectedFromThePageReachesThePlantAndShowsInThePlots
+             CommandsWithoutTheTokenOrWithABadValueAreRefusedVisibly
+             ThePageKeepsWorkingWhenSvocRtRestarts)
+  add_test(NAME Console.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_COMMAND} -E env ${_console_env}
+                   ${SVOC_VENV_PYTHON} -m unittest -v test_console_browser.Console.test_${case})
+  set_tests_properties(Console.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
+
+# lcm-spy with the project's Java types under Xvfb (needs svoc_lcm_types.jar: a JDK and liblcm-java).
+if(TARGET svoc_lcm_types_java)
+  add_test(NAME LcmSpy.ShowsTheOpsBusWithTheProjectTypesUnderXvfb
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/lcm_spy_test.sh
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(LcmSpy.ShowsTheOpsBusWithTheProjectTypesUnderXvfb PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
+endif()
