@@ -9,7 +9,9 @@ bench would put them: off svoc-rt's core. Measured:
     the machine's other load cancels to first order). Goal: within 5 %.
   * svoc-console's resident size (VmRSS) every 10 s; growth from the first sample after WARMUP_S to the
     last. Goal: flat (within 2 %).
-  * every page still updating at the end (frames rendered in the last 10 s), frames the server dropped.
+  * how often every page was drawn, per minute (the page draws at most once per animation frame with
+    the newest update, so a starved browser draws less often instead of falling behind); goal: every
+    page still drawing in the last minute.
 Exit 0 both goals met, 1 not (the numbers are printed either way), 2 bad arguments / setup.
 """
 
@@ -25,6 +27,13 @@ import time
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 OPS_URL = "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=16777216"
+
+
+def frame_count(drv):
+    try:
+        return drv.execute_script("return window.svoc.frameCount")
+    except Exception:   # noqa: BLE001 (a page that does not answer within the script timeout)
+        return None
 
 
 def rss_kb(pid):
@@ -101,6 +110,7 @@ def main():
         t_b0 = time.time()
         time.sleep(a.base_s)
         t_b1 = time.time()
+        print(f"before: svoc-rt {rate.rate(t_b0, t_b1):.0f} samples/s", flush=True)
         token = os.urandom(24).hex()
         tf = os.path.join(d, "token")
         with open(os.open(tf, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:
@@ -119,24 +129,34 @@ def main():
                 o.add_argument(arg)
             o.binary_location = "/usr/bin/chromium"
             drv = webdriver.Chrome(service=Service("/usr/bin/chromedriver", popen_kw={"preexec_fn": lambda: os.sched_setaffinity(0, {int(c) for c in a.console_cpus.split(",")})}), options=o)
+            drv.set_script_timeout(10)
             drv.get(f"http://127.0.0.1:8765/?token={token}")
             drivers.append(drv)
         t_l0 = time.time()
-        rss = []
+        rss, page_rates = [], []   # (t, KiB); per minute: frames drawn per s on each page (None: no answer)
+        last = [(time.time(), frame_count(drv)) for drv in drivers]
         while time.time() < t_l0 + a.load_s:
             time.sleep(10.0)
             rss.append((time.time() - t_l0, rss_kb(console.pid)))
+            if len(rss) % 6 == 0:
+                now = [(time.time(), frame_count(drv)) for drv in drivers]
+                rates = [None if c1 is None or c0 is None else round((c1 - c0) / (t1 - t0), 1)
+                         for (t0, c0), (t1, c1) in zip(last, now)]
+                last = now
+                page_rates.append(rates)
+                print(f"  {rss[-1][0]:5.0f} s: console RSS {rss[-1][1]} KiB, pages drawn/s {rates}, svoc-rt "
+                      f"{rate.rate(time.time() - 60, time.time()):.0f} samples/s", flush=True)
         t_l1 = time.time()
-        counts = []
+        counts = page_rates[-1] if page_rates else []
+        try:
+            lost = drivers[0].execute_script("return document.getElementById('tlost').textContent")
+        except Exception as e:   # noqa: BLE001 (reported, not fatal)
+            lost = f"(no answer: {type(e).__name__})"
         for drv in drivers:
-            c0 = drv.execute_script("return window.svoc.frameCount")
-            time.sleep(0)  # counts over the next 10 s, all pages at once
-            counts.append(c0)
-        time.sleep(10.0)
-        counts = [drv.execute_script("return window.svoc.frameCount") - c for drv, c in zip(drivers, counts)]
-        lost = drivers[0].execute_script("return document.getElementById('tlost').textContent")
-        for drv in drivers:
-            drv.quit()
+            try:
+                drv.quit()
+            except Exception:   # noqa: BLE001
+                pass
         console.send_signal(signal.SIGINT)
         console.wait(timeout=20)
         time.sleep(5.0)
@@ -152,9 +172,13 @@ def main():
               f"after {r_after:.0f} samples/s; loaded / mean(before, after) = {ratio:.3f} (goal 0.95 .. 1.05)")
         print(f"svoc-console RSS: first {rss[0][1]} KiB, after {a.warmup_s:.0f} s warm-up {ref} KiB, last {rss[-1][1]} KiB, "
               f"max {max(r for _, r in rss)} KiB over {a.load_s:.0f} s: growth {growth:.2f} % (goal <= 2 %)")
-        print(f"pages: frames rendered in the last 10 s: {counts} (25/s = 250); telemetry lost by the console: {lost}")
+        flat = [r for rates in page_rates for r in rates]
+        drawn = [r for r in flat if r is not None]
+        print(f"pages drawn/s, per minute and page: {page_rates} (updates sent 25/s); median "
+              f"{statistics.median(drawn) if drawn else float('nan'):.1f}, min {min(drawn) if drawn else float('nan'):.1f}, "
+              f"no answer {len(flat) - len(drawn)} of {len(flat)}; telemetry lost by the console: {lost}")
         print("console: " + open(os.path.join(d, "console.err")).read().strip().splitlines()[-1])
-        ok = abs(ratio - 1.0) <= 0.05 and growth <= 2.0 and min(counts) >= 200
+        ok = abs(ratio - 1.0) <= 0.05 and growth <= 2.0 and bool(counts) and all(c is not None and c > 0 for c in counts)
         print("PASS" if ok else "FAIL")
         rc = 0 if ok else 1
     finally:

@@ -24,6 +24,12 @@ foreach(case LiveValuesMatchTheTelemetryWithinOneUpdate
                    ${SVOC_VENV_PYTHON} -m unittest -v test_console_browser.Console.test_${case})
   set_tests_properties(Console.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()
+# A real target (a fake SCPI source on 127.0.0.1 in the namespace, no HIL): the dry run first, --arm
+# only after the operator confirms.
+add_test(NAME Console.ARealTargetGetsNothingUntilTheOperatorConfirmsTheDryRun
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON}
+                 -m unittest -v test_console_browser.ConsoleRealTarget.test_ARealTargetGetsNothingUntilTheOperatorConfirmsTheDryRun)
+set_tests_properties(Console.ARealTargetGetsNothingUntilTheOperatorConfirmsTheDryRun PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
 
 # lcm-spy with the project's Java types under Xvfb (needs svoc_lcm_types.jar: a JDK and liblcm-java).
 if(TARGET svoc_lcm_types_java)

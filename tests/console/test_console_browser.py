@@ -106,29 +106,38 @@ def wait_for(pred, timeout_s, what):
     raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
 
 
-class Console(unittest.TestCase):
+class ConsoleBench(unittest.TestCase):
+    """The bench every test starts: HIL (unless HIL = False), svoc-console, a headless chromium on it."""
+    HIL = True   # a lock-step HIL behind the console
+
+    def console_args(self):
+        return []
+
     def setUp(self):
         self.assertEqual(os.environ.get("SVOC_NETNS"), "1", "run inside scripts/netns.sh")
         self.dir = tempfile.mkdtemp(prefix="svoc_console_test_")
         self.procs = {}
         self.key = os.path.join(self.dir, "ops.key")
         subprocess.run([self.bin("rt_app/app/svoc-fault"), "keygen", self.key], check=True, stdout=subprocess.DEVNULL)
-        self.env = dict(os.environ, SVOC_KEY_FILE=self.key)
+        # svoc-fault's rate-limit history (real targets) in the test's folder, not the user's
+        self.env = dict(os.environ, SVOC_KEY_FILE=self.key, XDG_STATE_HOME=self.dir)
         self.token = "t" * 16 + os.urandom(16).hex()
         self.token_file = os.path.join(self.dir, "token")
         with open(os.open(self.token_file, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:
             f.write(self.token)
         self.ops = OpsRecorder()
         self.ops.start()
-        self.start_plant()
-        self.start_rt()
+        if self.HIL:
+            self.start_plant()
+            self.start_rt()
         self.start("console", [os.path.join(REPO, "scripts", "svoc-console"), "--port", str(PORT), "--token-file",
                                self.token_file, "--runs", self.dir, "--types", os.path.join(BUILD, "lcm_types", "python"),
                                "--fault-bin", self.bin("rt_app/app/svoc-fault"),
-                               "--assets", ASSETS])
+                               "--assets", ASSETS, *self.console_args()])
         wait_for(lambda: self.http("/api/info", headers={"Authorization": "Bearer " + self.token})[0] == 200, 20,
                  "svoc-console to serve")
-        wait_for(lambda: len(self.ops.rx) > 100, 30, "telemetry on the ops bus")
+        if self.HIL:
+            wait_for(lambda: len(self.ops.rx) > 100, 30, "telemetry on the ops bus")
         opts = webdriver.ChromeOptions()
         for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                   "--window-size=1400,1500", "--no-first-run", "--disable-extensions", "--disable-background-networking"):
@@ -137,7 +146,10 @@ class Console(unittest.TestCase):
         self.driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
         self.driver.set_script_timeout(30)
         self.driver.get(f"http://127.0.0.1:{PORT}/?token={self.token}")
-        wait_for(lambda: self.js("return window.svoc && window.svoc.frames.length > 10"), 30, "the page's first frames")
+        if self.HIL:
+            wait_for(lambda: self.js("return window.svoc && window.svoc.frames.length > 10"), 30, "the page's first frames")
+        else:
+            wait_for(lambda: self.js("return window.svoc && window.svoc.info !== null"), 30, "the page")
 
     def tearDown(self):
         os.makedirs(ARTIFACTS, exist_ok=True)
@@ -235,7 +247,9 @@ class Console(unittest.TestCase):
             for (const p of ['a','b','c']) for (const k of ['p','q','i','vpcc','vgrid']) r[k + '-' + p] = t('live-' + k + '-' + p);
             r.fosc = t('live-fosc'); r.mode = t('live-mode'); return r;""")
 
-    # ---- the tests -------------------------------------------------------------------------------
+
+
+class Console(ConsoleBench):
     def test_LiveValuesMatchTheTelemetryWithinOneUpdate(self):
         time.sleep(4.0)
         frames = self.rendered_frames(100)
@@ -369,6 +383,121 @@ class Console(unittest.TestCase):
         n0 = self.js("return window.svoc.commands.length")
         self.click("btn-status")
         self.assertEqual(self.wait_command_done(n0)["body"]["rc"], 0)
+
+
+class FakeSource(threading.Thread):
+    """A programmable AC source on 127.0.0.1: answers *IDN? as a Chroma 61845 and every other query
+    with 1 (*OPC?), records every line it receives."""
+
+    def __init__(self):
+        super().__init__(daemon=True)
+        import socket
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen(4)
+        self.port = self.sock.getsockname()[1]
+        self.lines = []
+        self.connections = 0
+
+    def run(self):
+        while True:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                return
+            self.connections += 1
+            with conn:
+                buf = b""
+                while True:
+                    data = conn.recv(4096)
+                    if not data:
+                        break
+                    buf += data
+                    while b"\n" in buf:
+                        line, buf = buf.split(b"\n", 1)
+                        text = line.decode().strip()
+                        self.lines.append(text)
+                        if text == "*IDN?":
+                            conn.sendall(b"Chroma ATE,61845,123456,1.00\n")
+                        elif text.endswith("?"):
+                            conn.sendall(b"1\n")
+
+
+class ConsoleRealTarget(ConsoleBench):
+    """A real (SCPI) target: the page shows svoc-fault's dry run and sends only after the operator confirms."""
+    HIL = False
+
+    def setUp(self):
+        self.source = FakeSource()
+        self.source.start()
+        super().setUp()
+
+    def tearDown(self):
+        super().tearDown()
+        self.source.sock.close()
+
+    def console_args(self):
+        return ["--target", "scpi-tcp", "--scpi-host", "127.0.0.1", "--scpi-port", str(self.source.port),
+                "--profile", "chroma_61800"]
+
+    def test_ARealTargetGetsNothingUntilTheOperatorConfirmsTheDryRun(self):
+        self.assertIn("REAL", self.driver.find_element(By.ID, "target").text)
+        self.set_value("sag-residual", "0.5")
+        self.set_value("sag-for", "1.0")
+        n0 = self.js("return window.svoc.commands.length")
+        self.click("btn-sag")
+        res = self.wait_command_done(n0)["body"]
+        self.assertTrue(res["needs_confirm"])
+        self.assertEqual(res["rc"], 0)
+        box = self.driver.find_element(By.ID, "confirm")
+        self.assertTrue(box.is_displayed())
+        shown = self.driver.find_element(By.ID, "confirm-text").text
+        self.assertIn("dry run", shown)
+        self.assertIn("LIST", shown)                 # the Chroma LIST transient that would be sent
+        self.assertEqual(self.source.connections, 0)  # a dry run never connects
+        self.driver.save_screenshot(os.path.join(ARTIFACTS, "ARealTargetGetsNothingUntilTheOperatorConfirmsTheDryRun_confirm.png"))
+        # cancel: nothing sent
+        self.click("btn-cancel")
+        self.assertIn("cancelled: nothing sent", self.message())
+        time.sleep(0.5)
+        self.assertEqual(self.source.connections, 0)
+        # over the bench limit (max_residual_pu 1.1): svoc-fault's dry run refuses it, no confirmation offered
+        self.set_value("sag-residual", "1.15")
+        n0 = self.js("return window.svoc.commands.length")
+        self.click("btn-sag")
+        res = self.wait_command_done(n0)["body"]
+        self.assertEqual(res["rc"], 2)
+        self.assertNotIn("needs_confirm", res)
+        self.assertIn("limit violation", self.message())
+        self.assertFalse(self.driver.find_element(By.ID, "confirm").is_displayed())
+        # a confirmation is for the command it was shown for, once
+        self.set_value("sag-residual", "0.5")
+        n0 = self.js("return window.svoc.commands.length")
+        self.click("btn-sag")
+        nonce = self.wait_command_done(n0)["body"]["confirm"]
+        other = json.dumps({"cmd": "sag", "phases": "abc", "residual": 0.0, "for_s": 1.0, "confirm": nonce}).encode()
+        code, body = self.http("/api/command", "POST", other, {"Authorization": "Bearer " + self.token,
+                                                               "Content-Type": "application/json"})
+        self.assertEqual(code, 409)
+        self.assertIn("confirmation was for a different command", json.loads(body)["error"])
+        same = json.dumps({"cmd": "sag", "phases": "a", "residual": 0.5, "unit": "pu", "for_s": 1.0, "ramp_s": 0,
+                           "confirm": nonce}).encode()
+        code, body = self.http("/api/command", "POST", same, {"Authorization": "Bearer " + self.token,
+                                                              "Content-Type": "application/json"})
+        self.assertEqual(code, 409)
+        self.assertIn("unknown or already used", json.loads(body)["error"])  # consumed by the wrong one
+        self.assertEqual(self.source.connections, 0)
+        n0 = self.js("return window.svoc.commands.length")
+        self.click("btn-sag")
+        self.wait_command_done(n0)
+        n0 = self.js("return window.svoc.commands.length")
+        self.click("btn-confirm")
+        res = self.wait_command_done(n0)["body"]
+        self.assertEqual(res["rc"], 0, res.get("output"))
+        self.assertIn("--arm", res["argv"])
+        self.assertEqual(self.source.lines[0], "*IDN?")
+        self.assertTrue(any("LIST" in line for line in self.source.lines), self.source.lines)
+        self.assertIn("ok: svoc-fault", self.message())
 
 
 if __name__ == "__main__":

@@ -1,330 +1,343 @@
 // svoc-console page: live view of the ops bus (WebSocket frames from svoc-console) and the commands,
 // which the server runs through svoc-fault. No third-party requests: uPlot is served by the console.
-"use strict";
-(function () {
-  const PH = ["a", "b", "c"];
-  const COLORS = ["#d62728", "#2ca02c", "#1f77b4"];
-  const S = window.svoc = { frames: [], session: null, data: {}, plots: {}, info: null, messages: [],
-                            commands: [], connected: false, frameCount: 0 };
-  const $ = (id) => document.getElementById(id);
-  let windowS = 10, ws = null, retryMs = 500, pendingConfirm = null;
+// An ES module (index.html loads it with type="module"): its top level is its own scope, strict.
+const PH = ["a", "b", "c"];
+const COLORS = ["#d62728", "#2ca02c", "#1f77b4"];
+const S = window.svoc = { frames: [], session: null, data: {}, plots: {}, info: null, messages: [],
+                          commands: [], connected: false, frameCount: 0 };
+const $ = (id) => document.getElementById(id);
+let windowS = 10, ws = null, retryMs = 500, pendingConfirm = null;
 
-  function fmt(v, d) { return (v === null || v === undefined || !isFinite(v)) ? "-" : Number(v).toFixed(d); }
+function fmt(v, d) { return (v === null || v === undefined || !isFinite(v)) ? "-" : Number(v).toFixed(d); }
 
-  function message(text, bad) {
-    const m = $("message");
-    m.textContent = text;
-    m.className = bad ? "bad" : "good";
-    S.messages.push({ text: text, bad: !!bad, ms: Date.now() });
+function message(text, bad) {
+  const m = $("message");
+  m.textContent = text;
+  m.className = bad ? "bad" : "good";
+  S.messages.push({ text: text, bad: !!bad, ms: Date.now() });
+}
+
+// ---- plots ---------------------------------------------------------------------------------------
+const PLOTS = {
+  p: { title: "P per phase (W)", series: [["p", 0, "P a"], ["p", 1, "P b"], ["p", 2, "P c"]] },
+  q: { title: "Q per phase (var)", series: [["q", 0, "Q a"], ["q", 1, "Q b"], ["q", 2, "Q c"]] },
+  i: { title: "I rms per phase (A)", series: [["i", 0, "I a"], ["i", 1, "I b"], ["i", 2, "I c"]] },
+  v: { title: "V rms: PCC (solid), grid (dashed) (V)",
+       series: [["vpcc", 0, "PCC a"], ["vpcc", 1, "PCC b"], ["vpcc", 2, "PCC c"],
+                ["vgrid", 0, "grid a", 1], ["vgrid", 1, "grid b", 1], ["vgrid", 2, "grid c", 1]] },
+  f: { title: "frequency (Hz)", series: [["fosc", null, "oscillator"], ["fgrid", null, "grid"]] },
+};
+
+function emptyData() {
+  const d = { t: [] };
+  for (const k in PLOTS) d[k] = PLOTS[k].series.map(() => []);
+  return d;
+}
+
+function makePlots() {
+  const width = Math.max(400, Math.min(900, window.innerWidth - 40));
+  for (const k in PLOTS) {
+    const el = $("plot-" + k);
+    el.innerHTML = "";
+    const series = [{ label: "t (s)" }].concat(PLOTS[k].series.map((s, j) => ({
+      label: s[2], stroke: k === "f" ? ["#9467bd", "#ff7f0e"][j] : COLORS[s[1] % 3], width: 1.5,
+      dash: s[3] ? [6, 4] : undefined, spanGaps: false })));
+    const opts = { title: PLOTS[k].title, width: width, height: 170, series: series,
+                   scales: { x: { time: false } }, legend: { live: false } };
+    S.plots[k] = new uPlot(opts, [[]].concat(PLOTS[k].series.map(() => [])), el);
   }
+}
 
-  // ---- plots ---------------------------------------------------------------------------------------
-  const PLOTS = {
-    p: { title: "P per phase (W)", series: [["p", 0, "P a"], ["p", 1, "P b"], ["p", 2, "P c"]] },
-    q: { title: "Q per phase (var)", series: [["q", 0, "Q a"], ["q", 1, "Q b"], ["q", 2, "Q c"]] },
-    i: { title: "I rms per phase (A)", series: [["i", 0, "I a"], ["i", 1, "I b"], ["i", 2, "I c"]] },
-    v: { title: "V rms: PCC (solid), grid (dashed) (V)",
-         series: [["vpcc", 0, "PCC a"], ["vpcc", 1, "PCC b"], ["vpcc", 2, "PCC c"],
-                  ["vgrid", 0, "grid a", 1], ["vgrid", 1, "grid b", 1], ["vgrid", 2, "grid c", 1]] },
-    f: { title: "frequency (Hz)", series: [["fosc", null, "oscillator"], ["fgrid", null, "grid"]] },
-  };
-
-  function emptyData() {
-    const d = { t: [] };
-    for (const k in PLOTS) d[k] = PLOTS[k].series.map(() => []);
-    return d;
-  }
-
-  function makePlots() {
-    const width = Math.max(400, Math.min(900, window.innerWidth - 40));
+function appendPoints(pts) {
+  const d = S.data;
+  const n = pts.t.length;
+  for (let j = 0; j < n; j++) {
+    d.t.push(pts.t[j]);
     for (const k in PLOTS) {
-      const el = $("plot-" + k);
-      el.innerHTML = "";
-      const series = [{ label: "t (s)" }].concat(PLOTS[k].series.map((s, j) => ({
-        label: s[2], stroke: k === "f" ? ["#9467bd", "#ff7f0e"][j] : COLORS[s[1] % 3], width: 1.5,
-        dash: s[3] ? [6, 4] : undefined, spanGaps: false })));
-      const opts = { title: PLOTS[k].title, width: width, height: 170, series: series,
-                     scales: { x: { time: false } }, legend: { live: false } };
-      S.plots[k] = new uPlot(opts, [[]].concat(PLOTS[k].series.map(() => [])), el);
+      PLOTS[k].series.forEach((s, m) => {
+        const col = pts[s[0]][j];
+        d[k][m].push(s[1] === null ? col : (col ? col[s[1]] : null));
+      });
     }
   }
-
-  function appendPoints(pts) {
-    const d = S.data;
-    const n = pts.t.length;
-    for (let j = 0; j < n; j++) {
-      d.t.push(pts.t[j]);
-      for (const k in PLOTS) {
-        PLOTS[k].series.forEach((s, m) => {
-          const col = pts[s[0]][j];
-          d[k][m].push(s[1] === null ? col : (col ? col[s[1]] : null));
-        });
-      }
-    }
-    // the scrolling window: drop what is older than window_s before the newest point
-    if (d.t.length) {
-      const tmin = d.t[d.t.length - 1] - windowS;
-      let cut = 0;
-      while (cut < d.t.length && d.t[cut] < tmin) cut++;
-      if (cut) {
-        d.t.splice(0, cut);
-        for (const k in PLOTS) d[k].forEach((a) => a.splice(0, cut));
-      }
+  // the scrolling window: drop what is older than window_s before the newest point
+  if (d.t.length) {
+    const tmin = d.t[d.t.length - 1] - windowS;
+    let cut = 0;
+    while (cut < d.t.length && d.t[cut] < tmin) cut++;
+    if (cut) {
+      d.t.splice(0, cut);
+      for (const k in PLOTS) d[k].forEach((a) => a.splice(0, cut));
     }
   }
+}
 
-  function redraw() {
-    for (const k in PLOTS) S.plots[k].setData([S.data.t].concat(S.data[k]));
+function redraw() {
+  for (const k in PLOTS) S.plots[k].setData([S.data.t].concat(S.data[k]));
+}
+
+// ---- live values and status ----------------------------------------------------------------------
+function showLive(L) {
+  $("live-sample").textContent = L.sample;
+  $("live-t").textContent = fmt(L.t_s, 3);
+  PH.forEach((p, k) => {
+    $("live-p-" + p).textContent = fmt(L.p[k], 1);
+    $("live-q-" + p).textContent = fmt(L.q[k], 1);
+    $("live-i-" + p).textContent = fmt(L.i[k], 3);
+    $("live-vpcc-" + p).textContent = fmt(L.vpcc[k], 2);
+    $("live-vgrid-" + p).textContent = fmt(L.vgrid[k], 2);
+    $("live-sp-" + p).textContent = fmt(L.p_target[k], 0) + " / " + fmt(L.q_target[k], 0);
+    const lim = $("live-lim-" + p), flt = $("live-flt-" + p);
+    lim.textContent = L.limiting[k] ? "LIMITING" : "-"; lim.className = L.limiting[k] ? "warn" : "";
+    flt.textContent = L.faulty[k] ? "FAULTY" : "-"; flt.className = L.faulty[k] ? "warn" : "";
+  });
+  $("live-fosc").textContent = fmt(L.fosc, 3);
+  $("live-fgrid").textContent = fmt(L.fgrid, 3);
+  $("live-vdc").textContent = fmt(L.v_dc, 1);
+  $("live-mode").textContent = L.mode_name;
+  $("live-mode").className = L.mode === 2 ? "bad" : (L.mode === 1 ? "good" : "warn");
+  $("live-est").textContent = L.estimator_name;
+  $("live-gates").textContent = L.gates ? "on" : "OFF";
+  const st = $("stale");
+  st.textContent = "no telemetry from svoc-rt for " + fmt(L.age_s, 1) + " s";
+  st.className = L.stale ? "bad" : "hidden";
+}
+
+const STATUS_ROWS = [
+  ["state_name", "state"], ["stop_cause_name", "run ended because"], ["sample", "sample"],
+  ["degraded_names", "degraded"], ["age_s", "heartbeat age (s)"], ["sessions", "sessions"],
+  ["rx", "rx"], ["tx", "tx"], ["rx_dropped", "rx dropped"], ["tx_dropped", "tx dropped"],
+  ["decode_errors", "decode errors"], ["counter_gaps", "counter gaps"], ["duplicates", "duplicates"],
+  ["stalls", "lock-step stalls"], ["meas_timeouts", "measurement timeouts"], ["meas_rejected", "measurements rejected"],
+  ["commands_rejected", "commands rejected"], ["telemetry_dropped", "telemetry dropped"],
+  ["setpoints_accepted", "setpoints accepted"], ["setpoints_rejected", "setpoints rejected"],
+  ["grid_events_applied", "grid events applied"], ["grid_events_rejected", "grid events rejected"],
+  ["auth_rejected_unauthenticated", "auth: unauthenticated"], ["auth_rejected_bad_mac", "auth: bad MAC"],
+  ["auth_rejected_replayed", "auth: replayed"], ["auth_rejected_stale", "auth: stale"],
+  ["lcm_fragments_dropped", "LCM fragments dropped"], ["overruns", "overruns"],
+  ["latency_p99_ns", "wake latency p99 (ns)"], ["compute_p99_ns", "compute p99 (ns)"],
+  ["rss_kb", "RSS (KiB)"], ["log_dropped", "log dropped"], ["resets", "operator resets"],
+];
+
+function showStatus(st) {
+  const tb = document.querySelector("#status-table tbody");
+  const rt = st["svoc-rt"] || {}, pl = st["svoc-plant"] || {};
+  const cell = (d, key) => {
+    const v = d[key];
+    if (v === undefined) return "-";
+    if (Array.isArray(v)) return v.length ? v.join(", ") : "none";
+    if (key === "age_s") return fmt(v, 1);
+    return String(v);
+  };
+  let html = "";
+  for (const [key, label] of STATUS_ROWS) {
+    const a = cell(rt, key), b = cell(pl, key);
+    const hot = /rejected|dropped|errors|gaps|stalls|timeouts|auth|overruns/.test(key) && (a !== "0" && a !== "-" || b !== "0" && b !== "-");
+    html += `<tr${hot ? ' class="warn"' : ""} data-key="${key}"><th>${label}</th><td>${a}</td><td>${b}</td></tr>`;
   }
-
-  // ---- live values and status ----------------------------------------------------------------------
-  function showLive(L) {
-    $("live-sample").textContent = L.sample;
-    $("live-t").textContent = fmt(L.t_s, 3);
-    PH.forEach((p, k) => {
-      $("live-p-" + p).textContent = fmt(L.p[k], 1);
-      $("live-q-" + p).textContent = fmt(L.q[k], 1);
-      $("live-i-" + p).textContent = fmt(L.i[k], 3);
-      $("live-vpcc-" + p).textContent = fmt(L.vpcc[k], 2);
-      $("live-vgrid-" + p).textContent = fmt(L.vgrid[k], 2);
-      $("live-sp-" + p).textContent = fmt(L.p_target[k], 0) + " / " + fmt(L.q_target[k], 0);
-      const lim = $("live-lim-" + p), flt = $("live-flt-" + p);
-      lim.textContent = L.limiting[k] ? "LIMITING" : "-"; lim.className = L.limiting[k] ? "warn" : "";
-      flt.textContent = L.faulty[k] ? "FAULTY" : "-"; flt.className = L.faulty[k] ? "warn" : "";
-    });
-    $("live-fosc").textContent = fmt(L.fosc, 3);
-    $("live-fgrid").textContent = fmt(L.fgrid, 3);
-    $("live-vdc").textContent = fmt(L.v_dc, 1);
-    $("live-mode").textContent = L.mode_name;
-    $("live-mode").className = L.mode === 2 ? "bad" : (L.mode === 1 ? "good" : "warn");
-    $("live-est").textContent = L.estimator_name;
-    $("live-gates").textContent = L.gates ? "on" : "OFF";
-    const st = $("stale");
-    st.textContent = "no telemetry from svoc-rt for " + fmt(L.age_s, 1) + " s";
-    st.className = L.stale ? "bad" : "hidden";
+  tb.innerHTML = html;
+  const trip = $("trip");
+  if (rt.trip_cause) {
+    const ph = rt.trip_phase >= 0 && rt.trip_phase < 3 ? " phase " + PH[rt.trip_phase] : "";
+    trip.textContent = `TRIPPED: ${rt.trip_name}${ph}: ${fmt(rt.trip_value, 3)} ${rt.trip_unit} (limit ${fmt(rt.trip_limit, 3)} ${rt.trip_unit}) at sample ${rt.trip_sample}`;
+    trip.className = "bad";
+  } else {
+    trip.className = "hidden";
   }
+}
 
-  const STATUS_ROWS = [
-    ["state_name", "state"], ["stop_cause_name", "run ended because"], ["sample", "sample"],
-    ["degraded_names", "degraded"], ["age_s", "heartbeat age (s)"], ["sessions", "sessions"],
-    ["rx", "rx"], ["tx", "tx"], ["rx_dropped", "rx dropped"], ["tx_dropped", "tx dropped"],
-    ["decode_errors", "decode errors"], ["counter_gaps", "counter gaps"], ["duplicates", "duplicates"],
-    ["stalls", "lock-step stalls"], ["meas_timeouts", "measurement timeouts"], ["meas_rejected", "measurements rejected"],
-    ["commands_rejected", "commands rejected"], ["telemetry_dropped", "telemetry dropped"],
-    ["setpoints_accepted", "setpoints accepted"], ["setpoints_rejected", "setpoints rejected"],
-    ["grid_events_applied", "grid events applied"], ["grid_events_rejected", "grid events rejected"],
-    ["auth_rejected_unauthenticated", "auth: unauthenticated"], ["auth_rejected_bad_mac", "auth: bad MAC"],
-    ["auth_rejected_replayed", "auth: replayed"], ["auth_rejected_stale", "auth: stale"],
-    ["lcm_fragments_dropped", "LCM fragments dropped"], ["overruns", "overruns"],
-    ["latency_p99_ns", "wake latency p99 (ns)"], ["compute_p99_ns", "compute p99 (ns)"],
-    ["rss_kb", "RSS (KiB)"], ["log_dropped", "log dropped"], ["resets", "operator resets"],
-  ];
+function addEvent(text, cls) {
+  const li = document.createElement("li");
+  li.textContent = new Date().toLocaleTimeString() + "  " + text;
+  if (cls) li.className = cls;
+  const ol = $("events");
+  ol.insertBefore(li, ol.firstChild);
+  while (ol.children.length > 100) ol.removeChild(ol.lastChild);
+}
 
-  function showStatus(st) {
-    const tb = document.querySelector("#status-table tbody");
-    const rt = st["svoc-rt"] || {}, pl = st["svoc-plant"] || {};
-    const cell = (d, key) => {
-      const v = d[key];
-      if (v === undefined) return "-";
-      if (Array.isArray(v)) return v.length ? v.join(", ") : "none";
-      if (key === "age_s") return fmt(v, 1);
-      return String(v);
-    };
-    let html = "";
-    for (const [key, label] of STATUS_ROWS) {
-      const a = cell(rt, key), b = cell(pl, key);
-      const hot = /rejected|dropped|errors|gaps|stalls|timeouts|auth|overruns/.test(key) && (a !== "0" && a !== "-" || b !== "0" && b !== "-");
-      html += `<tr${hot ? ' class="warn"' : ""} data-key="${key}"><th>${label}</th><td>${a}</td><td>${b}</td></tr>`;
-    }
-    tb.innerHTML = html;
-    const trip = $("trip");
-    if (rt.trip_cause) {
-      const ph = rt.trip_phase >= 0 && rt.trip_phase < 3 ? " phase " + PH[rt.trip_phase] : "";
-      trip.textContent = `TRIPPED: ${rt.trip_name}${ph}: ${fmt(rt.trip_value, 3)} ${rt.trip_unit} (limit ${fmt(rt.trip_limit, 3)} ${rt.trip_unit}) at sample ${rt.trip_sample}`;
-      trip.className = "bad";
-    } else {
-      trip.className = "hidden";
-    }
-  }
+// ---- WebSocket -----------------------------------------------------------------------------------
+function onHistory(h) {
+  S.session = h.session;
+  windowS = h.window_s;
+  S.info = h.info;
+  $("target").textContent = h.info.target + (h.info.real_target ? " (REAL: confirmation needed)" : "");
+  $("session").textContent = h.session;
+  const sel = $("run-preset");
+  if (!sel.options.length) h.info.presets.forEach((p) => { const o = document.createElement("option"); o.textContent = p; sel.appendChild(o); });
+  S.data = emptyData();
+  appendPoints(h.points);
+  redraw();
+  (h.events || []).forEach((e) => addEvent(e.text, e.kind === "trip" ? "bad" : ""));
+  if (h.status) showStatus(h.status);
+}
 
-  function addEvent(text, cls) {
-    const li = document.createElement("li");
-    li.textContent = new Date().toLocaleTimeString() + "  " + text;
-    if (cls) li.className = cls;
-    const ol = $("events");
-    ol.insertBefore(li, ol.firstChild);
-    while (ol.children.length > 100) ol.removeChild(ol.lastChild);
-  }
+// Frames are taken in as they come (cheap: append the points); the page is drawn at most once per
+// animation frame with the newest one, so a busy browser draws less often instead of queueing frames.
+let latest = null, drawPending = false;
 
-  // ---- WebSocket -----------------------------------------------------------------------------------
-  function onHistory(h) {
-    S.session = h.session;
-    windowS = h.window_s;
-    S.info = h.info;
-    $("target").textContent = h.info.target + (h.info.real_target ? " (REAL: confirmation needed)" : "");
-    $("session").textContent = h.session;
-    const sel = $("run-preset");
-    if (!sel.options.length) h.info.presets.forEach((p) => { const o = document.createElement("option"); o.textContent = p; sel.appendChild(o); });
+function onFrame(f) {
+  if (f.reset || f.session !== S.session) {
+    S.session = f.session;
+    $("session").textContent = f.session;
     S.data = emptyData();
-    appendPoints(h.points);
-    redraw();
-    (h.events || []).forEach((e) => addEvent(e.text, e.kind === "trip" ? "bad" : ""));
-    if (h.status) showStatus(h.status);
   }
-
-  function onFrame(f) {
-    if (f.reset || f.session !== S.session) {
-      S.session = f.session;
-      $("session").textContent = f.session;
-      S.data = emptyData();
-    }
-    appendPoints(f.points);
-    redraw();
-    if (f.live) showLive(f.live);
-    showStatus(f.status);
-    $("tlost").textContent = f.telemetry_lost;
-    f.events.forEach((e) => addEvent(e.text, e.kind === "trip" || (e.kind === "ack" && !e.accepted) ? "bad" : ""));
-    S.frameCount++;
-    if (f.live) {
-      S.frames.push({ sample: f.live.sample, utime: f.live.utime, render_ms: Date.now(), server_ms: f.server_ms, live: f.live });
-      if (S.frames.length > 600) S.frames.splice(0, S.frames.length - 600);
-    }
+  appendPoints(f.points);
+  f.events.forEach((e) => addEvent(e.text, e.kind === "trip" || (e.kind === "ack" && !e.accepted) ? "bad" : ""));
+  latest = f;
+  S.framesReceived = (S.framesReceived || 0) + 1;
+  if (!drawPending) {
+    drawPending = true;
+    requestAnimationFrame(draw);
   }
+}
 
-  function onEvent(e) {
-    if (e.kind === "command-start") addEvent("command " + e.id + ": " + e.argv);
-    else if (e.kind === "command-done") addEvent("command " + e.id + " exit " + e.rc, e.rc ? "bad" : "good");
+function draw() {
+  drawPending = false;
+  const f = latest;
+  redraw();
+  if (f.live) showLive(f.live);
+  showStatus(f.status);
+  $("tlost").textContent = f.telemetry_lost;
+  S.frameCount++;
+  if (f.live) {
+    S.frames.push({ sample: f.live.sample, utime: f.live.utime, render_ms: Date.now(), server_ms: f.server_ms, live: f.live });
+    if (S.frames.length > 600) S.frames.splice(0, S.frames.length - 600);
   }
+}
 
-  function connect() {
-    const proto = location.protocol === "https:" ? "wss:" : "ws:";
-    ws = new WebSocket(proto + "//" + location.host + "/ws");
-    ws.onopen = () => { S.connected = true; retryMs = 500; $("conn").textContent = "connected"; $("conn").className = "good"; };
-    ws.onmessage = (ev) => {
-      const m = JSON.parse(ev.data);
-      if (m.type === "history") onHistory(m);
-      else if (m.type === "frame") onFrame(m);
-      else if (m.type === "event") onEvent(m.event);
-    };
-    ws.onclose = (ev) => {
-      S.connected = false;
-      $("conn").textContent = "disconnected (" + (ev.reason || ev.code) + "), retrying";
-      $("conn").className = "bad";
-      setTimeout(connect, retryMs);
-      retryMs = Math.min(retryMs * 2, 5000);
-    };
+function onEvent(e) {
+  if (e.kind === "command-start") addEvent("command " + e.id + ": " + e.argv);
+  else if (e.kind === "command-done") addEvent("command " + e.id + " exit " + e.rc, e.rc ? "bad" : "good");
+}
+
+function connect() {
+  const proto = location.protocol === "https:" ? "wss:" : "ws:";
+  ws = new WebSocket(proto + "//" + location.host + "/ws");
+  ws.onopen = () => { S.connected = true; retryMs = 500; $("conn").textContent = "connected"; $("conn").className = "good"; };
+  ws.onmessage = (ev) => {
+    const m = JSON.parse(ev.data);
+    if (m.type === "history") onHistory(m);
+    else if (m.type === "frame") onFrame(m);
+    else if (m.type === "event") onEvent(m.event);
+  };
+  ws.onclose = (ev) => {
+    S.connected = false;
+    $("conn").textContent = "disconnected (" + (ev.reason || ev.code) + "), retrying";
+    $("conn").className = "bad";
+    setTimeout(connect, retryMs);
+    retryMs = Math.min(retryMs * 2, 5000);
+  };
+}
+
+// ---- commands ------------------------------------------------------------------------------------
+function num(id) {
+  const t = $(id).value.trim();
+  if (t === "") return null;
+  const v = Number(t);
+  return isFinite(v) ? v : t;   // a non-number goes to the server as text and is refused there, by name
+}
+
+async function send(cmd) {
+  $("cmd-output").textContent = "running: " + JSON.stringify(cmd);
+  let r, body;
+  try {
+    r = await fetch("/api/command", { method: "POST", headers: { "Content-Type": "application/json" },
+                                       body: JSON.stringify(cmd), credentials: "same-origin" });
+    body = await r.json();
+  } catch (err) {
+    message("command not sent: " + err, true);
+    return null;
   }
-
-  // ---- commands ------------------------------------------------------------------------------------
-  function num(id) {
-    const t = $(id).value.trim();
-    if (t === "") return null;
-    const v = Number(t);
-    return isFinite(v) ? v : t;   // a non-number goes to the server as text and is refused there, by name
-  }
-
-  async function send(cmd) {
-    $("cmd-output").textContent = "running: " + JSON.stringify(cmd);
-    let r, body;
-    try {
-      r = await fetch("/api/command", { method: "POST", headers: { "Content-Type": "application/json" },
-                                         body: JSON.stringify(cmd), credentials: "same-origin" });
-      body = await r.json();
-    } catch (err) {
-      message("command not sent: " + err, true);
-      return null;
-    }
-    S.commands.push({ cmd: cmd, status: r.status, body: body });
-    if (body.needs_confirm) {
-      pendingConfirm = { cmd: cmd, nonce: body.confirm };
-      $("confirm-text").textContent = body.output;
-      $("confirm").className = "";
-      message("real target: check the dry run below and confirm", false);
-      return body;
-    }
-    if (body.error && body.rc === undefined) {
-      message(body.error, true);
-      $("cmd-output").textContent = body.error;
-      return body;
-    }
-    $("cmd-output").textContent = "$ " + body.argv + "\n" + body.output + "\nexit " + body.rc;
-    if (body.rc === 0) message("ok: " + body.argv, false);
-    else message("REFUSED / FAILED (svoc-fault exit " + body.rc + "): " + lastLine(body.output), true);
+  S.commands.push({ cmd: cmd, status: r.status, body: body });
+  if (body.needs_confirm) {
+    pendingConfirm = { cmd: cmd, nonce: body.confirm };
+    $("confirm-text").textContent = body.output;
+    $("confirm").className = "";
+    message("real target: check the dry run below and confirm", false);
     return body;
   }
-
-  function lastLine(t) {
-    const lines = (t || "").trim().split("\n");
-    return lines[lines.length - 1];
+  if (body.error && body.rc === undefined) {
+    message(body.error, true);
+    $("cmd-output").textContent = body.error;
+    return body;
   }
+  $("cmd-output").textContent = "$ " + body.argv + "\n" + body.output + "\nexit " + body.rc;
+  if (body.rc === 0) message("ok: " + body.argv, false);
+  else message("REFUSED / FAILED (svoc-fault exit " + body.rc + "): " + lastLine(body.output), true);
+  return body;
+}
 
-  function wire() {
-    $("f-sag").addEventListener("submit", (e) => { e.preventDefault();
-      send({ cmd: "sag", phases: $("sag-phases").value, residual: num("sag-residual"), unit: $("sag-unit").value,
-             for_s: num("sag-for"), ramp_s: num("sag-ramp") }); });
-    $("f-clear").addEventListener("submit", (e) => { e.preventDefault(); send({ cmd: "clear", phases: $("clear-phases").value }); });
-    $("f-run").addEventListener("submit", (e) => { e.preventDefault(); send({ cmd: "run", preset: $("run-preset").value }); });
-    $("f-setpoint").addEventListener("submit", (e) => { e.preventDefault(); send({ cmd: "setpoint", p_w: num("sp-p"), q_var: num("sp-q") }); });
-    $("btn-reset").addEventListener("click", () => send({ cmd: "reset" }));
-    $("btn-status").addEventListener("click", () => send({ cmd: "status" }));
-    $("btn-stop").addEventListener("click", async () => {
-      const r = await fetch("/api/stop", { method: "POST", credentials: "same-origin" });
-      const b = await r.json();
-      message(b.ok ? "stopped " + b.stopped + " command(s)" : b.error, !b.ok);
-    });
-    $("btn-confirm").addEventListener("click", () => {
-      if (!pendingConfirm) return;
-      const c = Object.assign({}, pendingConfirm.cmd, { confirm: pendingConfirm.nonce });
-      pendingConfirm = null;
-      $("confirm").className = "hidden";
-      send(c);
-    });
-    $("btn-cancel").addEventListener("click", () => { pendingConfirm = null; $("confirm").className = "hidden"; message("cancelled: nothing sent", false); });
-    $("btn-runs").addEventListener("click", loadRuns);
-  }
+function lastLine(t) {
+  const lines = (t || "").trim().split("\n");
+  return lines[lines.length - 1];
+}
 
-  // ---- past runs -----------------------------------------------------------------------------------
-  async function loadRuns() {
-    const r = await fetch("/api/runs", { credentials: "same-origin" });
-    if (!r.ok) { message("runs: " + ((await r.json()).error || r.status), true); return; }
-    const list = await r.json();
-    const tb = document.querySelector("#runs-table tbody");
-    tb.innerHTML = "";
-    list.forEach((run) => {
-      const tr = document.createElement("tr");
-      const verdict = run.kind === "unreadable" ? run.error :
-        (run.ok ? "PASS" : "FAIL") + ` (${run.verdicts - run.verdicts_failed}/${run.verdicts}` +
-        (run.trips && run.trips.length ? ", TRIP" : "") + (run.interrupted ? ", interrupted" : "") + ")";
-      const cells = [run.name, run.kind, verdict, run.controller || "", new Date(run.mtime * 1000).toLocaleString(), run.files.length];
-      cells.forEach((c) => { const td = document.createElement("td"); td.textContent = c; tr.appendChild(td); });
-      tr.children[2].className = run.ok ? "good" : "bad";
-      tr.addEventListener("click", () => showRun(run));
-      tb.appendChild(tr);
-    });
-  }
+function wire() {
+  $("f-sag").addEventListener("submit", (e) => { e.preventDefault();
+    send({ cmd: "sag", phases: $("sag-phases").value, residual: num("sag-residual"), unit: $("sag-unit").value,
+           for_s: num("sag-for"), ramp_s: num("sag-ramp") }); });
+  $("f-clear").addEventListener("submit", (e) => { e.preventDefault(); send({ cmd: "clear", phases: $("clear-phases").value }); });
+  $("f-run").addEventListener("submit", (e) => { e.preventDefault(); send({ cmd: "run", preset: $("run-preset").value }); });
+  $("f-setpoint").addEventListener("submit", (e) => { e.preventDefault(); send({ cmd: "setpoint", p_w: num("sp-p"), q_var: num("sp-q") }); });
+  $("btn-reset").addEventListener("click", () => send({ cmd: "reset" }));
+  $("btn-status").addEventListener("click", () => send({ cmd: "status" }));
+  $("btn-stop").addEventListener("click", async () => {
+    const r = await fetch("/api/stop", { method: "POST", credentials: "same-origin" });
+    const b = await r.json();
+    message(b.ok ? "stopped " + b.stopped + " command(s)" : b.error, !b.ok);
+  });
+  $("btn-confirm").addEventListener("click", () => {
+    if (!pendingConfirm) return;
+    const c = Object.assign({}, pendingConfirm.cmd, { confirm: pendingConfirm.nonce });
+    pendingConfirm = null;
+    $("confirm").className = "hidden";
+    send(c);
+  });
+  $("btn-cancel").addEventListener("click", () => { pendingConfirm = null; $("confirm").className = "hidden"; message("cancelled: nothing sent", false); });
+  $("btn-runs").addEventListener("click", loadRuns);
+}
 
-  function fileUrl(run, name) { return "/api/runs/file?id=" + encodeURIComponent(run.id) + "&name=" + encodeURIComponent(name); }
+// ---- past runs -----------------------------------------------------------------------------------
+async function loadRuns() {
+  const r = await fetch("/api/runs", { credentials: "same-origin" });
+  if (!r.ok) { message("runs: " + ((await r.json()).error || r.status), true); return; }
+  const list = await r.json();
+  const tb = document.querySelector("#runs-table tbody");
+  tb.innerHTML = "";
+  list.forEach((run) => {
+    const tr = document.createElement("tr");
+    const verdict = run.kind === "unreadable" ? run.error :
+      (run.ok ? "PASS" : "FAIL") + ` (${run.verdicts - run.verdicts_failed}/${run.verdicts}` +
+      (run.trips && run.trips.length ? ", TRIP" : "") + (run.interrupted ? ", interrupted" : "") + ")";
+    const cells = [run.name, run.kind, verdict, run.controller || "", new Date(run.mtime * 1000).toLocaleString(), run.files.length];
+    cells.forEach((c) => { const td = document.createElement("td"); td.textContent = c; tr.appendChild(td); });
+    tr.children[2].className = run.ok ? "good" : "bad";
+    tr.addEventListener("click", () => showRun(run));
+    tb.appendChild(tr);
+  });
+}
 
-  function showRun(run) {
-    const d = $("run-detail");
-    d.innerHTML = "";
-    const h = document.createElement("h3"); h.textContent = run.name + ": " + (run.ok ? "PASS" : "FAIL"); d.appendChild(h);
-    const ul = document.createElement("ul");
-    (run.failures || []).concat(run.trips || []).forEach((t) => { const li = document.createElement("li"); li.textContent = t; ul.appendChild(li); });
-    d.appendChild(ul);
-    run.files.forEach((f) => {
-      if (f.endsWith(".png") || f.endsWith(".svg")) {
-        const img = document.createElement("img"); img.src = fileUrl(run, f); img.alt = f; img.className = "runplot"; d.appendChild(img);
-      } else {
-        const a = document.createElement("a"); a.href = fileUrl(run, f); a.textContent = f; a.target = "_blank"; d.appendChild(a);
-        d.appendChild(document.createTextNode(" "));
-      }
-    });
-  }
+function fileUrl(run, name) { return "/api/runs/file?id=" + encodeURIComponent(run.id) + "&name=" + encodeURIComponent(name); }
 
-  makePlots();
-  S.data = emptyData();
-  wire();
-  connect();
-  loadRuns();
-})();
+function showRun(run) {
+  const d = $("run-detail");
+  d.innerHTML = "";
+  const h = document.createElement("h3"); h.textContent = run.name + ": " + (run.ok ? "PASS" : "FAIL"); d.appendChild(h);
+  const ul = document.createElement("ul");
+  (run.failures || []).concat(run.trips || []).forEach((t) => { const li = document.createElement("li"); li.textContent = t; ul.appendChild(li); });
+  d.appendChild(ul);
+  run.files.forEach((f) => {
+    if (f.endsWith(".png") || f.endsWith(".svg")) {
+      const img = document.createElement("img"); img.src = fileUrl(run, f); img.alt = f; img.className = "runplot"; d.appendChild(img);
+    } else {
+      const a = document.createElement("a"); a.href = fileUrl(run, f); a.textContent = f; a.target = "_blank"; d.appendChild(a);
+      d.appendChild(document.createTextNode(" "));
+    }
+  });
+}
+
+makePlots();
+S.data = emptyData();
+wire();
+connect();
+loadRuns();
