@@ -42,8 +42,10 @@ function makePlots() {
     const series = [{ label: "t (s)" }].concat(PLOTS[k].series.map((s, j) => ({
       label: s[2], stroke: k === "f" ? ["#9467bd", "#ff7f0e"][j] : COLORS[s[1] % 3], width: 1.5,
       dash: s[3] ? [6, 4] : undefined, spanGaps: false })));
+    // frequency: at least +-0.1 Hz shown, so a steady 50 Hz is a line, not noise blown up
+    const yRange = k === "f" ? (u, lo, hi) => (hi - lo < 0.2 ? [(lo + hi) / 2 - 0.1, (lo + hi) / 2 + 0.1] : [lo, hi]) : undefined;
     const opts = { title: PLOTS[k].title, width: width, height: 170, series: series,
-                   scales: { x: { time: false } }, legend: { live: false } };
+                   scales: { x: { time: false }, y: yRange ? { range: yRange } : {} }, legend: { live: false } };
     S.plots[k] = new uPlot(opts, [[]].concat(PLOTS[k].series.map(() => [])), el);
   }
 }
