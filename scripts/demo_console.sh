@@ -38,7 +38,8 @@ if [[ ${1:-} == --inside ]]; then
     "${chrome[@]}" --headless=new --disable-gpu --window-size=1400,1400 --virtual-time-budget=3000 \
       --screenshot="$OUT/console.png" "$url" > "$OUT/chromium.out" 2>&1
     echo "demo_console: screenshot $OUT/console.png; the HIL and the console run for $MIN min (Ctrl-C stops)."
-    echo "  Another browser must run in this namespace: nsenter -t $$ -n -U --preserve-credentials chromium '$url'"
+    ns=(-n); ((EUID == 0)) || ns=(-U -n --preserve-credentials)   # netns.sh adds a user namespace when not root
+    echo "  Another browser must run in this namespace: nsenter -t $$ ${ns[*]} chromium '$url'"
     wait "${pids[1]}" || true
   fi
   exit 0
