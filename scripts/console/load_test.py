@@ -74,6 +74,24 @@ class RtRate(threading.Thread):
         return (pts[-1][1] - pts[0][1]) / (pts[-1][0] - pts[0][0])
 
 
+def load_phase(drivers, console, rate, load_s, t_l0):
+    """Console RSS every 10 s; every minute the pages' draws per second and svoc-rt's rate, printed."""
+    rss, page_rates = [], []   # (t, KiB); per minute: frames drawn per s on each page (None: no answer)
+    last = [(time.time(), frame_count(drv)) for drv in drivers]
+    while time.time() < t_l0 + load_s:
+        time.sleep(10.0)
+        rss.append((time.time() - t_l0, rss_kb(console.pid)))
+        if len(rss) % 6 == 0:
+            now = [(time.time(), frame_count(drv)) for drv in drivers]
+            rates = [None if c1 is None or c0 is None else round((c1 - c0) / (t1 - t0), 1)
+                     for (t0, c0), (t1, c1) in zip(last, now)]
+            last = now
+            page_rates.append(rates)
+            print(f"  {rss[-1][0]:5.0f} s: console RSS {rss[-1][1]} KiB, pages drawn/s {rates}, svoc-rt "
+                  f"{rate.rate(time.time() - 60, time.time()):.0f} samples/s", flush=True)
+    return rss, page_rates
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--build", default=os.path.join(REPO, "build"))
@@ -105,6 +123,7 @@ def main():
     rate = RtRate(b)
     rate.start()
     rc = 1
+    console, drivers = None, []
     try:
         time.sleep(5.0)
         t_b0 = time.time()
@@ -121,7 +140,6 @@ def main():
                                               "--fault-bin", f"{b}/rt_app/app/svoc-fault"],
                                    env=env, stdout=subprocess.DEVNULL, stderr=open(os.path.join(d, "console.err"), "w"))
         time.sleep(3.0)
-        drivers = []
         for _ in range(a.browsers):
             o = webdriver.ChromeOptions()
             for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
@@ -133,19 +151,7 @@ def main():
             drv.get(f"http://127.0.0.1:8765/?token={token}")
             drivers.append(drv)
         t_l0 = time.time()
-        rss, page_rates = [], []   # (t, KiB); per minute: frames drawn per s on each page (None: no answer)
-        last = [(time.time(), frame_count(drv)) for drv in drivers]
-        while time.time() < t_l0 + a.load_s:
-            time.sleep(10.0)
-            rss.append((time.time() - t_l0, rss_kb(console.pid)))
-            if len(rss) % 6 == 0:
-                now = [(time.time(), frame_count(drv)) for drv in drivers]
-                rates = [None if c1 is None or c0 is None else round((c1 - c0) / (t1 - t0), 1)
-                         for (t0, c0), (t1, c1) in zip(last, now)]
-                last = now
-                page_rates.append(rates)
-                print(f"  {rss[-1][0]:5.0f} s: console RSS {rss[-1][1]} KiB, pages drawn/s {rates}, svoc-rt "
-                      f"{rate.rate(time.time() - 60, time.time()):.0f} samples/s", flush=True)
+        rss, page_rates = load_phase(drivers, console, rate, a.load_s, t_l0)
         t_l1 = time.time()
         counts = page_rates[-1] if page_rates else []
         try:
@@ -182,6 +188,14 @@ def main():
         print("PASS" if ok else "FAIL")
         rc = 0 if ok else 1
     finally:
+        for drv in drivers:
+            try:
+                drv.quit()
+            except Exception:   # noqa: BLE001 (already gone)
+                pass
+        if console is not None and console.poll() is None:
+            console.send_signal(signal.SIGINT)
+            console.wait(timeout=20)
         rate.stop.set()
         for p in procs:
             if p.poll() is None:

@@ -117,6 +117,8 @@ class ConsoleBench(unittest.TestCase):
         self.assertEqual(os.environ.get("SVOC_NETNS"), "1", "run inside scripts/netns.sh")
         self.dir = tempfile.mkdtemp(prefix="svoc_console_test_")
         self.procs = {}
+        self.driver = None
+        self.addCleanup(self.cleanup)
         self.key = os.path.join(self.dir, "ops.key")
         subprocess.run([self.bin("rt_app/app/svoc-fault"), "keygen", self.key], check=True, stdout=subprocess.DEVNULL)
         # svoc-fault's rate-limit history (real targets) in the test's folder, not the user's
@@ -126,7 +128,7 @@ class ConsoleBench(unittest.TestCase):
         with open(os.open(self.token_file, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:
             f.write(self.token)
         self.ops = OpsRecorder()
-        self.ops.start()
+        self.ops.start()   # stopped in cleanup()
         if self.HIL:
             self.start_plant()
             self.start_rt()
@@ -151,7 +153,8 @@ class ConsoleBench(unittest.TestCase):
         else:
             wait_for(lambda: self.js("return window.svoc && window.svoc.info !== null"), 30, "the page")
 
-    def tearDown(self):
+    def cleanup(self):
+        """Registered first in setUp: runs even when setUp fails half-way (unlike tearDown)."""
         os.makedirs(ARTIFACTS, exist_ok=True)
         if getattr(self, "driver", None):
             try:
@@ -167,7 +170,8 @@ class ConsoleBench(unittest.TestCase):
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait()
-        self.ops.stop.set()
+        if getattr(self, "ops", None):
+            self.ops.stop.set()
 
     # ---- helpers ---------------------------------------------------------------------------------
     def bin(self, rel):
@@ -251,7 +255,9 @@ class ConsoleBench(unittest.TestCase):
 
 class Console(ConsoleBench):
     def test_LiveValuesMatchTheTelemetryWithinOneUpdate(self):
+        received0, t0 = self.js("return window.svoc.framesReceived"), time.monotonic()
         time.sleep(4.0)
+        received = (self.js("return window.svoc.framesReceived") - received0) / (time.monotonic() - t0)
         frames = self.rendered_frames(100)
         n = self.assert_live_matches_telemetry(frames)
         # what is on screen is the newest frame, formatted
@@ -275,10 +281,11 @@ class Console(ConsoleBench):
         intervals = [b["render_ms"] - a["render_ms"] for a, b in zip(frames, frames[1:])]
         med_interval = statistics.median(intervals)
         print(f"compared {n} frames; lock-step {rate:.0f} samples/s; lag behind the bus in updates: median "
-              f"{med:.2f}, max {worst:.2f}; render interval median {med_interval:.1f} ms "
-              f"(>= 20 updates/s needs <= 50 ms)", file=sys.stderr)
+              f"{med:.2f}, max {worst:.2f}; updates received {received:.1f}/s; drawn every {med_interval:.1f} ms "
+              "(median; the page draws the newest update once per animation frame, as often as the CPU allows)",
+              file=sys.stderr)
         self.assertLessEqual(med, 1.0)
-        self.assertLessEqual(med_interval, 1000.0 / 20.0)
+        self.assertGreaterEqual(received, 20.0)   # the page gets >= 20 updates/s (the console sends 25/s)
 
     def test_AFaultInjectedFromThePageReachesThePlantAndShowsInThePlots(self):
         applied0 = wait_for(lambda: self.plant_events_applied() is not None and [self.plant_events_applied()], 10,
@@ -433,7 +440,6 @@ class ConsoleRealTarget(ConsoleBench):
         super().setUp()
 
     def tearDown(self):
-        super().tearDown()
         self.source.sock.close()
 
     def console_args(self):
