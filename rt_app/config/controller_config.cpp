@@ -1,5 +1,7 @@
 #include "config/controller_config.hpp"
 
+#include "control/oscillator.hpp"
+
 #include <cmath>
 
 namespace svoc::config {
@@ -17,11 +19,14 @@ control::ControllerParams LoadControllerParams(TableReader& t) {
   p.sync_s = t.Number("sync_s", 0.0, 10.0, "s");
 
   TableReader o = t.Table("oscillator");
-  p.osc.xi = o.Number("xi", 1e-9, 10.0, "1/(V^2 s)");
-  p.osc.k_v = o.Number("k_v", 1e-3, 1e3, "V/V");
-  p.osc.k_i = o.Number("k_i", 1e-3, 1e3, "A/A");
-  p.osc.c_f = o.Number("c_f", 1e-6, 1e3, "F");
+  const double k_v = o.Number("k_v", 1e-3, 1e3, "V/V");
+  const double k_i = o.Number("k_i", 1e-3, 1e3, "A/A");
+  const double sync_droop = o.Number("sync_droop_pct", 0.01, 20.0, "%");
+  const double q_v_droop = o.Number("q_v_droop_pct", 0.1, 50.0, "%");
   o.Finish();
+  p.osc = control::OscillatorFromDroops(sync_droop, q_v_droop, k_v, k_i, p.v_n_rms, p.f_n_hz, p.s_rated_va / 3.0);
+  p.osc.sync_droop_pct = sync_droop;
+  p.osc.q_v_droop_pct = q_v_droop;
 
   TableReader q = t.Table("qsg");
   p.qsg.k = q.Number("k", 0.1, 5.0, "1");
@@ -44,11 +49,32 @@ control::ControllerParams LoadControllerParams(TableReader& t) {
   p.fault.release_pu = f.Number("release_pu", 0.02, 1.0, "pu");
   p.fault.detect_s = f.Number("detect_s", 0.0, 1.0, "s");
   p.fault.release_s = f.Number("release_s", 0.0, 10.0, "s");
+  p.fault.dev_on_pu = f.Number("dev_on_pu", 0.01, 10.0, "pu");
+  p.fault.dev_off_pu = f.Number("dev_off_pu", 0.0, 10.0, "pu");
+  p.fault.dev_ratio = f.Number("dev_ratio", 1.0, 100.0, "1");
+  if (p.fault.dev_off_pu >= p.fault.dev_on_pu) {
+    f.Fail("dev_off_pu", "must be below dev_on_pu = " + std::to_string(p.fault.dev_on_pu) +
+                             " (hysteresis), got " + std::to_string(p.fault.dev_off_pu));
+  }
   if (p.fault.release_pu <= p.fault.detect_pu) {
     f.Fail("release_pu", "must be greater than detect_pu = " + std::to_string(p.fault.detect_pu) +
                              " (hysteresis), got " + std::to_string(p.fault.release_pu));
   }
   f.Finish();
+
+  TableReader fq = t.Table("frequency");
+  p.freq.droop_pct = fq.Number("droop_pct", 0.1, 20.0, "%");
+  p.freq.tau_c_s = fq.Number("tau_c_s", 1e-3, 10.0, "s");
+  p.freq.p_limit_pu = fq.Number("p_limit_pu", 0.1, 10.0, "pu");
+  p.freq.x_grid_ohm = fq.Number("x_grid_ohm", 0.0, 100.0, "ohm");
+  p.freq.v_min_pu = fq.Number("v_min_pu", 0.0, 1.0, "pu");
+  fq.Finish();
+
+  TableReader qt = t.Table("q_tracking");
+  p.qtrack.k_q = qt.Number("k_q", 0.0, 100.0, "1/s");
+  p.qtrack.band_pu = qt.Number("band_pu", 0.0, 0.5, "pu");
+  p.qtrack.trim_max_pu = qt.Number("trim_max_pu", 0.0, 0.5, "pu");
+  qt.Finish();
 
   TableReader pr = t.Table("protection");
   p.protection.oc_trip_a = pr.Number("oc_trip_a", 0.1, 1000.0, "A");
@@ -56,8 +82,11 @@ control::ControllerParams LoadControllerParams(TableReader& t) {
   p.protection.vdc_max_v = pr.Number("vdc_max_v", 1.0, 2000.0, "V");
   p.protection.v_pcc_max_pu = pr.Number("v_pcc_max_pu", 1.0, 3.0, "pu");
   p.protection.v_pcc_max_s = pr.Number("v_pcc_max_s", 0.0, 10.0, "s");
-  p.protection.f_band_hz = pr.Number("f_band_hz", 0.01, 10.0, "Hz");
-  p.protection.f_band_s = pr.Number("f_band_s", 0.0, 60.0, "s");
+  p.protection.f_min_hz = pr.Number("f_min_hz", 0.5 * p.f_n_hz, p.f_n_hz, "Hz");
+  p.protection.f_max_hz = pr.Number("f_max_hz", p.f_n_hz, 1.5 * p.f_n_hz, "Hz");
+  p.protection.f_range_s = pr.Number("f_range_s", 0.0, 3600.0, "s");
+  p.protection.slip_cycles = pr.Number("slip_cycles", 0.25, 100.0, "turns");
+  p.protection.slip_leak_s = pr.Number("slip_leak_s", 0.01, 3600.0, "s");
   p.protection.max_bad_samples = static_cast<int>(pr.Integer("max_bad_samples", 1, 1000));
   if (p.protection.vdc_max_v <= p.protection.vdc_min_v) {
     pr.Fail("vdc_max_v", "must be greater than vdc_min_v = " + std::to_string(p.protection.vdc_min_v));

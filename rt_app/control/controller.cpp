@@ -1,5 +1,7 @@
 #include "control/controller.hpp"
 
+#include "control/moving_rms.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -24,7 +26,8 @@ class ControllerBase : public Controller {
         ramp_(p.ramp_w_per_s, p.ts_s),
         n_sync_(static_cast<std::uint64_t>(std::lround(p.sync_s / p.ts_s))),
         n_pcc_ov_(static_cast<std::uint32_t>(std::lround(p.protection.v_pcc_max_s / p.ts_s))),
-        n_f_band_(static_cast<std::uint32_t>(std::lround(p.protection.f_band_s / p.ts_s))) {
+        n_f_range_(static_cast<std::uint32_t>(std::lround(p.protection.f_range_s / p.ts_s))),
+        slip_leak_(p.ts_s / p.protection.slip_leak_s) {
     const double retune = 2.0 * kPi * p.qsg.retune_hz;
     for (int x = 0; x < 3; ++x) {
       qsg_v_[x] = Qsg(p.qsg.k, p.qsg.k_dc, p.ts_s, omega_n_, retune);
@@ -61,7 +64,9 @@ class ControllerBase : public Controller {
     have_last_ = false;
     consecutive_bad_ = 0;
     pcc_ov_count_ = {0, 0, 0};
-    f_out_count_ = 0;
+    f_range_count_ = 0;
+    slip_rad_ = 0.0;
+    rel_prev_ = {};
     for (int x = 0; x < 3; ++x) {
       qsg_v_[x].Reset();
       qsg_i_[x].Reset();
@@ -111,8 +116,8 @@ class ControllerBase : public Controller {
       const Complex s = 0.5 * zv_[x] * std::conj(zi_[x]);
       tel_.p_w[x] = s.real();
       tel_.q_var[x] = s.imag();
-      tel_.v_pcc_rms_v[x] = std::abs(zv_[x]) / kSqrt2;
-      tel_.i_inv_rms_a[x] = std::abs(zi_[x]) / kSqrt2;
+      tel_.v_pcc_rms_v[x] = Mag(zv_[x]) / kSqrt2;
+      tel_.i_inv_rms_a[x] = Mag(zi_[x]) / kSqrt2;
     }
     if (tel_.mode == ControllerMode::kSynchronising) {
       if (++samples_ < n_sync_) {
@@ -148,6 +153,8 @@ class ControllerBase : public Controller {
 
  protected:
   virtual double Omega() const noexcept = 0;
+  // The positive-sequence oscillator's state (phase a, V peak, analytic).
+  virtual Complex PositivePhasor() const noexcept = 0;
   virtual void Start(Complex w_pos) noexcept = 0;
   virtual void ResetControl() noexcept = 0;
   // Computes the instantaneous current references from the QSG outputs zv_, zi_.
@@ -185,12 +192,12 @@ class ControllerBase : public Controller {
     return false;
   }
 
-  // PCC over-voltage and loss of synchronism, on the QSG amplitudes and the S-VOC frequency.
+  // PCC over-voltage, then the frequency protection, on the QSG amplitudes and the S-VOC frequency.
   bool CheckSlow(std::uint64_t sample) noexcept {
     const ProtectionParams& pr = p_.protection;
     const double v_max = pr.v_pcc_max_pu * kSqrt2 * p_.v_n_rms;
     for (int x = 0; x < 3; ++x) {
-      const double amp = std::abs(zv_[x]);
+      const double amp = Mag(zv_[x]);
       pcc_ov_count_[x] = amp > v_max ? pcc_ov_count_[x] + 1 : 0;
       if (pcc_ov_count_[x] > n_pcc_ov_) {
         Trip(TripCause::kPccOvervoltage, x, amp, v_max, sample);
@@ -200,23 +207,39 @@ class ControllerBase : public Controller {
     // Grid frequency from the positive sequence of the measured grid voltage (low-pass 20 ms); only
     // while that voltage is above 0.2 pu (a dead grid has no phase to follow).
     const Complex zg_pos = SymmetricalComponents(zg_).pos;
-    const bool grid_present = std::abs(zg_pos) > 0.2 * kSqrt2 * p_.v_n_rms;
-    if (grid_present && std::abs(zg_pos_prev_) > 0.0) {
+    const bool grid_present = Mag(zg_pos) > 0.2 * kSqrt2 * p_.v_n_rms;
+    if (grid_present && Norm2(zg_pos_prev_) > 0.0) {
       const double f_inst = std::arg(zg_pos * std::conj(zg_pos_prev_)) / (2.0 * kPi * p_.ts_s);
       f_grid_hz_ += (p_.ts_s / 0.02) * (f_inst - f_grid_hz_);
     }
     zg_pos_prev_ = grid_present ? zg_pos : Complex{};
     tel_.f_grid_hz = f_grid_hz_;
-    // Out of band: the oscillator far from nominal, or (pole slipping) far from the grid.
+    return CheckFrequency(grid_present, zg_pos, sample);
+  }
+
+  // Frequency protection: the oscillator outside [f_min, f_max] for f_range_s (under- / over-frequency),
+  // or slipping poles against the measured grid: the angle between the oscillator's positive-sequence
+  // phasor and the grid's, unwrapped and integrated with a leak of slip_leak_s, reaching slip_cycles
+  // full turns. A synchronised oscillator stays within a fraction of a turn of the grid (phase jumps
+  // included), so a frequency inside the range that the oscillator follows trips neither; a sustained
+  // frequency difference above slip_cycles / slip_leak_s does, whatever the oscillator's own frequency.
+  bool CheckFrequency(bool grid_present, Complex zg_pos, std::uint64_t sample) noexcept {
+    const ProtectionParams& pr = p_.protection;
     const double f_osc = Omega() / (2.0 * kPi);
-    const double df_n = std::abs(f_osc - p_.f_n_hz);
-    const double df_g = grid_present ? std::abs(f_grid_hz_ - f_osc) : 0.0;
-    f_out_count_ = (df_n > pr.f_band_hz || df_g > pr.f_band_hz) ? f_out_count_ + 1 : 0;
-    if (f_out_count_ > n_f_band_) {
-      const bool vs_grid = df_g >= df_n;
-      const double edge = vs_grid ? f_osc + std::copysign(pr.f_band_hz, f_grid_hz_ - f_osc)
-                                  : p_.f_n_hz + std::copysign(pr.f_band_hz, f_osc - p_.f_n_hz);
-      Trip(TripCause::kLossOfSync, -1, vs_grid ? f_grid_hz_ : f_osc, edge, sample);
+    const bool below = f_osc < pr.f_min_hz;
+    f_range_count_ = (below || f_osc > pr.f_max_hz) ? f_range_count_ + 1 : 0;
+    if (f_range_count_ > n_f_range_) {
+      Trip(TripCause::kFrequencyOutOfRange, -1, f_osc, below ? pr.f_min_hz : pr.f_max_hz, sample);
+      return true;
+    }
+    const Complex rel = PositivePhasor() * std::conj(zg_pos);
+    if (grid_present && Norm2(rel_prev_) > 0.0) {
+      slip_rad_ += std::arg(rel * std::conj(rel_prev_)) - slip_rad_ * slip_leak_;
+    }
+    rel_prev_ = grid_present ? rel : Complex{};
+    tel_.slip_cycles = slip_rad_ / (2.0 * kPi);
+    if (std::abs(tel_.slip_cycles) > pr.slip_cycles) {
+      Trip(TripCause::kLossOfSync, -1, std::abs(tel_.slip_cycles), pr.slip_cycles, sample);
       return true;
     }
     return false;
@@ -230,9 +253,12 @@ class ControllerBase : public Controller {
   double f_grid_hz_ = 0.0;
   SetpointRamp ramp_;
   std::uint64_t n_sync_, samples_ = 0;
-  std::uint32_t n_pcc_ov_, n_f_band_;
+  std::uint32_t n_pcc_ov_, n_f_range_;
+  double slip_leak_;
+  double slip_rad_ = 0.0;
+  Complex rel_prev_{};
   std::array<std::uint32_t, 3> pcc_ov_count_{0, 0, 0};
-  std::uint32_t f_out_count_ = 0;
+  std::uint32_t f_range_count_ = 0;
   bool have_last_ = false;
   std::uint64_t last_sample_ = 0;
   int consecutive_bad_ = 0;
@@ -249,7 +275,12 @@ class SvocController final : public ControllerBase {
       : ControllerBase(p),
         estimator_(estimator),
         ref_(p.osc, p.v_n_rms, 2.0 * kPi * p.f_n_hz, p.ts_s),
-        detector_(p.fault, p.v_n_rms, p.ts_s) {
+        detector_(p.fault, p.v_n_rms, kSqrt2 * p.s_rated_va / (3.0 * p.v_n_rms), p.ts_s),
+        freq_(p.freq, p.osc.k_v * p.osc.k_i / p.osc.c_f, p.v_n_rms, p.f_n_hz, p.s_rated_va / 3.0,
+              p.protection.f_min_hz, p.protection.f_max_hz, p.ts_s),
+        qtrack_(p.qtrack, p.v_n_rms, p.s_rated_va / 3.0, p.ts_s),
+        y_grid_(p.freq.x_grid_ohm > 0.0 ? Complex{0.0, -1.0 / p.freq.x_grid_ohm} : Complex{}),
+        v_min_pk_(p.freq.v_min_pu * kSqrt2 * p.v_n_rms) {
     for (auto& r : reg_) r = VoltageRegulator(p.loop, p.ts_s);
     Reset();
   }
@@ -259,36 +290,70 @@ class SvocController final : public ControllerBase {
 
  protected:
   double Omega() const noexcept override { return ref_.omega(); }
+  Complex PositivePhasor() const noexcept override { return ref_.positive().state(); }
   void Start(Complex w_pos) noexcept override {
     ref_.Reset(w_pos);
-    for (auto& r : reg_) r.Reset();
+    ResetBlocks();
   }
   void ResetControl() noexcept override {
     ref_.Reset(Complex{kSqrt2 * p_.v_n_rms, 0.0});
-    for (auto& r : reg_) r.Reset();
+    ResetBlocks();
     detector_.Reset();
   }
 
   void Control(const ControllerInputs& in, Abc* i_ref) noexcept override {
-    // Fault detector on the PCC amplitudes, then the estimator for the S-VOC feedback only.
-    const std::array<double, 3> amp{std::abs(zv_[0]), std::abs(zv_[1]), std::abs(zv_[2])};
-    const std::array<bool, 3>& faulty = detector_.Step(amp);
+    // Setpoints for eq. (17): P*_eff (droop, rating) and Q*, divided by the Q-tracking trim so that i*
+    // delivers them at the trimmed reference.
+    const PowerSetpoint& sp = ramp_.applied();
+    const Abc p_eff = freq_.EffectiveP(sp);
+    Abc p_osc{}, q_osc{};
+    for (int x = 0; x < 3; ++x) {
+      p_osc[x] = p_eff[x] / (1.0 + qtrack_.trim()[x]);
+      q_osc[x] = sp.q_var[x] / (1.0 + qtrack_.trim()[x]);
+    }
+    // Fault detector on the PCC amplitudes and the deviations from the setpoint currents.
+    const AbcZ i_set = ref_.ReferenceCurrents(p_osc, q_osc);
+    const Abc amp{Mag(zv_[0]), Mag(zv_[1]), Mag(zv_[2])};
+    const Abc dev{Mag(zi_[0] - i_set[0]), Mag(zi_[1] - i_set[1]), Mag(zi_[2] - i_set[2])};
+    const std::array<bool, 3>& faulty = detector_.Step(amp, dev);
     tel_.faulty = faulty;
-    EstimatedFeedback fb{zi_, EstimatorMode::kOff};
-    if (estimator_) fb = EstimateFeedback(zi_, faulty);
+    const Abc& trim = qtrack_.Step(amp, tel_.q_var, sp.q_var, faulty);
+    AbcZ v_ref = ref_.v_ref();
+    for (int x = 0; x < 3; ++x) v_ref[x] *= 1.0 + trim[x];
+
+    // Feedback into the S-VOC: synchronising feedback while the PCC is strong enough to sync to, then
+    // the estimator (eqs. 28-32) for the faulty phases.
+    const bool strong = Mag(SymmetricalComponents(zv_).pos) >= v_min_pk_;
+    const AbcZ i_fb = strong ? SynchronisingFeedback(zi_, v_ref, zv_, y_grid_) : zi_;
+    EstimatedFeedback fb{i_fb, EstimatorMode::kOff};
+    if (estimator_) fb = EstimateFeedback(i_fb, faulty);
     tel_.estimator = fb.mode;
 
-    // References for this sample (from the oscillator state), then advance the oscillators.
-    const AbcZ v_ref = ref_.v_ref();
-    const PowerSetpoint& sp = ramp_.applied();
-    ref_.Step(fb.i, sp.p_w, sp.q_var);
+    // Advance the oscillators (v_ref holds this sample's references), then the centre frequency: held
+    // when every phase is faulty, or when none is and the PCC is weak (a deep balanced fault).
+    ref_.Step(fb.i, p_osc, q_osc);
+    const bool hold = fb.mode == EstimatorMode::kAllFaulty || (fb.mode == EstimatorMode::kOff && !strong);
+    freq_.Update(ref_.omega(), (p_osc[0] + p_osc[1] + p_osc[2]) / 3.0, hold);
+    ref_.SetCentre(freq_.omega_c(), freq_.rotation());
     tel_.v_ref = v_ref;
     tel_.v_seq = ref_.v_seq();
     tel_.i_fb_seq = ref_.feedback();
+    VoltageLoops(in, v_ref, i_ref);
+  }
 
+ private:
+  void ResetBlocks() noexcept {
+    freq_.Reset();
+    ref_.SetCentre(freq_.omega_c(), freq_.rotation());
+    qtrack_.Reset();
+    for (auto& r : reg_) r.Reset();
+  }
+
+  // Per-phase nested loops (Fig. 5) in each phase's own frame, eqs. (23)-(27).
+  void VoltageLoops(const ControllerInputs& in, const AbcZ& v_ref, Abc* i_ref) noexcept {
     const double w = ref_.omega();
     for (int x = 0; x < 3; ++x) {
-      const double vm = std::abs(v_ref[x]);
+      const double vm = Mag(v_ref[x]);
       const Complex u = UnitReference(v_ref[x]);                 // (24)
       const Complex e_dq = Complex{vm, 0.0} - ToSync(zv_[x], u);  // (23), (25)
       const Complex i_ff{0.0, w * p_.loop.c_ff_f * vm};
@@ -296,15 +361,18 @@ class SvocController final : public ControllerBase {
       const Complex e_fast = ToSync(Complex{e_inst, v_ref[x].imag() - zv_[x].imag()}, u);
       const VoltageRegulator::Result r = reg_[x].Step(e_dq, i_ff, e_fast);
       (*i_ref)[x] = CurrentReference(r, reg_[x].kp(), e_inst, u, reg_[x].i_max_pk());
-      tel_.i_ref_dq_pk_a[x] = std::abs(r.i_tot_dq);
+      tel_.i_ref_dq_pk_a[x] = Mag(r.i_tot_dq);
       tel_.limiting[x] = r.limiting;
     }
   }
 
- private:
   bool estimator_;
   SvocReference ref_;
   FaultDetector detector_;
+  FrequencyControl freq_;
+  QTracking qtrack_;
+  Complex y_grid_;
+  double v_min_pk_;
   std::array<VoltageRegulator, 3> reg_{};
 };
 
@@ -317,16 +385,21 @@ class SvocController final : public ControllerBase {
 class BaselineController final : public ControllerBase {
  public:
   explicit BaselineController(const ControllerParams& p)
-      : ControllerBase(p), osc_(p.osc, p.v_n_rms, 2.0 * kPi * p.f_n_hz, p.ts_s), reg_(p.loop, p.ts_s) {
+      : ControllerBase(p), osc_(p.osc, p.v_n_rms, 2.0 * kPi * p.f_n_hz, p.ts_s), reg_(p.loop, p.ts_s),
+        i_max_rms_(p.loop.i_max_rms_a) {
+    const auto n = static_cast<std::size_t>(std::lround(1.0 / (p.f_n_hz * p.ts_s)));
+    for (auto& r : rms_) r = MovingRms(n);
     Reset();
   }
   ControllerKind kind() const noexcept override { return ControllerKind::kBaseline; }
 
  protected:
   double Omega() const noexcept override { return osc_.omega(); }
+  Complex PositivePhasor() const noexcept override { return osc_.state(); }
   void Start(Complex w_pos) noexcept override {
     osc_.Reset(w_pos);
     reg_.Reset();
+    for (auto& r : rms_) r.Reset();
   }
   void ResetControl() noexcept override {
     osc_.Reset(Complex{kSqrt2 * p_.v_n_rms, 0.0});
@@ -342,24 +415,42 @@ class BaselineController final : public ControllerBase {
       q_tot += sp.q_var[x];
     }
     // i*_alpha-beta = 2/3 (P - jQ) v / |v|^2 for the three-phase setpoint.
-    const Complex i_ref_ab = (2.0 / 3.0) * Complex{p_tot, -q_tot} * w / std::max(std::norm(w), 1e-6);
+    const Complex i_ref_ab = (2.0 / 3.0) * Complex{p_tot, -q_tot} * w / std::max(Norm2(w), 1e-6);
     const Complex i_ab = Clarke(in.i_inv_a);
     osc_.Step(i_ab - i_ref_ab);
 
-    const double vm = std::abs(w);
+    // One regulator in the oscillator's dq frame; its output limited PER PHASE (Fig. 7: the faulty
+    // phase's current is bounded), the integrator held back by the positive-sequence part of what
+    // the three limiters took away.
+    const double vm = Mag(w);
     const Complex u = UnitReference(w);
     const Complex e_dq = Complex{vm, 0.0} - ToSync(Clarke(in.v_pcc_v), u);
     const Complex i_ff{0.0, osc_.omega() * p_.loop.c_ff_f * vm};
-    const VoltageRegulator::Result r = reg_.Step(e_dq, i_ff);
-    const Abc v_ref = InverseClarke(w);
-    const Abc i_slow = InverseClarke(FromSync(r.i_slow_dq, u));
+    const Complex tot_dq = reg_.Total(e_dq, i_ff);
+    const Complex slow_ab = FromSync(tot_dq - reg_.kp() * e_dq, u);
+    // Per phase: the total from the QSG (analytic) and with the instantaneous measurement (what the
+    // proportional path sees); one scale for all three, set by the phase closest to its limit.
+    std::array<Complex, 3> tot{};
+    Abc tot_fast{};
+    double s = 1.0;
     for (int x = 0; x < 3; ++x) {
-      const double i = r.scale * (reg_.kp() * (v_ref[x] - in.v_pcc_v[x]) + i_slow[x]);
-      (*i_ref)[x] = std::clamp(i, -reg_.i_max_pk(), reg_.i_max_pk());
-      tel_.v_ref[x] = w * PosSeqRotation(x);
-      tel_.i_ref_dq_pk_a[x] = std::abs(r.i_tot_dq);
-      tel_.limiting[x] = r.limiting;
+      const Complex rot = PosSeqRotation(x);
+      const Complex v_ref = w * rot;                        // v*_x, analytic
+      const Complex slow = slow_ab * rot;                   // X + ff in phase x
+      tot[x] = reg_.kp() * (v_ref - zv_[x]) + slow;
+      tot_fast[x] = reg_.kp() * (v_ref.real() - in.v_pcc_v[x]) + slow.real();
+      const double rms = rms_[x].Step(tot_fast[x]);
+      s = std::min(s, std::min(reg_.LimitScale(Mag(tot[x])), rms > i_max_rms_ ? i_max_rms_ / rms : 1.0));
+      tel_.v_ref[x] = v_ref;
     }
+    Complex cut_pos{};
+    for (int x = 0; x < 3; ++x) {
+      (*i_ref)[x] = std::clamp(s * tot_fast[x], -reg_.i_max_pk(), reg_.i_max_pk());
+      cut_pos += (s - 1.0) * tot[x] * std::conj(PosSeqRotation(x)) / 3.0;
+      tel_.i_ref_dq_pk_a[x] = s * Mag(tot[x]);
+      tel_.limiting[x] = s < 1.0;
+    }
+    reg_.Integrate(e_dq, tot_dq, tot_dq + ToSync(cut_pos, u));
     tel_.v_seq = {w, {}, {}};
     tel_.i_fb_seq = {i_ab - i_ref_ab, {}, {}};
   }
@@ -367,6 +458,8 @@ class BaselineController final : public ControllerBase {
  private:
   HopfOscillator osc_;
   VoltageRegulator reg_;
+  std::array<MovingRms, 3> rms_{};
+  double i_max_rms_ = 0.0;
 };
 
 }  // namespace

@@ -28,9 +28,11 @@
 
 #include "control/fault_detector.hpp"
 #include "control/feedback_estimator.hpp"
+#include "control/frequency_control.hpp"
 #include "control/nested_loop.hpp"
 #include "control/params.hpp"
 #include "control/protection.hpp"
+#include "control/q_tracking.hpp"
 #include "control/qsg.hpp"
 #include "control/setpoints.hpp"
 #include "control/svoc_reference.hpp"
@@ -63,6 +65,7 @@ struct Telemetry {
   ControllerMode mode = ControllerMode::kSynchronising;
   double freq_hz = 0.0;                 // frequency of the positive-sequence oscillator
   double f_grid_hz = 0.0;               // grid frequency from the measured grid voltage (20 ms low-pass)
+  double slip_cycles = 0.0;             // accumulated slip of the oscillator against the grid, turns
   AbcZ v_ref{};                         // v*_x (analytic, V peak)
   Sequences v_seq{};                    // oscillator outputs (phase a of each sequence, V peak)
   Sequences i_fb_seq{};                 // feedback c+, c-, c0 (A peak)

@@ -5,7 +5,7 @@
 //                            i_(k+n)p = i_k * e^{-j n 120 deg},  n = 1, 2.
 // No faulty phase: the measured currents. All three faulty: no healthy reference exists; the
 // measured currents are used (mode kAllFaulty is reported).
-// The estimate replaces the feedback into the S-VOC only, never the loop signals (NOTES 9).
+// The estimate replaces the feedback into the S-VOC only, never the loop signals.
 // Pure, noexcept, allocation-free.
 #pragma once
 
@@ -21,6 +21,21 @@ struct EstimatedFeedback {
   AbcZ i;
   EstimatorMode mode;
 };
+
+// Synchronising feedback of a voltage-controlled phase (docs/CONTROL_DESIGN.md section 6): the
+// measured current plus the current that would flow through the grid reactance x_grid for the voltage
+// error the loop has not removed,  i_x + (v*_x - v_pcc,x) / (j x_grid)  (analytic, A peak). The voltage
+// loop drives v_pcc to v* (integral action), so in steady state the term is zero and the oscillators
+// see the measured current; while the current limiter holds the PCC away from v* it restores what a
+// voltage source behind x_grid would deliver: P = |v*| |v_pcc| sin(delta) / (2 x_grid) on top of the
+// measured P, the synchronising torque a current-limited grid-forming source otherwise loses (it then
+// slips poles as soon as the grid's frequency leaves the range the limited power can hold).
+// y_grid = 1 / (j x_grid) = -j / x_grid (0 disables). Pure, noexcept, allocation-free.
+inline AbcZ SynchronisingFeedback(const AbcZ& i_meas, const AbcZ& v_ref, const AbcZ& v_pcc, Complex y_grid) noexcept {
+  AbcZ i{};
+  for (int x = 0; x < 3; ++x) i[x] = i_meas[x] + y_grid * (v_ref[x] - v_pcc[x]);
+  return i;
+}
 
 inline EstimatedFeedback EstimateFeedback(const AbcZ& i_meas, const std::array<bool, 3>& faulty) noexcept {
   const int n = int(faulty[0]) + int(faulty[1]) + int(faulty[2]);

@@ -14,7 +14,7 @@ namespace svoc::control {
 
 // Unit reference of a phase from its analytic reference voltage; (1, 0) if |v*| is ~0.
 inline Complex UnitReference(Complex v_ref) noexcept {
-  const double m = std::abs(v_ref);
+  const double m = Mag(v_ref);
   return m > 1e-9 ? v_ref / m : Complex{1.0, 0.0};
 }
 // (25)/(26): analytic signal (x + j x_q) -> synchronous frame of the phase.

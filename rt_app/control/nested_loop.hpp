@@ -25,8 +25,8 @@
 // codes ask for.
 // Current loop: v_inv = v_pcc,x + kp_i (i_ref - i_inv,x), i.e. a P controller with PCC-voltage
 // feed-forward. P in the synchronous frame equals P in the stationary frame, so it is evaluated on the
-// instantaneous values (no QSG lag in the fast loop). No integrator: NOTES reports that an inner
-// integrator caused sustained oscillations under current limiting; the outer integral removes the
+// instantaneous values (no QSG lag in the fast loop). No integrator: an inner integrator
+// caused sustained oscillations under current limiting in an independent model of this system; the outer integral removes the
 // small 50 Hz tracking error of the P loop.
 // Real-time safe: noexcept, allocation-free.
 #pragma once
@@ -64,11 +64,20 @@ class VoltageRegulator {
   Result Step(Complex e_dq, Complex i_ff_dq, Complex e_fast_dq) noexcept {
     const Complex slow = x_ + i_ff_dq;
     const Complex tot = kp_ * e_dq + slow;
-    const double mag = std::max(std::abs(tot), std::abs(kp_ * e_fast_dq + slow));
-    const double s = mag > i_max_pk_ ? i_max_pk_ / mag : 1.0;
-    x_ += ts_ * (ki_rot_ * e_dq + k_aw_ * (s - 1.0) * tot);
+    const double s = LimitScale(std::max(Mag(tot), Mag(kp_ * e_fast_dq + slow)));
+    Integrate(e_dq, tot, s * tot);
     return {slow, s * tot, s, s < 1.0};
   }
+
+  // For a regulator whose output is limited elsewhere (per phase, the baseline): the unlimited total
+  // kp_v E + X + feed-forward, then Integrate() with what the limiter let through.
+  Complex Total(Complex e_dq, Complex i_ff_dq) const noexcept { return kp_ * e_dq + x_ + i_ff_dq; }
+  // Integral action plus back-calculation towards the limited total `i_lim_dq` (A peak, sync frame).
+  void Integrate(Complex e_dq, Complex i_tot_dq, Complex i_lim_dq) noexcept {
+    x_ += ts_ * (ki_rot_ * e_dq + k_aw_ * (i_lim_dq - i_tot_dq));
+  }
+  // s in (0, 1] that brings a current of magnitude `mag` (A peak) to the limit sqrt2 Imax.
+  double LimitScale(double mag) const noexcept { return mag > i_max_pk_ ? i_max_pk_ / mag : 1.0; }
 
   void Reset(Complex x0 = {}) noexcept { x_ = x0; }
   Complex integrator() const noexcept { return x_; }

@@ -4,11 +4,15 @@
 
 namespace svoc::control {
 
+// The configuration gives the droops (sync_droop_pct, q_v_droop_pct); xi and C follow from them
+// (OscillatorFromDroops, oscillator.hpp).
 struct OscillatorParams {
   double xi = 0.0;        // xi: amplitude-restoring gain of the Andronov-Hopf oscillator, 1/(V^2 s)
   double k_v = 0.0;       // k_v: oscillator-to-inverter voltage scaling, V/V
   double k_i = 0.0;       // k_i: inverter-to-oscillator current scaling, A/A
   double c_f = 0.0;       // C: virtual capacitance of the oscillator, F
+  double sync_droop_pct = 0.0;  // intrinsic P-f droop of the oscillator, % of f_n per 100 % rating
+  double q_v_droop_pct = 0.0;   // Q-V droop, % of Vn per 100 % of the per-phase rating
 };
 
 struct QsgParams {
@@ -32,6 +36,26 @@ struct FaultDetectorParams {
   double release_pu = 0.0;  // and healthy again once above this (hysteresis), pu
   double detect_s = 0.0;    // below detect_pu for this long before flagging, s
   double release_s = 0.0;   // above release_pu for this long before releasing, s
+  double dev_on_pu = 0.0;   // abnormal when |i_inv - i*| exceeds the least-deviating phase's by this,
+                            // pu of the rated current (peak)
+  double dev_off_pu = 0.0;  // ... and normal again below this (hysteresis), pu
+  double dev_ratio = 0.0;   // both thresholds are raised by dev_ratio times the least deviation, 1
+};
+
+struct FrequencyParams {       // frequency_control.hpp
+  double droop_pct = 0.0;    // steady-state P-f droop: frequency change in % of f_n per 100 % of the
+                             // per-phase rating, %
+  double tau_c_s = 0.0;      // time constant of the centre-frequency follower, s
+  double p_limit_pu = 0.0;   // the droop moves |P*_eff| at most to p_limit_pu * sqrt(S_phase^2 - Q*^2), pu
+  double x_grid_ohm = 0.0;   // grid reactance assumed by the synchronising feedback and the follower's
+                             // setpoint model, ohm (0: no synchronising feedback, no model)
+  double v_min_pu = 0.0;     // synchronising feedback and follower only while |V_pcc,pos| >= this, pu
+};
+
+struct QTrackingParams {      // q_tracking.hpp
+  double k_q = 0.0;          // integral gain of the reference-amplitude trim on (Q* - Q)/S_phase, 1/s
+  double band_pu = 0.0;      // active only while | |V_pcc| - Vn | <= band_pu * Vn (held outside), pu
+  double trim_max_pu = 0.0;  // |trim| <= trim_max_pu of the reference amplitude, pu
 };
 
 struct ProtectionParams {
@@ -40,8 +64,11 @@ struct ProtectionParams {
   double vdc_max_v = 0.0;       // dc-link overvoltage trip, V (total)
   double v_pcc_max_pu = 0.0;    // PCC over-voltage trip level, pu of sqrt2*Vn (QSG amplitude)
   double v_pcc_max_s = 0.0;     // ... for this long, s
-  double f_band_hz = 0.0;       // loss of synchronism: |f - f_n| above this, Hz
-  double f_band_s = 0.0;        // ... for this long, s
+  double f_min_hz = 0.0;        // under-frequency trip: the oscillator below this, Hz
+  double f_max_hz = 0.0;        // over-frequency trip: the oscillator above this, Hz
+  double f_range_s = 0.0;       // ... for this long, s
+  double slip_cycles = 0.0;     // loss of synchronism: accumulated slip against the grid above this, turns
+  double slip_leak_s = 0.0;     // leak time constant of the accumulated slip, s
   int max_bad_samples = 0;      // consecutive repeated / out-of-order / non-finite samples before a trip
 };
 
@@ -56,6 +83,8 @@ struct ControllerParams {
   QsgParams qsg;
   LoopParams loop;
   FaultDetectorParams fault;
+  FrequencyParams freq;
+  QTrackingParams qtrack;
   ProtectionParams protection;
 };
 

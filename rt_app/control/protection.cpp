@@ -16,6 +16,7 @@ const char* TripCauseName(TripCause c) noexcept {
     case TripCause::kMeasurementTimeout: return "measurement timeout";
     case TripCause::kOverrun: return "RT overrun";
     case TripCause::kBoardTrip: return "board";
+    case TripCause::kFrequencyOutOfRange: return "frequency out of range";
   }
   return "?";
 }
@@ -31,11 +32,12 @@ std::string Describe(const TripInfo& t) {
     case TripCause::kDcUndervoltage: unit = " V"; what = "v_dc"; break;
     case TripCause::kDcOvervoltage: unit = " V"; what = "v_dc"; break;
     case TripCause::kPccOvervoltage: unit = " V peak"; what = "PCC amplitude"; break;
-    case TripCause::kLossOfSync: unit = " Hz"; what = "frequency"; break;
+    case TripCause::kLossOfSync: unit = " turns"; what = "slip against the grid"; break;
     case TripCause::kStaleMeasurements: unit = " samples"; what = "consecutive bad"; break;
     case TripCause::kMeasurementTimeout: unit = " ms"; what = "time without a measurement"; break;
     case TripCause::kOverrun: unit = " cycles"; what = "consecutive overruns"; break;
     case TripCause::kBoardTrip: unit = ""; what = "board status bits"; break;
+    case TripCause::kFrequencyOutOfRange: unit = " Hz"; what = "oscillator frequency"; break;
     case TripCause::kNone: break;
   }
   os << ": ";

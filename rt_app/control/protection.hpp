@@ -2,9 +2,11 @@
 //   * instantaneous overcurrent per phase: |i_inv,x| > oc_trip_a (above the limiter's sqrt2*Imax),
 //   * dc link under / over voltage: v_dc outside [vdc_min_v, vdc_max_v],
 //   * PCC over-voltage: QSG amplitude of a phase above v_pcc_max_pu * sqrt2*Vn for v_pcc_max_s,
-//   * loss of synchronism: for longer than f_band_s, the S-VOC frequency outside f_n +- f_band_hz, or
-//     (pole slipping: the oscillator cannot follow the grid) the grid frequency, measured from the
-//     positive sequence of the grid voltage, more than f_band_hz away from the S-VOC's,
+//   * frequency out of range: for longer than f_range_s, the S-VOC frequency outside
+//     [f_min_hz, f_max_hz] (under- / over-frequency; inside the range the controller rides through),
+//   * loss of synchronism (pole slipping: the oscillator cannot follow the grid): the angle between
+//     the positive-sequence oscillator and the positive sequence of the measured grid voltage,
+//     unwrapped and integrated with a leak (slip_leak_s), reaches slip_cycles full turns,
 //   * stale measurements: max_bad_samples consecutive samples that were repeated, out of order or
 //     not finite,
 //   * (from the process, Controller::TripExternal) measurement timeout: the plant / board stopped
@@ -34,7 +36,10 @@ enum class TripCause : std::uint8_t {
   kOverrun = 8,             // set by svoc-rt: the RT loop's overrun policy tripped
   kBoardTrip = 9,           // set by svoc-rt: the gate-driver board reports a latched trip of its own
                             // (TRIP_LATCHED in its status: missed commands, heartbeat, overcurrent...)
+  kFrequencyOutOfRange = 10,  // the oscillator's frequency outside [f_min_hz, f_max_hz] (under- /
+                              // over-frequency protection)
 };
+inline constexpr TripCause kLastTripCause = TripCause::kFrequencyOutOfRange;  // highest value in use
 
 struct TripInfo {
   TripCause cause = TripCause::kNone;

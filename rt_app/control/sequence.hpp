@@ -1,5 +1,5 @@
 // Symmetrical components (eqs. 19-22) of per-phase ANALYTIC signals (types.hpp), and the Clarke pair.
-// With analytic signals the operator a acts exactly (NOTES 6: a*x means Re(a (x + j x_q))), and the
+// With analytic signals the operator a acts exactly (a*x means Re(a (x + j x_q))), and the
 // result is the analytic signal of phase a of each sequence:
 //   z+ = (z_a + a z_b + a^2 z_c)/3,   z- = (z_a + a^2 z_b + a z_c)/3,   z0 = (z_a + z_b + z_c)/3.
 // Phase b, c of each sequence: positive z+ a^2, z+ a; negative z- a, z- a^2; zero z0.

@@ -5,7 +5,7 @@
 // Per sample (all analytic signals, types.hpp):
 //   (11)-(16)  v*_x = w+ a^{-k} + dev(w-) a^{+k} + dev(w0)          (k = 0, 1, 2 for a, b, c)
 //              (Re = v*_xd, Im = v*_xq, the lagging orthogonal component; derived from the lagging
-//              convention, the paper's printed q-mappings of (11)-(12) are the LEADING ones, NOTES 2)
+//              convention, the paper's printed q-mappings of (11)-(12) are the LEADING ones)
 //   (17)       i*_x = 2 (P*_x - j Q*_x) v*_x / |v*_x|^2             (A peak; Re = i*_xd)
 //   (18)       i_xf = i_x,fb - i*_x     (i_x,fb: measured, or the estimator's value in a fault)
 //   (19)-(22)  c+, c-, c0 = symmetrical components of i_f (sequence.hpp)
@@ -41,11 +41,18 @@ class SvocReference {
     Update();
   }
 
+  // Centre frequency of all three oscillators (rad/s), rot = e^{j omega_c Ts}.
+  void SetCentre(double omega_c, Complex rot) noexcept {
+    pos_.SetCentre(omega_c, rot);
+    neg_.SetCentre(omega_c, rot);
+    zero_.SetCentre(omega_c, rot);
+  }
+
   // Reference currents (17) for the present references.
   AbcZ ReferenceCurrents(const Abc& p_w, const Abc& q_var) const noexcept {
     AbcZ i{};
     for (int x = 0; x < 3; ++x) {
-      const double m2 = std::norm(v_ref_[x]);
+      const double m2 = Norm2(v_ref_[x]);
       i[x] = m2 > 1e-6 ? 2.0 * Complex{p_w[x], -q_var[x]} * v_ref_[x] / m2 : Complex{0.0, 0.0};
     }
     return i;

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <complex>
 #include <cstdint>
 #include <numbers>
@@ -33,6 +34,12 @@ inline constexpr double kSqrt3 = std::numbers::sqrt3;
 // a = e^{j 2pi/3} and a^2 = e^{j 4pi/3} = e^{-j 2pi/3}.
 inline const Complex kA{-0.5, kSqrt3 / 2.0};
 inline const Complex kA2{-0.5, -kSqrt3 / 2.0};
+
+// |z|^2 and |z| without hypot(): std::abs / std::norm of a std::complex<double> call glibc's hypot
+// (guarded against overflow, slow: it was 44 % of Step). The controller's signals are volts and amps,
+// far from overflow.
+inline double Norm2(Complex z) noexcept { return z.real() * z.real() + z.imag() * z.imag(); }
+inline double Mag(Complex z) noexcept { return std::sqrt(Norm2(z)); }
 
 // e^{-j 2pi k / 3}: rotation that takes phase a's analytic signal of a positive-sequence set to
 // phase k's (k = 0, 1, 2 for a, b, c).

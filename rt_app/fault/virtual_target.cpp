@@ -339,7 +339,7 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
 
 namespace {
 const char* TripName(int c) {  // status_t.trip_cause / reset_ack_t.cleared_cause
-  return c >= 0 && c <= static_cast<int>(control::TripCause::kBoardTrip) ? control::TripCauseName(static_cast<control::TripCause>(c)) : "unknown";
+  return c >= 0 && c <= static_cast<int>(control::kLastTripCause) ? control::TripCauseName(static_cast<control::TripCause>(c)) : "unknown";
 }
 }  // namespace
 
