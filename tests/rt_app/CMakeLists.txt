@@ -4,6 +4,7 @@ set(_defs SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_add_test(test_control LABELS unit
   SOURCES test_oscillator.cpp test_sequence.cpp test_frame.cpp test_nested_loop.cpp
           test_fault_estimator.cpp test_config_setpoints.cpp test_protection.cpp
+          test_frequency_control.cpp test_q_tracking.cpp test_closed_loop.cpp
   LIBS ${_common})
 target_compile_definitions(test_control PRIVATE ${_defs})
 

@@ -45,10 +45,10 @@ TEST(Config, ShippedTableLoads) {
 }
 
 TEST(Config, NanValueNamesKeyAndRange) {
-  const std::string e = ErrorWith("xi", "xi = nan");
-  EXPECT_NE(e.find("controller.oscillator.xi"), std::string::npos) << e;
+  const std::string e = ErrorWith("q_v_droop_pct", "q_v_droop_pct = nan");
+  EXPECT_NE(e.find("controller.oscillator.q_v_droop_pct"), std::string::npos) << e;
   EXPECT_NE(e.find("not finite"), std::string::npos) << e;
-  EXPECT_NE(e.find("[1e-09, 10] 1/(V^2 s)"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0.1, 50] %"), std::string::npos) << e;
 }
 
 TEST(Config, InfinityIsRejected) {

@@ -108,15 +108,51 @@ TEST(Protection, PccOverVoltageTripsOnlyWhenSustainedForOneCycle) {
   EXPECT_GT(l.tel().trip.value, 1.3 * std::sqrt(2.0) * 50.0);
 }
 
-TEST(Protection, LossOfSynchronismWhenTheGridRunsAway) {
+TEST(Protection, FrequencyOutOfRangeTripsWhenTheGridRunsPastTheBand) {
   Loop l;
   l.Run(0.5);
   ASSERT_FALSE(l.tel().trip.tripped());
-  l.plant.f_hz = 53.0;  // the grid runs away; the oscillator, current-limited, slips poles near 50 Hz
+  l.plant.f_hz = 53.0;  // phase-continuous step above f_max_hz = 52 Hz: the oscillator follows it out
+  l.Run(3.0);
+  EXPECT_EQ(l.tel().trip.cause, TripCause::kFrequencyOutOfRange) << control::Describe(l.tel().trip);
+  EXPECT_GT(l.tel().trip.value, ShippedParams().protection.f_max_hz);
+  EXPECT_DOUBLE_EQ(l.tel().trip.limit, ShippedParams().protection.f_max_hz);
+  const std::string msg = control::Describe(l.tel().trip);
+  EXPECT_NE(msg.find("frequency out of range trip: oscillator frequency = "), std::string::npos) << msg;
+}
+
+TEST(Protection, RideThroughAtTheBandEdgesDoesNotTripAndStaysSynchronised) {
+  // 47.5 Hz and 51.5 Hz (the band every grid code requires riding through), phase-continuous steps.
+  for (double f : {47.5, 51.5}) {
+    Loop l;
+    l.Run(0.5);
+    l.plant.f_hz = f;
+    l.Run(1.0);
+    EXPECT_FALSE(l.tel().trip.tripped()) << f << " Hz: " << control::Describe(l.tel().trip);
+    EXPECT_NEAR(l.tel().freq_hz, f, 0.1) << f << " Hz";
+    EXPECT_NEAR(l.tel().f_grid_hz, f, 0.1) << f << " Hz";
+  }
+}
+
+TEST(Protection, LossOfSynchronismTripsWhenTheOscillatorSlipsPoles) {
+  // The controller before the centre-frequency follower and the virtual feedback (their gains zero):
+  // a stiff 0.8 % droop limited to Imax cannot follow a 1 Hz step; it slips poles near 50 Hz while the
+  // grid is at 49 Hz, inside the frequency range: only the slip detection can see it.
+  control::ControllerParams p = ShippedParams();
+  p.freq.x_grid_ohm = 0.0;
+  p.freq.tau_c_s = 1e6;
+  Loop l;
+  l.c = control::MakeController(control::ControllerKind::kSvoc, p);
+  l.c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  l.Run(0.5);
+  ASSERT_FALSE(l.tel().trip.tripped());
+  l.plant.f_hz = 49.0;
   l.Run(3.0);
   EXPECT_EQ(l.tel().trip.cause, TripCause::kLossOfSync) << control::Describe(l.tel().trip);
-  EXPECT_NEAR(l.tel().trip.value, 53.0, 0.3);  // the measured grid frequency
-  EXPECT_NEAR(l.tel().f_grid_hz, 53.0, 0.3);
+  EXPECT_GT(l.tel().trip.value, p.protection.slip_cycles);  // one full turn slipped
+  EXPECT_NEAR(l.tel().f_grid_hz, 49.0, 0.3);
+  const std::string msg = control::Describe(l.tel().trip);
+  EXPECT_NE(msg.find("loss of synchronism trip: slip against the grid = "), std::string::npos) << msg;
 }
 
 TEST(Protection, GridFrequencyIsMeasuredAndASmallOffsetDoesNotTrip) {

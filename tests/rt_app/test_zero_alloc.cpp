@@ -1,6 +1,7 @@
 // The 20 kHz path never touches the heap: construct, then 10^5 controller steps through every mode
-// (synchronising, normal, current limiting, estimator with one and two faulty phases, setpoint
-// changes, rejected setpoints, bad inputs) while a malloc guard counts heap calls.
+// (synchronising, normal, current limiting, estimator with one, two and three faulty phases, the
+// centre frequency following an off-nominal grid, Q* tracking, setpoint changes, rejected setpoints,
+// bad inputs) while a malloc guard counts heap calls.
 #include <gtest/gtest.h>
 
 #include "control/controller.hpp"
@@ -12,7 +13,7 @@ namespace svoc::test {
 namespace {
 
 struct Visited {
-  bool running = false, limiting = false, one = false, two = false;
+  bool running = false, limiting = false, one = false, two = false, all = false, off_nominal = false;
 };
 
 Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
@@ -27,8 +28,10 @@ Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
     const double t = k * kTs;
     plant.grid_pu = {1.0, 1.0, 1.0};
     if (t > 1.0 && t < 2.5) plant.grid_pu[0] = 0.1;
-    if (t > 3.0 && t < 4.0) plant.grid_pu = {1.0, 0.1, 0.1};
-    if (k == 90000) c.SetSetpoint(control::PowerSetpoint::Total(900.0, 0.0));
+    if (t > 3.0 && t < 3.8) plant.grid_pu = {1.0, 0.1, 0.1};
+    if (t > 3.9 && t < 4.2) plant.grid_pu = {0.1, 0.1, 0.1};
+    plant.f_hz = t > 4.3 ? 49.0 : 50.0;
+    if (k == 90000) c.SetSetpoint(control::PowerSetpoint::Total(900.0, 300.0));
     if (k == 90001) c.SetSetpoint(control::PowerSetpoint::Total(std::nan(""), 0.0));  // rejected
     in.sample = static_cast<std::uint64_t>(k);
     in.t_s = t;
@@ -45,6 +48,8 @@ Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
     seen.limiting |= tel.limiting[0] || tel.limiting[1] || tel.limiting[2];
     seen.one |= tel.estimator == control::EstimatorMode::kOnePhase;
     seen.two |= tel.estimator == control::EstimatorMode::kTwoPhase;
+    seen.all |= tel.estimator == control::EstimatorMode::kAllFaulty;
+    seen.off_nominal |= std::abs(tel.freq_hz - 50.0) > 0.5;
   }
   *mallocs = guard.Count();
   return seen;
@@ -59,6 +64,8 @@ TEST(ZeroAllocation, SvocStepsThroughEveryModeWithoutHeapCalls) {
   EXPECT_TRUE(v.limiting);
   EXPECT_TRUE(v.one);
   EXPECT_TRUE(v.two);
+  EXPECT_TRUE(v.all);
+  EXPECT_TRUE(v.off_nominal);
   EXPECT_EQ(c->telemetry().bad_input_samples, 1u);
   EXPECT_EQ(c->telemetry().rejected_setpoints, 1u);
 }

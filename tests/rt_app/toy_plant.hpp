@@ -13,6 +13,7 @@ struct ToyPlant {
   double lf = 2e-3, rf = 0.1, c = 40e-6, lg = 2e-3, rg = 0.1, ts = 50e-6;
   std::array<double, 3> i_f{}, v_c{}, i_g{};
   std::array<double, 3> grid_pu{1.0, 1.0, 1.0};
+  std::array<double, 3> grid_jump_rad{0.0, 0.0, 0.0};  // per-phase phase jump of the grid source
   double t = 0.0;
   double f_hz = 50.0;
 
@@ -21,7 +22,7 @@ struct ToyPlant {
   // Grid voltage of phase x at the present angle (`time` only selects the sub-step angle offset).
   double Grid(int x, double time) const {
     const double th = theta + 2 * M_PI * f_hz * (time - t);
-    return grid_pu[x] * std::sqrt(2.0) * 50.0 * std::cos(th - x * 2 * M_PI / 3);
+    return grid_pu[x] * std::sqrt(2.0) * 50.0 * std::cos(th - x * 2 * M_PI / 3 + grid_jump_rad[x]);
   }
   void Step(const std::array<double, 3>& u, bool enabled) {
     const int n = 10;
