@@ -32,7 +32,7 @@ RtConfig LoadRtConfig(config::TableReader& r) {
   c.meas_timeout_periods = static_cast<int>(r.Integer("meas_timeout_periods", 1, 1'000'000));
   c.lockstep_meas_timeout_ms = r.Integer("lockstep_meas_timeout_ms", 1, 600'000);
   c.stream_restart_samples = r.Integer("stream_restart_samples", 1, 1'000'000'000);
-  c.log_queue_batches = static_cast<int>(r.Integer("log_queue_batches", 16, 1'000'000));
+  c.log_queue_batches = static_cast<int>(r.Integer("log_queue_batches", 16, kMaxLogQueueBatches));
   c.telemetry_decimate = static_cast<int>(r.Integer("telemetry_decimate", 1, 100'000));
   c.telemetry_full = r.Bool("telemetry_full");
   c.status_hz = r.Number("status_hz", 0.1, 1000.0, "Hz");
@@ -41,23 +41,28 @@ RtConfig LoadRtConfig(config::TableReader& r) {
   return c;
 }
 
+std::string CheckMemoryFits(const RtConfig& rt, std::uint64_t log_ring_bytes, std::uint64_t mem_available_bytes) {
+  if (mem_available_bytes == 0) return "";
+  const std::uint64_t heap = static_cast<std::uint64_t>(rt.prefault_heap_kb) * 1024;
+  const std::uint64_t need = heap + log_ring_bytes, allowed = mem_available_bytes / 2;
+  if (need <= allowed) return "";
+  auto mib = [](std::uint64_t b) { return std::to_string(b >> 20) + " MiB"; };
+  return "[rt] prefault_heap_kb (" + mib(heap) + ")" +
+         (log_ring_bytes ? " + the --log ring of log_queue_batches = " + std::to_string(rt.log_queue_batches) +
+                               " events (" + mib(log_ring_bytes) + ")"
+                         : std::string()) +
+         " = " + mib(need) + " does not fit in half of the memory available on this machine (" +
+         mib(mem_available_bytes) + " available): lower them";
+}
+
 HilConfig LoadHilConfig(config::TableReader& r) {
   HilConfig c;
-  c.control_url = r.String("control_url");
-  c.ops_url = r.String("ops_url");
   c.allow_lan = r.Bool("allow_lan");
-  for (const auto* key : {"control_url", "ops_url"}) {
-    const std::string& u = std::string_view(key) == "control_url" ? c.control_url : c.ops_url;
-    const int ttl = security::UdpmTtl(u);
-    if (ttl == -2) r.Fail(key, "the ttl of \"" + u + "\" is not a number 0..255");
-    if (ttl > 255) r.Fail(key, "ttl " + std::to_string(ttl) + " of \"" + u + "\" is outside 0..255");
-    if (ttl > 0 && !c.allow_lan) {
-      r.Fail(key, "\"" + u + "\" has ttl=" + std::to_string(ttl) +
-                      ": LCM traffic would leave this host. Crossing the LAN is an explicit choice: set [hil] "
-                      "allow_lan = true (and read docs/HIL.md \"Security\"), or use ttl=0");
-    }
-  }
-  if (c.control_url == c.ops_url) r.Fail("ops_url", "must differ from control_url (keeps telemetry off the 20 kHz loop)");
+  // Parsed once (io_drivers/lcm/lcm_url.hpp); every process is given the canonical text, so what was
+  // checked here is what LCM uses.
+  const security::BusUrls b = security::CheckHilBusUrls(r, "control_url", "ops_url", c.allow_lan);
+  c.control_url = b.control.text;
+  c.ops_url = b.ops.text;
   c.plant_clock = r.String("plant_clock", {"lockstep", "wallclock"});
   c.plant_fifo_priority = static_cast<int>(r.Integer("plant_fifo_priority", 0, 99));
   c.plant_cpus = Cpus(r, "plant_cpus");

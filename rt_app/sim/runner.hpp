@@ -4,6 +4,7 @@
 // NOT real-time safe (it is the offline simulator).
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "model/plant_types.hpp"
 #include "sim/metrics.hpp"
 #include "sim/scenario.hpp"
+#include "sim/verdicts.hpp"
 
 namespace svoc::sim {
 
@@ -22,6 +24,7 @@ struct RunOptions {
   std::string label;           // metrics.json "solver" field override (e.g. "hil-lcm, arkode")
   bool keep_trace = false;     // keep the one-cycle series in RunResult::trace
   double preroll_s = 0.3;      // plant alone (gates off) before t = 0, so the grid's LC transient has died
+  const std::atomic<int>* stop = nullptr;  // non-zero (a signal number): stop after the present sample
 };
 
 struct Trace {                // one-cycle values at every sample (see metrics.hpp)
@@ -36,16 +39,37 @@ struct RunResult {
   double realtime_factor = 0.0; // simulated seconds per wall second
   std::uint64_t rejected_setpoints = 0;
   std::vector<std::string> messages;  // rejected setpoints, solver errors
-  bool ok = true;
+  bool completed = true;        // the run reached the scenario's end (no plant / solver failure, not interrupted)
+  std::vector<TripRecord> trips;      // the controller's latched trip, if any
+  std::vector<Verdict> verdicts;      // the scenario's acceptance (verdicts.hpp)
+  bool ok = true;               // completed and every judged verdict passed (no unexpected trip)
+  int interrupted_by = 0;       // the signal that stopped the run early (RunOptions::stop), 0 = ran to the end
   Trace trace;                  // filled if RunOptions::keep_trace
 };
 
-// Throws config::ConfigError if the scenario asks for something the plant cannot do.
+// Throws config::ConfigError if the scenario asks for something the plant cannot do, out::WriteError
+// if the time series cannot be written (it is then not left at opt.timeseries_csv).
 RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
                       const plant::PlantParams& pp, const RunOptions& opt);
 
-// Writes metrics.json (see README "Metrics").
+// Judges a finished run: trips and verdicts into r, r->ok (verdicts.hpp).
+void JudgeRun(const MetricsAccumulator& acc, const control::ControllerParams& cp, const std::string& controller,
+              RunResult* r);
+
+// One line per trip ("TRIP overcurrent trip: ...") and per failed judged verdict (FailureLine), in
+// that order: what svoc-sim, svoc-log-report and svoc-envelope print on stderr.
+std::vector<std::string> FailureLines(const RunResult& r);
+
+// Exit codes of the programs that run or judge scenarios (documented in README "Exit codes").
+inline constexpr int kExitOk = 0;          // everything ran and passed
+inline constexpr int kExitIncomplete = 1;  // a run could not complete (plant / solver failure, short log, ...)
+inline constexpr int kExitBadInput = 2;    // bad arguments, config, scenario or matrix: nothing ran
+inline constexpr int kExitFailed = 3;      // ran, but failed its acceptance or tripped unexpectedly
+
+// Writes metrics.json (see README "Metrics") whole or not at all; throws out::WriteError.
 void WriteMetricsJson(const std::string& path, const Scenario& sc, const RunOptions& opt,
                       const RunResult& r);
+// The same document as a string (svoc-envelope passes it between processes).
+std::string MetricsJson(const Scenario& sc, const RunOptions& opt, const RunResult& r);
 
 }  // namespace svoc::sim

@@ -40,6 +40,26 @@ int SetpointPlayer::Apply(double t, control::Controller& c, std::vector<std::str
   return n;
 }
 
+GridReference::GridReference(const Scenario& sc, double v_n_rms, double f_n_hz)
+    : sc_(&sc), grid_(v_n_rms, f_n_hz), player_(sc) {
+  grid_.ResetToNominal(0.0);
+}
+
+double GridReference::FrequencyHz(double t) noexcept {
+  if (!ramping_ && t < valid_until_) return f_;
+  player_.Apply(t, grid_);
+  while (next_event_ < sc_->grid.size() && sc_->grid[next_event_].t_s <= t + 1e-12) ++next_event_;
+  valid_until_ = next_event_ < sc_->grid.size() ? sc_->grid[next_event_].t_s - 1e-12 : 1e300;
+  f_ = 0.0;
+  ramping_ = false;
+  for (int x = 0; x < 3; ++x) {
+    const plant::GridPhaseStatus st = grid_.Status(x, t);
+    f_ += st.frequency_hz / 3.0;
+    ramping_ = ramping_ || st.ramping;
+  }
+  return f_;
+}
+
 plant::PlantParams WithScenarioLoad(const Scenario& sc, plant::PlantParams pp) {
   if (sc.load.override_config) {
     for (auto& l : pp.load) {

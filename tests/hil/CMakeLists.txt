@@ -33,6 +33,30 @@ set_tests_properties(RtThreadAllocation.NoHeapCallsOnTheRtThreadOver1e5CyclesWit
 # Codec round trips of every LCM type (no sockets).
 svoc_add_test(test_lcm_codec LABELS unit SOURCES test_lcm_codec.cpp LIBS svoc_io_lcm)
 
+# The one LCM URL parser, the [hil] bus checks, the bounded receive path's datagram parse (no sockets).
+svoc_add_test(test_lcm_url LABELS unit SOURCES test_lcm_url.cpp LIBS svoc_io_lcm svoc_security)
+
+# A hostile host on the LCM bus (netns): fragment flooding, forged plant status / commands /
+# measurements, the announced end of a run. One ctest per case, each in its own namespace.
+add_executable(test_hil_security test_hil_security.cpp)
+target_link_libraries(test_hil_security PRIVATE svoc_lcm_types svoc_security GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_hil_security PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
+add_dependencies(test_hil_security svoc-rt svoc-plant svoc-fault)
+svoc_target_options(test_hil_security)
+foreach(case AForgedFragmentFloodNeitherGrowsSvocRtsMemoryNorStallsItsLoop
+             AnUnauthenticatedPlantStatusNeitherStopsNorChangesSvocRt
+             SvocRtIgnoresPlantStatusWhenItDrivesNoLcmPlant
+             EachSideEndsPromptlyWhenThePeerAnnouncesItsEndAndSaysWhy
+             ForgedNaNCommandsAreRejectedCountedAndThePlantRunsOn
+             ForgedHugeCommandsTripThePlantsOwnOvercurrentProtection
+             AForgedFarFutureMeasurementNeitherAdvancesTheScheduleNorOverflowsTheCounters
+             UndecodableStatusIsCountedNotPrintedWithoutEnd)
+  add_test(NAME HilSecurity.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_security> --gtest_filter=HilSecurity.${case})
+  set_tests_properties(HilSecurity.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
+
 # The full-rate log read from Python (PyPI lcm in build/venv + lcm-gen'erated Python types).
 add_test(NAME HilLcm.PythonReadsTheFullRateLogWithEverySample
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/python_log_test.sh
@@ -60,7 +84,7 @@ foreach(case PlantKilledMidRunTripsTheControllerAndAResetResumesOnTheRestartedPl
 endforeach()
 
 # svoc-rt --log under a full disk (/dev/full) and a slow one (a FIFO read slowly).
-svoc_add_test(test_log_writer LABELS unit SOURCES test_log_writer.cpp LIBS svoc_rt_node)
+svoc_add_test(test_log_writer LABELS unit SOURCES test_log_writer.cpp LIBS svoc_rt_node svoc_private_disks)
 
 # Real hardware needs --arm (svoc-rt --frontend can|serial on a non-virtual device).
 add_test(NAME SvocRt.RealHardwareNeedsArming COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/arming_test.sh $<TARGET_FILE:svoc-rt>)
@@ -78,6 +102,21 @@ set_tests_properties(PlantWatchdog.GatesOffAfterThreeMissingCommandsAndBackOnWit
 
 # Command authentication at start-up (docs/HIL.md "Security"): no key / an unprotected or short key /
 # ttl > 0 without [hil] allow_lan: svoc-rt and svoc-plant refuse to start (exit 2, message names the fix).
+# Inside scripts/netns.sh although nothing should open the network: should a check regress, the
+# refused URLs (ttl=1) must still not reach a real network.
 add_test(NAME Security.ProcessesRefuseToStartWithoutAUsableKeyOrOnALanUrl
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/auth_startup_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/auth_startup_test.sh
+                 ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Security.ProcessesRefuseToStartWithoutAUsableKeyOrOnALanUrl PROPERTIES LABELS unit TIMEOUT 120)
+
+# Command-line values accepted or ignored silently before (--histogram, --steps, svoc-board-emu's
+# default config, the start line after a refused SCHED_FIFO). Nothing should open the network; inside
+# scripts/netns.sh all the same (a regressed --steps check would start svoc-plant's LCM).
+add_test(NAME SvocRt.CommandLineValuesAreCheckedAndTheStartLineSaysWhatTheLoopGot
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_args_test.sh
+                 ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(SvocRt.CommandLineValuesAreCheckedAndTheStartLineSaysWhatTheLoopGot PROPERTIES LABELS unit TIMEOUT 120)
+
+# The parameter table as every program loads it: every table validated, cross-table checks, [rt] bounds.
+svoc_add_test(test_param_table LABELS unit SOURCES test_param_table.cpp LIBS svoc_param_table)
+target_compile_definitions(test_param_table PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
