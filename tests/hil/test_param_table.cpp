@@ -42,7 +42,16 @@ TEST(ParameterTable, TheShippedTableLoadsWithEveryTable) {
 
 TEST(ParameterTable, APlantSampleTimeOtherThanTheControllersIsRefusedNamingBothPlaces) {
   const std::string e = ErrorWith("\\nts_s = 50e-6( +# \\[s\\] macro step)", "\nts_s = 100e-6$1");
-  EXPECT_TRUE(std::regex_search(e, std::regex("^svoc\\.toml:81:[0-9]+: plant\\.ts_s: 0\\.0001 s differs from "
+  // The line of the plant's ts_s in the shipped table (the first "ts_s = " line is the controller's).
+  std::ifstream f(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");
+  int line = 0, plant_line = 0;
+  for (std::string l; std::getline(f, l) && plant_line == 0;) {
+    ++line;
+    if (std::regex_search(l, std::regex("^ts_s = 50e-6 +# \\[s\\] macro step"))) plant_line = line;
+  }
+  ASSERT_GT(plant_line, 10);
+  EXPECT_TRUE(std::regex_search(e, std::regex("^svoc\\.toml:" + std::to_string(plant_line) +
+                                              ":[0-9]+: plant\\.ts_s: 0\\.0001 s differs from "
                                               "controller\\.ts_s = 5e-05 s \\(svoc\\.toml:10:[0-9]+\\)")))
       << e;
 }
