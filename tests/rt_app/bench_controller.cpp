@@ -24,15 +24,8 @@ std::vector<control::ControllerInputs> RecordInputs(control::ControllerKind kind
   control::ControllerOutputs out;
   for (int k = 0; k < 40000; ++k) {
     control::ControllerInputs in;
-    in.sample = static_cast<std::uint64_t>(k);
-    in.t_s = k * test::kTs;
-    plant.grid_pu = {fault && in.t_s > 0.5 ? 0.1 : 1.0, 1.0, 1.0};
-    for (int x = 0; x < 3; ++x) {
-      in.v_pcc_v[x] = plant.v_c[x];
-      in.i_inv_a[x] = plant.i_f[x];
-      in.v_grid_v[x] = plant.Grid(x, plant.t);
-    }
-    in.v_dc_v = 200.0;
+    plant.grid_pu = {fault && k * test::kTs > 0.5 ? 0.1 : 1.0, 1.0, 1.0};
+    in = plant.Measure(static_cast<std::uint64_t>(k));
     c->Step(in, &out);
     plant.Step(out.v_inv_ref_v, out.gates_enabled);
     rec.push_back(in);

@@ -25,14 +25,7 @@ struct Loop {
   template <class F>
   void Run(double seconds, F check) {
     for (std::uint64_t i = 0; i < static_cast<std::uint64_t>(seconds / kTs); ++i, ++k) {
-      in.sample = k;
-      in.t_s = static_cast<double>(k) * kTs;
-      for (int x = 0; x < 3; ++x) {
-        in.v_pcc_v[x] = plant.v_c[x];
-        in.i_inv_a[x] = plant.i_f[x];
-        in.v_grid_v[x] = plant.Grid(x, plant.t);
-      }
-      in.v_dc_v = 200.0;
+      in = plant.Measure(k);
       c->Step(in, &out);
       plant.Step(out.v_inv_ref_v, out.gates_enabled);
       check(c->telemetry());
@@ -113,15 +106,8 @@ TEST(ClosedLoop, BaselineLimitsEachPhasesCurrentInAOnePhaseFault) {
   std::array<control::MovingRms, 3> rms{control::MovingRms(400), control::MovingRms(400), control::MovingRms(400)};
   double worst = 0.0;
   for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(2.0 / kTs); ++k) {
-    in.sample = k;
-    in.t_s = static_cast<double>(k) * kTs;
-    plant.grid_pu[0] = in.t_s >= 0.5 ? 0.1 : 1.0;
-    for (int x = 0; x < 3; ++x) {
-      in.v_pcc_v[x] = plant.v_c[x];
-      in.i_inv_a[x] = plant.i_f[x];
-      in.v_grid_v[x] = plant.Grid(x, plant.t);
-    }
-    in.v_dc_v = 200.0;
+    plant.grid_pu[0] = static_cast<double>(k) * kTs >= 0.5 ? 0.1 : 1.0;
+    in = plant.Measure(k);
     c->Step(in, &out);
     plant.Step(out.v_inv_ref_v, out.gates_enabled);
     for (int x = 0; x < 3; ++x) {

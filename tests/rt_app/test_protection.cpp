@@ -25,14 +25,7 @@ struct Loop {
   void Run(double seconds, F tamper) {
     const auto n = static_cast<std::uint64_t>(seconds / kTs);
     for (std::uint64_t i = 0; i < n; ++i, ++k) {
-      in.sample = k;
-      in.t_s = static_cast<double>(k) * kTs;
-      for (int x = 0; x < 3; ++x) {
-        in.v_pcc_v[x] = plant.v_c[x];
-        in.i_inv_a[x] = plant.i_f[x];
-        in.v_grid_v[x] = plant.Grid(x, plant.t);
-      }
-      in.v_dc_v = 200.0;
+      in = plant.Measure(k);
       tamper(in);
       c->Step(in, &out);
       plant.Step(out.v_inv_ref_v, out.gates_enabled);

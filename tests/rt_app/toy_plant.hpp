@@ -6,6 +6,9 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
+
+#include "control/types.hpp"
 
 namespace svoc::test {
 
@@ -23,6 +26,19 @@ struct ToyPlant {
   double Grid(int x, double time) const {
     const double th = theta + 2 * M_PI * f_hz * (time - t);
     return grid_pu[x] * std::sqrt(2.0) * 50.0 * std::cos(th - x * 2 * M_PI / 3 + grid_jump_rad[x]);
+  }
+  // The controller's measurement of sample k: PCC voltages, inverter currents, grid voltages, 200 V dc.
+  control::ControllerInputs Measure(std::uint64_t k) const {
+    control::ControllerInputs in;
+    in.sample = k;
+    in.t_s = static_cast<double>(k) * ts;
+    for (int x = 0; x < 3; ++x) {
+      in.v_pcc_v[x] = v_c[x];
+      in.i_inv_a[x] = i_f[x];
+      in.v_grid_v[x] = Grid(x, t);
+    }
+    in.v_dc_v = 200.0;
+    return in;
   }
   void Step(const std::array<double, 3>& u, bool enabled) {
     const int n = 10;
