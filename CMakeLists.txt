@@ -9,7 +9,20 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
 
-# Fuzzing (issue 7, docs/FUZZING.md): -DSVOC_FUZZ=ON builds the libFuzzer targets of tests/fuzz/ with
+# Install layout (cmake --install, README "Install"): programs in bin/, the shipped data (config/,
+# scenarios/, scripts/, the board DBC, the LCM definitions) in share/svoc-hil/, the systemd unit in
+# lib/systemd/system/, the controller core and codec libraries with their headers and a CMake package
+# (find_package(svoc-hil)).
+include(GNUInstallDirs)
+set(SVOC_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/svoc-hil")
+set(SVOC_SYSTEMD_UNITDIR "lib/systemd/system" CACHE STRING
+    "where cmake --install puts svoc-rt.service (relative: below the install prefix)")
+
+# Warnings as errors: for the project's own CI and scripts (scripts/test.sh and the other scripts turn it
+# on), not something a user's build inherits (another compiler version may warn where this one does not).
+option(SVOC_WERROR "Treat compiler warnings in the project's own code as errors" OFF)
+
+# Fuzzing (docs/FUZZING.md): -DSVOC_FUZZ=ON builds the libFuzzer targets of tests/fuzz/ with
 # clang under AddressSanitizer + UBSan, in a build directory of its own (scripts/fuzz.sh: build-fuzz/).
 # Every target of such a build is instrumented; the normal (gcc) build is not affected.
 option(SVOC_FUZZ "Build the libFuzzer targets (clang only; use a separate build directory)" OFF)
@@ -31,14 +44,15 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
-find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # HMAC-SHA256 of the operator commands (issue 7)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # HMAC-SHA256 of the operator commands
 find_package(OpenMP REQUIRED)   # SUNDIALS' CMake config needs it
 find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS arkode nvecserial)
 
-# Our code is built with warnings as errors; third-party headers are SYSTEM includes.
+# Our code is built with these warnings (with SVOC_WERROR=ON as errors); third-party headers are SYSTEM
+# includes.
 function(svoc_target_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                         -Wno-sign-conversion -Werror)
+                         -Wno-sign-conversion $<$<BOOL:${SVOC_WERROR}>:-Werror>)
 endfunction()
 
 enable_testing()
@@ -49,3 +63,5 @@ add_subdirectory(plant_hil)
 add_subdirectory(io_drivers)
 add_subdirectory(lcm_types)
 add_subdirectory(tests)
+
+include(cmake/install.cmake)

@@ -1,4 +1,4 @@
-# lcm_types: LCM message definitions, generated with lcm-gen at build time - issue 4.
+# lcm_types: LCM message definitions, generated with lcm-gen at build time.
 # Debian's LCM 1.3.1 ships no CMake config and no lcm_wrap_types: lcm-gen is driven by a custom command.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET GLOBAL lcm)
@@ -22,7 +22,7 @@ add_custom_command(
   VERBATIM)
 add_custom_target(svoc_lcm_types_gen DEPENDS ${_hpps})
 
-# Header-only generated types; SYSTEM so the generated code's warnings do not break -Werror.
+# Header-only generated types; SYSTEM so the generated code's warnings are not ours (nor errors with SVOC_WERROR).
 add_library(svoc_lcm_types INTERFACE)
 target_include_directories(svoc_lcm_types SYSTEM INTERFACE ${_gen_dir})
 target_link_libraries(svoc_lcm_types INTERFACE PkgConfig::LCM)

@@ -1,5 +1,5 @@
 # Virtual plant: equations (model/) apart from integration (solver/, the only code that includes SUNDIALS).
 add_subdirectory(model)
 add_subdirectory(solver)
-add_subdirectory(app)  # svoc-plant (issue 4)
-add_subdirectory(board_emulator)  # gate-driver board emulator on vcan (issue 6)
+add_subdirectory(app)  # svoc-plant
+add_subdirectory(board_emulator)  # gate-driver board emulator (SocketCAN or serial)

@@ -4,7 +4,7 @@ target_include_directories(svoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(svoc_config PUBLIC tomlplusplus::tomlplusplus)
 svoc_target_options(svoc_config)
 
-# Command authentication (issue 7): HMAC-SHA256 key files, signer, verifier, [security] table.
+# Command authentication (docs/HIL.md "Security"): HMAC-SHA256 key files, signer, verifier, [security] table.
 add_subdirectory(security)
 
 add_subdirectory(control)
@@ -26,11 +26,11 @@ target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_plant_solver
                       PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)
 
-# Real-time machinery: process setup, SPSC queues, cyclic runner (issue 4).
+# Real-time machinery: process setup, SPSC queues, cyclic runner.
 find_package(Threads REQUIRED)
 add_subdirectory(runtime)
 
-# svoc-fault's library: units, event plans, bench limits, SCPI profiles, targets, CLI (issue 5).
+# svoc-fault's library: units, event plans, bench limits, SCPI profiles, targets, CLI (docs/FAULT_TOOL.md).
 add_subdirectory(fault)
 
 add_subdirectory(app)

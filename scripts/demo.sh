@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 OUT=${1:-out/demo}
 scripts/setup.sh
 scripts/pyvenv.sh      # build/venv: PyPI lcm (Python bindings) for reading the logs
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSVOC_WERROR=ON >/dev/null
 cmake --build build -j "$(nproc)" --target svoc-plant svoc-rt svoc-fault svoc-log-report svoc-sim svoc_lcm_types_py
 B=build
 mkdir -p "$OUT"

@@ -35,7 +35,7 @@ while [ $# -gt 0 ]; do
 done
 [ ${#controllers[@]} -gt 0 ] || controllers=(svoc svoc-noest baseline)
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null || exit 2
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSVOC_WERROR=ON >/dev/null || exit 2
 fi
 cmake --build "$build" --target svoc-envelope svoc-sim >/dev/null || exit 2
 env_bin="$build/rt_app/app/svoc-envelope"

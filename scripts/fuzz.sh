@@ -43,7 +43,7 @@ done
 B=build-fuzz
 t0=$SECONDS
 if [[ ! -f $B/build.ninja ]]; then
-  cmake -S . -B $B -G Ninja -DSVOC_FUZZ=ON -DCMAKE_BUILD_TYPE=Debug \
+  cmake -S . -B $B -G Ninja -DSVOC_FUZZ=ON -DSVOC_WERROR=ON -DCMAKE_BUILD_TYPE=Debug \
         -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 >/dev/null
 fi
 targets=()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs a command in a private network namespace whose only interface is lo, with a multicast route on
-# lo: LCM udpm works there and no packet can leave the machine (../shared/PLATFORM.md). Works as root
+# lo: LCM udpm works there and no packet can leave the machine. Works as root
 # and as an unprivileged user (user namespace). Already inside one (SVOC_NETNS=1)? Runs directly.
 #   scripts/netns.sh CMD [ARGS...]
 #   scripts/netns.sh sh -c 'svoc-plant ... & svoc-rt ...'

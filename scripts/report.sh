@@ -12,7 +12,7 @@ build="${BUILD_DIR:-$root/build}"
 out="${1:-$root/out/report}"
 [ $# -gt 0 ] && shift
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S "$root" -B "$build" -G Ninja >/dev/null
+  cmake -S "$root" -B "$build" -G Ninja -DSVOC_WERROR=ON >/dev/null
 fi
 cmake --build "$build" --target svoc-sim >/dev/null
 t0=$(date +%s.%N)

@@ -14,8 +14,8 @@ PKGS=(
   libcli11-dev                       # command-line parsing
   nlohmann-json3-dev                 # metrics.json
   libfmt-dev                         # formatting outside the 20 kHz path
-  libssl-dev                         # OpenSSL libcrypto: HMAC-SHA256 of the operator commands (issue 7)
-  liblcm-dev liblcm-bin libglib2.0-dev   # LCM transport (issue 4 onwards), lcm-gen
+  libssl-dev                         # OpenSSL libcrypto: HMAC-SHA256 of the operator commands
+  liblcm-dev liblcm-bin libglib2.0-dev   # LCM transport, lcm-gen
   python3 python3-numpy python3-matplotlib   # plots and report (Debian's /usr/bin/python3)
   iproute2 util-linux                # private network namespace for LCM (ip, unshare)
   rt-tests                           # cyclictest (scripts/target_check.sh, scripts/rt_timing_report.sh)

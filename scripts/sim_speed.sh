@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Speed benchmark of the offline simulator (issue goal: the whole paper scenario set >= 50x real time):
+# Speed benchmark of the offline simulator (goal: the whole paper scenario set >= 50x real time):
 #   scripts/sim_speed.sh [REPEATS]       (default 3)
 # Runs all scenarios/paper/*.toml in ONE svoc-sim process (--controller svoc, --no-timeseries, -q), for
 # each plant solver (exact, arkode), REPEATS times, and prints the median real-time factor per solver:
@@ -12,7 +12,7 @@ build="${BUILD_DIR:-$root/build}"
 reps="${1:-3}"
 goal=50
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S "$root" -B "$build" -G Ninja >/dev/null
+  cmake -S "$root" -B "$build" -G Ninja -DSVOC_WERROR=ON >/dev/null
 fi
 cmake --build "$build" --target svoc-sim >/dev/null
 sim="$build/rt_app/app/svoc-sim"

@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh clone on Debian 12 (as root or with sudo):
 #   scripts/test.sh
-# Installs what it needs (scripts/setup.sh), builds into build/, runs every ctest label that runs on
-# the host (unit, integration, benchmark smoke runs), then each fuzzer briefly (scripts/fuzz.sh).
+# Installs what it needs (scripts/setup.sh), builds into build/ with warnings as errors, runs every ctest
+# label that runs on the host (unit, integration, benchmark smoke runs), then each fuzzer briefly
+# (scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/pyvenv.sh          # build/venv: cantools, lcm (PyPI-only packages the tests use)
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSVOC_WERROR=ON >/dev/null
 cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|benchmark'
 
-# Fuzzing (issue 7, docs/FUZZING.md): every libFuzzer target, clang + ASan + UBSan, into build-fuzz/,
+# Fuzzing (docs/FUZZING.md): every libFuzzer target, clang + ASan + UBSan, into build-fuzz/,
 # 10 s each (measured 212 s with the clang build on 2 cores). Any crash / hang / leak fails the run.
 echo "== fuzzers, 10 s each (scripts/fuzz.sh) =="
 scripts/fuzz.sh --time 10 --no-setup

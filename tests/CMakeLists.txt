@@ -17,8 +17,10 @@ add_subdirectory(rt_app)
 add_subdirectory(plant_hil)
 add_subdirectory(sim)
 add_subdirectory(io_drivers)
-add_subdirectory(runtime)  # issue 4: RT machinery
-add_subdirectory(hil)      # issue 4: LCM HIL (two processes in a network namespace)
-add_subdirectory(fault)    # issue 5: svoc-fault
-add_subdirectory(fuzz)     # issue 7: libFuzzer harnesses (and their corpus replay as unit tests)
-add_subdirectory(security) # issue 7: command authentication
+add_subdirectory(runtime)  # RT machinery
+add_subdirectory(hil)      # LCM HIL (two processes in a network namespace)
+add_subdirectory(fault)    # svoc-fault
+add_subdirectory(fuzz)     # libFuzzer harnesses (and their corpus replay as unit tests)
+add_subdirectory(security) # command authentication
+add_subdirectory(install)  # cmake --install and find_package(svoc-hil)
+add_subdirectory(lint)     # repository hygiene (label lint)

@@ -1,7 +1,9 @@
 # The board protocol (docs/BOARD_PROTOCOL.md): pure codecs shared by the front ends and the board
 # emulator, and the bus budget.
 add_library(svoc_board_codec STATIC can_codec.cpp serial_codec.cpp bus_budget.cpp)
-target_include_directories(svoc_board_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(svoc_board_codec PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil>)
+target_compile_features(svoc_board_codec PUBLIC cxx_std_20)
 svoc_target_options(svoc_board_codec)
 
 # svoc_bus_budget: prints / checks the bus budget of a link configuration.

@@ -2,7 +2,8 @@
 // Two multicast buses keep the 20 kHz loop away from the telemetry: every LCM instance on a udpm
 // group receives every packet of that group, so the plant and the controller's front end sit alone
 // on the CONTROL bus, and telemetry / status / setpoints go on the OPS bus (lcm-logger, lcm-spy).
-// ttl=0: multicast never leaves the host (see scripts/netns.sh and ../shared/PLATFORM.md).
+// ttl=0: multicast never leaves the host (scripts/netns.sh runs the processes in
+// a network namespace with only loopback).
 #pragma once
 
 namespace svoc::io::lcm_channels {

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "app/data_dir.hpp"
 #include "app/param_table.hpp"
 #include "config/config_reader.hpp"
 #include "model/plant_config.hpp"
@@ -27,13 +28,14 @@ void OnSignal(int sig) {
 
 int Main(int argc, char** argv) {
   CLI::App cli{"svoc-plant: the virtual plant (LCL network, RL load, grid emulator) on LCM"};
-  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+  cli.footer(app::DataDirHelp());
+  std::string config_path = app::DataPath("config/svoc.toml");
   std::string scenario_path, clock, solver, cpus;
   int priority = -1;
   std::uint64_t steps = 0;
   bool quiet = false;
   std::string key_file;
-  cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
+  cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   cli.add_option("-s,--scenario", scenario_path, "scenario (load, grid events, duration)")->required()->check(CLI::ExistingFile);
   cli.add_option("--clock", clock, "default: [hil] plant_clock")->check(CLI::IsMember({"lockstep", "wallclock"}));
   cli.add_option("--solver", solver, "default: [plant] solver")->check(CLI::IsMember({"arkode", "exact"}));

@@ -1,4 +1,4 @@
-# Gate-driver board emulator (issue 6): the board's safety logic (pure) and its SocketCAN transport
+# Gate-driver board emulator (docs/BOARD_PROTOCOL.md): the board's safety logic (pure) and its SocketCAN transport
 # driving the virtual plant.
 add_library(svoc_board_logic STATIC board_logic.cpp)
 target_include_directories(svoc_board_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -15,6 +15,5 @@ svoc_target_options(svoc_board_emulator_serial)
 
 add_executable(svoc-board-emu svoc_board_emu_main.cpp)
 target_link_libraries(svoc-board-emu PRIVATE svoc_board_emulator svoc_board_emulator_serial svoc_plant_config svoc_sim
-                      svoc_param_table CLI11::CLI11)
-target_compile_definitions(svoc-board-emu PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                      svoc_param_table svoc_data_dir CLI11::CLI11)
 svoc_target_options(svoc-board-emu)

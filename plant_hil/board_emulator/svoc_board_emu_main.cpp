@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 
+#include "app/data_dir.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scenario_player.hpp"
 
@@ -43,13 +44,14 @@ void PrintDecoder(const svoc::board::CanDecodeStats& d) {
 int main(int argc, char** argv) {
   using namespace svoc;
   CLI::App cli{"svoc-board-emu: gate-driver board emulator (SocketCAN or serial) driving the virtual plant"};
-  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml", can_if, serial_dev, variant = "fd";
+  cli.footer(app::DataDirHelp());
+  std::string config_path = app::DataPath("config/svoc.toml"), can_if, serial_dev, variant = "fd";
   std::uint32_t baud = 5000000;
   long long samples = 0;
   double wait_ms = 1000.0;
   std::string scenario_path, record_path, solver;
   int serial_fd = -1;
-  cli.add_option("--config", config_path, "parameter table ([plant] is used; default: the source tree's config/svoc.toml)")->check(CLI::ExistingFile);
+  cli.add_option("--config", config_path, "parameter table ([plant] is used)")->check(CLI::ExistingFile)->capture_default_str();
   auto* o_can = cli.add_option("--can", can_if, "SocketCAN interface, e.g. vcan0");
   auto* o_ser = cli.add_option("--serial", serial_dev, "serial device")->excludes(o_can);
   cli.add_option("--serial-fd", serial_fd, "serial: use this inherited open tty fd (e.g. a pty master)")

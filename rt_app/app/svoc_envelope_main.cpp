@@ -16,6 +16,7 @@
 #include <iostream>
 #include <regex>
 
+#include "app/data_dir.hpp"
 #include "app/envelope_report.hpp"
 #include "app/process_pool.hpp"
 #include "app/param_table.hpp"
@@ -32,7 +33,7 @@ using Clock = std::chrono::steady_clock;
 constexpr int kExitAllPassed = 0, kExitSomeFailed = 1, kExitBadInput = 2;
 
 struct Args {
-  std::string matrix, out_dir, config = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+  std::string matrix, out_dir, config = app::DataPath("config/svoc.toml");
   std::string controller = "svoc", solver = "exact", filter;
   int jobs = 0;
   double timeout_s = 300.0, reference_s = 0.0;
@@ -68,10 +69,11 @@ bool ParseArgs(int argc, char** argv, Args* a, int* rc) {
   app.footer("Matrix format, criteria and outputs: scenarios/README.md (\"Test matrices\", \"Acceptance\", \"svoc-envelope\n"
              "outputs\"). Cases run in parallel in forked worker processes (one per case, --jobs at a time).\n"
              "Exit codes: 0 every case completed and passed its criteria; 1 a case failed, did not complete, or an output\n"
-             "could not be written; 2 bad arguments, config or matrix (nothing runs).");
+             "could not be written; 2 bad arguments, config or matrix (nothing runs).\n" +
+             svoc::app::DataDirHelp());
   app.add_option("-m,--matrix", a->matrix, "test matrix (TOML)")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--out", a->out_dir, "output folder (required unless --list / --check)");
-  app.add_option("-c,--config", a->config, "parameter table")->check(CLI::ExistingFile);
+  app.add_option("-c,--config", a->config, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", a->controller, "controller")->check(CLI::IsMember(svoc::app::ControllerNames()));
   app.add_option("--solver", a->solver, "plant integrator (default exact: the matrix-exponential plant)")
       ->check(CLI::IsMember({"arkode", "exact"}));
@@ -140,7 +142,7 @@ app::CaseOutcome Outcome(app::PoolResult&& r) {
 }
 
 bool Plot(const std::string& dir) {
-  return app::RunProgram({"/usr/bin/python3", std::string(SVOC_SOURCE_DIR) + "/scripts/envelope_plots.py", dir});
+  return app::RunProgram({"/usr/bin/python3", app::DataPath("scripts/envelope_plots.py"), dir});
 }
 
 std::string Today() {
@@ -226,7 +228,7 @@ int Main(int argc, char** argv) {
   info.out_dir = a.out_dir;
   info.reproduce = SvocSimPath();
   info.reproduce_tail = "--solver " + a.solver + " --controller " + a.controller;
-  if (a.config != std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml") info.reproduce_tail += " -c " + a.config;
+  if (a.config != app::DataPath("config/svoc.toml")) info.reproduce_tail += " -c " + a.config;
   info.jobs = a.jobs;
   info.elapsed_s = std::chrono::duration<double>(Clock::now() - t0).count();
   info.reference_s = a.reference_s;

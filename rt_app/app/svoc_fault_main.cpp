@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "app/data_dir.hpp"
 #include "fault/cli.hpp"
 #include "fault/target.hpp"
 
@@ -20,5 +21,5 @@ int main(int argc, char** argv) {
   for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) std::signal(sig, OnInterrupt);
   std::signal(SIGPIPE, SIG_IGN);   // a dropped connection is an error, not a kill
   std::vector<std::string> args(argv + 1, argv + argc);
-  return svoc::fault::RunCli(args, std::cout, std::cerr, SVOC_SOURCE_DIR);
+  return svoc::fault::RunCli(args, std::cout, std::cerr, svoc::app::ProgramDataDir().path);
 }

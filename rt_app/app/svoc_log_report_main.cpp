@@ -20,6 +20,7 @@
 #include <svoc_lcm/status_t.hpp>
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
+#include "app/data_dir.hpp"
 #include "app/lcm_log_format.hpp"
 #include "app/param_table.hpp"
 #include "sim/metrics.hpp"
@@ -211,9 +212,10 @@ int Main(int argc, char** argv) {
   app.footer("Exit codes: 0 the log holds the whole run and it passed the scenario's [acceptance]; 3 complete, but a\n"
              "verdict failed or the controller tripped and the scenario did not expect it (one line per failure on\n"
              "stderr); 1 samples missing, the log damaged, or a result file not written; 2 bad arguments, unreadable\n"
-             "files or an unusable output folder; 130 / 143 interrupted.");
+             "files or an unusable output folder; 130 / 143 interrupted.\n" +
+             app::DataDirHelp());
   std::string log_path, scenario_path, out_dir, controller = "svoc", label = "hil-lcm";
-  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+  std::string config_path = app::DataPath("config/svoc.toml");
   app.add_option("--log", log_path, "LCM log with the SVOC_TELEM_FULL channel")->required()->check(CLI::ExistingFile);
   app.add_option("-s,--scenario", scenario_path, "the scenario that was run (windows, events)")
       ->required()
@@ -222,7 +224,7 @@ int Main(int argc, char** argv) {
   app.add_option("-o,--out", out_dir, "output folder (required unless --check-only)");
   app.add_flag("--check-only", check_only, "only count the samples and the sequence-counter gaps (soak logs of many GB); "
                "exit 0 if none is missing");
-  app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
+  app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", controller, "controller that ran (for metrics.json)")
       ->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
   app.add_option("--label", label, "run label for metrics.json");

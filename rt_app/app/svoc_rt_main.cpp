@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "app/data_dir.hpp"
 #include "app/log_writer.hpp"
 #include "app/param_table.hpp"
 #include "app/rt_node.hpp"
@@ -74,8 +75,9 @@ int Main(int argc, char** argv) {
   CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM; the board over SocketCAN or serial)"};
   cli.footer("Exit codes: 0 ok; 3 the run ended with a latched protection trip in force (gates off until an operator\n"
              "reset; \"ended TRIPPED\" on stderr names the cause); 1 the run failed (stalled, refused, the front end or\n"
-             "the plant failed); 2 bad arguments or config (nothing was opened).");
-  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+             "the plant failed); 2 bad arguments or config (nothing was opened).\n" +
+             app::DataDirHelp());
+  std::string config_path = app::DataPath("config/svoc.toml");
   std::string frontend = "lcm", clock, controller = "svoc", scenario_path, histogram_path;
   std::string cpus, io_cpus, o_log;
   int priority = -1, io_priority = -1, decimate = 0;
@@ -88,7 +90,7 @@ int Main(int argc, char** argv) {
   std::uint32_t baud = 5000000;
   bool no_budget = false, arm = false;
   std::string ops_url, key_file;
-  cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
+  cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   cli.add_option("--frontend", frontend, "front end")->check(CLI::IsMember({"lcm", "loopback", "can", "serial"}));
   cli.add_option("--can-if", can_if, "can: SocketCAN interface (default vcan0)");
   cli.add_option("--can-variant", can_variant, "can: protocol variant classic | fd (default fd)")

@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 
+#include "app/data_dir.hpp"
 #include "app/param_table.hpp"
 #include "app/program_util.hpp"
 #include "sim/output_set.hpp"
@@ -30,7 +31,7 @@ using namespace svoc;
 // Draws the run's PNGs with scripts/plot_run.py (Debian's python3-matplotlib). Returns success.
 bool Plot(const std::string& dir, const std::string& title) {
   return svoc::app::RunProgram(
-      {"/usr/bin/python3", std::string(SVOC_SOURCE_DIR) + "/scripts/plot_run.py", dir, "--title", title});
+      {"/usr/bin/python3", svoc::app::DataPath("scripts/plot_run.py"), dir, "--title", title});
 }
 
 // The run's messages and failures on stderr (one line each), its summary line on stdout.
@@ -68,9 +69,10 @@ int Main(int argc, char** argv) {
   app.footer("Exit codes: 0 every run completed and passed its [acceptance] (scenarios/README.md); 3 ran, but a\n"
              "verdict failed or the controller tripped and the scenario did not expect it (one line per failure on\n"
              "stderr; metrics.json \"ok\": false); 1 a run could not complete (plant or solver error, a result file\n"
-             "not written); 2 bad arguments, config, scenario or output folder (nothing runs); 130 / 143 interrupted.");
+             "not written); 2 bad arguments, config, scenario or output folder (nothing runs); 130 / 143 interrupted.\n" +
+             app::DataDirHelp());
   std::vector<std::string> scenarios;
-  std::string config_path = std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml";
+  std::string config_path = app::DataPath("config/svoc.toml");
   std::string controller = "svoc";
   std::string solver;
   std::string out_dir;
@@ -79,7 +81,7 @@ int Main(int argc, char** argv) {
   app.add_option("-s,--scenario", scenarios, "scenario file(s) (TOML, see scenarios/README.md)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile);
+  app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", controller, "controller")->check(CLI::IsMember(svoc::app::ControllerNames()));
   app.add_option("--solver", solver, "plant integrator (default: [plant] solver of the config)")
       ->check(CLI::IsMember({"arkode", "exact"}));

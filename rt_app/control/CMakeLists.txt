@@ -1,6 +1,8 @@
 # The controller core: pure, allocation-free math (no sockets, clocks, files or LCM).
 add_library(svoc_control STATIC controller.cpp protection.cpp qsg.cpp setpoints.cpp)
-target_include_directories(svoc_control PUBLIC ${PROJECT_SOURCE_DIR}/rt_app)
+target_include_directories(svoc_control PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/rt_app>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil>)
 target_link_libraries(svoc_control PUBLIC Eigen3::Eigen)
 target_compile_definitions(svoc_control PUBLIC EIGEN_MPL2_ONLY)
+target_compile_features(svoc_control PUBLIC cxx_std_20)
 svoc_target_options(svoc_control)

@@ -109,9 +109,9 @@ PlantTable ReadSvocToml(const std::string& path) {
   }
 }
 
-std::string ProfilePath(const std::string& source_dir, const std::string& profile) {
+std::string ProfilePath(const std::string& data_dir, const std::string& profile) {
   if (profile.find('/') != std::string::npos || profile.ends_with(".toml")) return profile;
-  return source_dir + "/config/scpi/" + profile + ".toml";
+  return data_dir + "/config/scpi/" + profile + ".toml";
 }
 
 std::vector<fs::path> ScenarioDirs(const Options& o) {
@@ -151,8 +151,8 @@ sim::Scenario LoadNamedScenario(const Options& o, const std::string& name) {
 
 class Runner {
  public:
-  Runner(Options o, std::ostream& out, std::ostream& err, std::string source_dir)
-      : o_(std::move(o)), out_(out), err_(err), src_(std::move(source_dir)) {}
+  Runner(Options o, std::ostream& out, std::ostream& err, std::string data_dir)
+      : o_(std::move(o)), out_(out), err_(err), data_(std::move(data_dir)) {}
 
   bool Real() const { return o_.target != "virtual"; }
 
@@ -167,7 +167,7 @@ class Runner {
       nominal_ = {bench_->target.nominal_v_rms, bench_->target.nominal_hz};
       const std::string prof = o_.profile.empty() ? bench_->target.profile : o_.profile;
       try {
-        profile_ = LoadProfile(ProfilePath(src_, prof));
+        profile_ = LoadProfile(ProfilePath(data_, prof));
       } catch (const config::ConfigError& e) {
         throw InputError(std::string("SCPI profile: ") + e.what());
       }
@@ -437,7 +437,7 @@ class Runner {
   Options o_;
   std::ostream& out_;
   std::ostream& err_;
-  std::string src_;
+  std::string data_;  // the data folder (config/scpi/ profiles)
   std::optional<Bench> bench_;
   std::optional<ScpiProfile> profile_;
   std::optional<PlantTable> table_;
@@ -545,16 +545,17 @@ std::optional<int> Parse(CLI::App& app, const std::vector<std::string>& args, st
 
 }  // namespace
 
-int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const std::string& source_dir) {
+int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const std::string& data_dir) {
   Options o;
-  o.bench = source_dir + "/config/bench.toml";
-  o.config = source_dir + "/config/svoc.toml";
-  o.scenarios = source_dir + "/scenarios";
+  o.bench = data_dir + "/config/bench.toml";
+  o.config = data_dir + "/config/svoc.toml";
+  o.scenarios = data_dir + "/scenarios";
 
   CLI::App app{"svoc-fault: inject grid events (sags, faults, phase jumps, frequency changes) into the virtual grid\n"
                "emulator (svoc-plant over LCM) or a real programmable AC source (SCPI over TCP or serial).",
                "svoc-fault"};
-  app.footer(kExitCodes);
+  app.footer(std::string(kExitCodes) + "\nThe defaults of --bench, --config, --scenarios and the SCPI profiles come from the "
+             "data folder " + data_dir + " (installed: <prefix>/share/svoc-hil; from the build tree: the source tree).");
   app.require_subcommand(1);
   app.fallthrough();
   app.add_option("--target", o.target, "virtual (LCM to svoc-plant), scpi-tcp or scpi-serial")
@@ -644,7 +645,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
       return kExitOk;
     }
 
-    Runner r(o, out, err, source_dir);
+    Runner r(o, out, err, data_dir);
     r.Prepare();
     const double hz = r.nominal().hz;
     if (*sag) {

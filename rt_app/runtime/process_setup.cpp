@@ -15,6 +15,15 @@
 namespace svoc::rt {
 namespace {
 
+// Appends item to a comma-separated list. Written as two appends: the shorter
+// `list += (list.empty() ? "" : ",") + item` builds a temporary through operator+(const char*, string&&),
+// whose inlined insert-at-front GCC 12 at -O3 misreads as an overlapping memcpy
+// (a GCC 12 -Wrestrict false positive that fails Release builds with SVOC_WERROR).
+void AppendToList(std::string* list, const std::string& item) {
+  if (!list->empty()) *list += ',';
+  *list += item;
+}
+
 void Refuse(RtSetupReport* r, std::uint32_t flag, const char* who, bool loud, const std::string& what) {
   r->degraded |= flag;
   std::string msg = std::string(who) + ": DEGRADED: " + what;
@@ -87,7 +96,7 @@ RtSetupReport SetupThread(const RtSetupOptions& o, const char* who, bool loud) {
     const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
     if (rc != 0) {
       std::string list;
-      for (int c : o.cpus) list += (list.empty() ? "" : ",") + std::to_string(c);
+      for (int c : o.cpus) AppendToList(&list, std::to_string(c));
       Refuse(&r, kDegradedAffinity, who, loud,
              "CPU affinity {" + list + "} refused: " + std::strerror(rc) + " (CPU offline or outside the cpuset)");
     }
@@ -134,7 +143,7 @@ std::string DescribeDegraded(std::uint32_t f) {
   if (f == 0) return "none";
   std::string s;
   auto add = [&](std::uint32_t bit, const char* n) {
-    if (f & bit) s += (s.empty() ? "" : ",") + std::string(n);
+    if (f & bit) AppendToList(&s, n);
   };
   add(kDegradedMlock, "mlock");
   add(kDegradedFifo, "fifo");

@@ -1,4 +1,4 @@
-# Command authentication (issue 7, docs/HIL.md "Security"): HMAC-SHA256 (OpenSSL libcrypto), key
+# Command authentication (docs/HIL.md "Security"): HMAC-SHA256 (OpenSSL libcrypto), key
 # files, replay counters, the [security] table. Non-RT code only.
 add_library(svoc_security STATIC auth.cpp auth_config.cpp)
 target_include_directories(svoc_security PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -1,4 +1,4 @@
-// Authentication of the commands that change the plant or the controller (issue 7, docs/HIL.md
+// Authentication of the commands that change the plant or the controller (docs/HIL.md
 // "Security"): setpoint_t on SVOC_SETPOINT, grid_event_t on SVOC_GRID_EVENT (and reset_t on
 // SVOC_RESET). Measurements, commands, telemetry and status stay unauthenticated (lcm-spy, lcm-logger).
 //

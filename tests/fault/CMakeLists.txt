@@ -1,4 +1,4 @@
-# svoc-fault (issue 5): argument parsing and validation, event plans, bench limits, profiles and presets
+# svoc-fault (docs/FAULT_TOOL.md): argument parsing and validation, event plans, bench limits, profiles and presets
 # (unit); the SCPI backends against a local TCP server and a pty (integration).
 set(_defs SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

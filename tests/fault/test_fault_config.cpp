@@ -80,7 +80,7 @@ TEST(fault_config, EveryPresetLoadsCompilesAndPassesTheBenchLimits) {
   EXPECT_EQ(n, 10 + 11);
 }
 
-// The IEC 61000-4-34 class 3 dips and the LVRT matrix are exactly what the issue asks for.
+// The presets are exactly the IEC 61000-4-34 class 3 dips and the LVRT matrix of the standards' tables.
 TEST(fault_config, PresetsMatchTheStandardsTables) {
   struct Want { const char* name; const char* phases; double res; double dur_s; };
   const Want want[] = {

@@ -1,4 +1,4 @@
-# Fuzz harnesses (issue 7, docs/FUZZING.md). Each fuzz_<name>.cpp defines LLVMFuzzerTestOneInput and
+# Fuzz harnesses (docs/FUZZING.md). Each fuzz_<name>.cpp defines LLVMFuzzerTestOneInput and
 # aborts on a broken invariant.
 #   -DSVOC_FUZZ=ON (clang, scripts/fuzz.sh, build-fuzz/): <name> is a libFuzzer executable; `fuzz_all`
 #     builds them all (and only the libraries they need).

@@ -1,4 +1,4 @@
-# Gate-driver board link (issue 6). Label unit: pure codecs, bus budget, serial over a pty pair.
+# Gate-driver board link (docs/BOARD_PROTOCOL.md). Label unit: pure codecs, bus budget, serial over a pty pair.
 # Label vcan: needs SocketCAN (vcan0/vcan1) - run inside the VM: scripts/vmrun.sh -- ctest -L vcan.
 svoc_add_test(test_board_codec LABELS unit
   SOURCES test_board_codec.cpp test_bus_budget.cpp test_serial_codec.cpp
@@ -81,7 +81,7 @@ add_test(NAME SvocRt.BoardLinkOverTheBusBudgetIsRefusedWithExit2
   ]=] $<TARGET_FILE:svoc-rt>)
 set_tests_properties(SvocRt.BoardLinkOverTheBusBudgetIsRefusedWithExit2 PROPERTIES LABELS unit TIMEOUT 30)
 
-# Link faults (issue 7): svoc-rt <-> fault-injecting proxy / gateway <-> svoc-board-emu, as processes.
+# Link faults (docs/BOARD_PROTOCOL.md, docs/RELIABILITY.md): svoc-rt <-> fault-injecting proxy / gateway <-> svoc-board-emu, as processes.
 # Serial (pty) cases on the host (label integration); CAN cases (vcan0 <-> vcan1 gateway) in the VM.
 add_executable(test_link_faults test_link_faults.cpp)
 target_include_directories(test_link_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/hil)

@@ -1,4 +1,4 @@
-// The full HIL loop over the board link, as separate processes (issue 6 acceptance):
+// The full HIL loop over the board link, as separate processes:
 //
 //   svoc-rt --frontend can|serial  <-- vcan0 (classic / FD) or a pty pair -->  svoc-board-emu -s SCENARIO
 //   (controller, lock-step: one step per measurement)      (board logic + ScenarioPlant: one plant step per command)

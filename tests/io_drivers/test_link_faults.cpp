@@ -1,5 +1,5 @@
 // Link faults between svoc-rt and svoc-board-emu, as real processes, through the seeded fault-injecting
-// man in the middle of tests/support/faulty_link.hpp (issue 7):
+// man in the middle of tests/support/faulty_link.hpp:
 //
 //   svoc-rt --frontend serial --serial-dev LINK <-> pty <-> SerialFaultProxy <-> pty <-> svoc-board-emu --serial-fd
 //   svoc-rt --frontend can --can-if vcan0 <-> CanFaultGateway <-> vcan1 <-> svoc-board-emu --can vcan1

@@ -238,7 +238,7 @@ double ThreadCpuS() {
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
-// Regression (issue 7): a hung-up tty (cable pulled: the pty master closed) reads 0 bytes like an
+// Regression: a hung-up tty (cable pulled: the pty master closed) reads 0 bytes like an
 // idle one and polls ready at once, so WaitReadable used to spin at 100 % CPU until its timeout and
 // the front end never noticed. Now: the hang-up is detected (POLLHUP / EIO) and counted, the wait
 // sleeps, and a helper thread reopens the device path when it reappears.

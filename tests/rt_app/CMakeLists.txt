@@ -17,3 +17,5 @@ target_compile_definitions(bench_controller PRIVATE ${_defs})
 svoc_target_options(bench_controller)
 add_test(NAME bench_controller COMMAND bench_controller --benchmark_min_time=0.05)
 set_tests_properties(bench_controller PROPERTIES LABELS benchmark)
+
+svoc_add_test(test_data_dir LABELS unit SOURCES test_data_dir.cpp LIBS svoc_data_dir)

@@ -77,7 +77,7 @@ struct StiffGrid {
 };
 
 TEST(Oscillator, PowerStepConvergesWithCounterClockwiseRotation) {
-  // NOTES 1: the printed (1)-(2) turn clockwise and make a power step diverge. Ours must converge.
+  // The printed (1)-(2) turn clockwise and make a power step diverge. Ours must converge.
   const auto p = ShippedParams();
   HopfOscillator osc(p.osc, p.v_n_rms, kW50, kTs);
   StiffGrid grid;

@@ -2,7 +2,7 @@ add_library(svoc_malloc_guard STATIC malloc_guard.cpp)
 target_include_directories(svoc_malloc_guard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 svoc_target_options(svoc_malloc_guard)
 
-# The fault-injecting link layer (issue 7): serial pty <-> proxy <-> pty, CAN vcan0 <-> vcan1 gateway.
+# The fault-injecting link layer: serial pty <-> proxy <-> pty, CAN vcan0 <-> vcan1 gateway.
 find_package(Threads REQUIRED)
 add_library(svoc_faulty_link STATIC faulty_link.cpp)
 target_include_directories(svoc_faulty_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

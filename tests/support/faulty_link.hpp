@@ -1,4 +1,4 @@
-// A seeded, deterministic fault-injecting man in the middle for the board link (issue 7), for tests:
+// A seeded, deterministic fault-injecting man in the middle for the board link, for tests:
 //
 //   serial:  svoc-rt --serial-dev LINK  <->  pty A  <->  SerialFaultProxy  <->  pty B  <->  svoc-board-emu --serial-fd
 //   CAN:     svoc-rt --can-if vcan0     <->  vcan0 <->  CanFaultGateway   <->  vcan1 <->  svoc-board-emu --can vcan1
