@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh clone on Debian 12 (as root or with sudo):
 #   scripts/test.sh
-# Installs what it needs (scripts/setup.sh), builds into build/ with warnings as errors, runs every ctest
-# label that runs on the host (unit, integration, benchmark smoke runs), then each fuzzer briefly
-# (scripts/fuzz.sh).
+# Installs what it needs (scripts/setup.sh), checks function sizes (scripts/function_size.sh), builds into
+# build/ with warnings as errors, runs every ctest label that runs on the host (unit, integration,
+# benchmark smoke runs), then each fuzzer briefly (scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-scripts/pyvenv.sh          # build/venv: cantools, lcm (PyPI-only packages the tests use)
+scripts/pyvenv.sh          # build/venv: cantools, lcm, lizard (PyPI-only packages the tests use)
+scripts/function_size.sh   # no product function over 150 lines or cyclomatic complexity 40 (lizard)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSVOC_WERROR=ON >/dev/null
 cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|benchmark'

@@ -71,12 +71,8 @@ std::function<void(std::uint32_t)> StartLine(std::string controller, std::string
   };
 }
 
-int Main(int argc, char** argv) {
-  CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM; the board over SocketCAN or serial)"};
-  cli.footer("Exit codes: 0 ok; 3 the run ended with a latched protection trip in force (gates off until an operator\n"
-             "reset; \"ended TRIPPED\" on stderr names the cause); 1 the run failed (stalled, refused, the front end or\n"
-             "the plant failed); 2 bad arguments or config (nothing was opened).\n" +
-             app::DataDirHelp());
+// The command line, as parsed (defaults: the parameter table's).
+struct Args {
   std::string config_path = app::DataPath("config/svoc.toml");
   std::string frontend = "lcm", clock, controller = "svoc", scenario_path, histogram_path;
   std::string cpus, io_cpus, o_log;
@@ -90,210 +86,223 @@ int Main(int argc, char** argv) {
   std::uint32_t baud = 5000000;
   bool no_budget = false, arm = false;
   std::string ops_url, key_file;
-  cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
-  cli.add_option("--frontend", frontend, "front end")->check(CLI::IsMember({"lcm", "loopback", "can", "serial"}));
-  cli.add_option("--can-if", can_if, "can: SocketCAN interface (default vcan0)");
-  cli.add_option("--can-variant", can_variant, "can: protocol variant classic | fd (default fd)")
-      ->check(CLI::IsMember({"classic", "fd"}));
-  cli.add_option("--can-bitrate", can_bitrate, "can: nominal bit rate of the physical bus, bit/s, for the bus budget (0 = vcan: no budget)")
-      ->check(CLI::Range(0.0, 1e7));
-  cli.add_option("--can-dbitrate", can_dbitrate, "can: CAN FD data-phase bit rate, bit/s (default 5e6)")->check(CLI::Range(1e4, 2e7));
-  cli.add_option("--link-max-load", link_max_load, "can/serial: refuse a bus load above this (default 0.8 CAN, 0.95 serial)")
-      ->check(CLI::Range(0.01, 1.0));
-  cli.add_option("--serial-dev", serial_dev, "serial: tty device (a pty slave, /dev/ttyUSB0, ...)");
-  cli.add_option("--baud", baud, "serial: baud rate (default 5000000; non-standard rates via BOTHER)")->check(CLI::Range(1200u, 50000000u));
-  cli.add_option("--ops-url", ops_url, "LCM URL of the ops bus (telemetry, status, setpoints; default [hil] ops_url, "
-                 "loopback: none; memq:// = in-process, nothing on the network, --log still written)");
-  cli.add_flag("--arm", arm, "can/serial: required to drive REAL hardware (a CAN interface that is not vcan*, a "
-               "serial device that is not a pty); the virtual links (vcan, pty) need no arming");
-  cli.add_option("--key-file", key_file, "command authentication key (default: $SVOC_KEY_FILE, else [security] key_file; "
-                 "`svoc-fault keygen` makes one)");
-  cli.add_flag("--no-budget", no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
-  cli.add_option("--clock", clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
-  cli.add_option("--controller", controller, "controller")->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
-  cli.add_option("-s,--scenario", scenario_path, "scenario: initial setpoint and setpoint events by sample; stops at its end")
-      ->check(CLI::ExistingFile);
-  cli.add_option("--period-ns", period_ns, "wall-clock period (default [rt] period_ns)")->check(CLI::Range(10000, 10000000));
-  cli.add_option("--steps", steps, "stop after N samples (overrides the scenario's length), 1 .. 2^62")
-      ->check(CLI::Range(1.0, 4.611686018427388e18));
-  cli.add_option("--priority", priority, "SCHED_FIFO priority of the loop (0 = none; default [rt] fifo_priority, lock-step: lockstep_fifo_priority)")
-      ->check(CLI::Range(0, 99));
-  cli.add_option("--cpus", cpus, "CPU list of the loop thread (default [rt] cpus; \"none\" = no pinning)");
-  cli.add_option("--io-priority", io_priority, "SCHED_FIFO priority of the LCM I/O thread")->check(CLI::Range(0, 99));
-  cli.add_option("--io-cpus", io_cpus, "CPU list of the LCM I/O thread (\"none\" = no pinning)");
-  cli.add_option("--telemetry-decimate", decimate, "publish SVOC_TELEM every N-th sample")->check(CLI::Range(1, 100000));
-  cli.add_flag("--no-full-telemetry", no_full, "do not publish SVOC_TELEM_FULL");
-  cli.add_flag("--no-mlock", no_mlock, "skip mlockall");
-  cli.add_option("--log", o_log, "write full-rate telemetry + status to this LCM log (lossless; lcm-logplayer replays it)");
-  cli.add_option("--histogram", histogram_path, "write the wake-up latency histogram (cyclictest -h format)");
-  cli.add_flag("-q,--quiet", quiet, "print only the summary");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = cli.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+};
 
-  app::RtNodeOptions o;
+void AddOptions(CLI::App& cli, Args& a) {
+  cli.footer("Exit codes: 0 ok; 3 the run ended with a latched protection trip in force (gates off until an operator\n"
+             "reset; \"ended TRIPPED\" on stderr names the cause); 1 the run failed (stalled, refused, the front end or\n"
+             "the plant failed); 2 bad arguments or config (nothing was opened).\n" +
+             app::DataDirHelp());
+  cli.add_option("-c,--config", a.config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
+  cli.add_option("--frontend", a.frontend, "front end")->check(CLI::IsMember({"lcm", "loopback", "can", "serial"}));
+  cli.add_option("--can-if", a.can_if, "can: SocketCAN interface (default vcan0)");
+  cli.add_option("--can-variant", a.can_variant, "can: protocol variant classic | fd (default fd)")
+      ->check(CLI::IsMember({"classic", "fd"}));
+  cli.add_option("--can-bitrate", a.can_bitrate, "can: nominal bit rate of the physical bus, bit/s, for the bus budget (0 = vcan: no budget)")
+      ->check(CLI::Range(0.0, 1e7));
+  cli.add_option("--can-dbitrate", a.can_dbitrate, "can: CAN FD data-phase bit rate, bit/s (default 5e6)")->check(CLI::Range(1e4, 2e7));
+  cli.add_option("--link-max-load", a.link_max_load, "can/serial: refuse a bus load above this (default 0.8 CAN, 0.95 serial)")
+      ->check(CLI::Range(0.01, 1.0));
+  cli.add_option("--serial-dev", a.serial_dev, "serial: tty device (a pty slave, /dev/ttyUSB0, ...)");
+  cli.add_option("--baud", a.baud, "serial: baud rate (default 5000000; non-standard rates via BOTHER)")->check(CLI::Range(1200u, 50000000u));
+  cli.add_option("--ops-url", a.ops_url, "LCM URL of the ops bus (telemetry, status, setpoints; default [hil] ops_url, "
+                 "loopback: none; memq:// = in-process, nothing on the network, --log still written)");
+  cli.add_flag("--arm", a.arm, "can/serial: required to drive REAL hardware (a CAN interface that is not vcan*, a "
+               "serial device that is not a pty); the virtual links (vcan, pty) need no arming");
+  cli.add_option("--key-file", a.key_file, "command authentication key (default: $SVOC_KEY_FILE, else [security] key_file; "
+                 "`svoc-fault keygen` makes one)");
+  cli.add_flag("--no-budget", a.no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
+  cli.add_option("--clock", a.clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
+  cli.add_option("--controller", a.controller, "controller")->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
+  cli.add_option("-s,--scenario", a.scenario_path, "scenario: initial setpoint and setpoint events by sample; stops at its end")
+      ->check(CLI::ExistingFile);
+  cli.add_option("--period-ns", a.period_ns, "wall-clock period (default [rt] period_ns)")->check(CLI::Range(10000, 10000000));
+  cli.add_option("--steps", a.steps, "stop after N samples (overrides the scenario's length), 1 .. 2^62")
+      ->check(CLI::Range(1.0, 4.611686018427388e18));
+  cli.add_option("--priority", a.priority, "SCHED_FIFO priority of the loop (0 = none; default [rt] fifo_priority, lock-step: lockstep_fifo_priority)")
+      ->check(CLI::Range(0, 99));
+  cli.add_option("--cpus", a.cpus, "CPU list of the loop thread (default [rt] cpus; \"none\" = no pinning)");
+  cli.add_option("--io-priority", a.io_priority, "SCHED_FIFO priority of the LCM I/O thread")->check(CLI::Range(0, 99));
+  cli.add_option("--io-cpus", a.io_cpus, "CPU list of the LCM I/O thread (\"none\" = no pinning)");
+  cli.add_option("--telemetry-decimate", a.decimate, "publish SVOC_TELEM every N-th sample")->check(CLI::Range(1, 100000));
+  cli.add_flag("--no-full-telemetry", a.no_full, "do not publish SVOC_TELEM_FULL");
+  cli.add_flag("--no-mlock", a.no_mlock, "skip mlockall");
+  cli.add_option("--log", a.o_log, "write full-rate telemetry + status to this LCM log (lossless; lcm-logplayer replays it)");
+  cli.add_option("--histogram", a.histogram_path, "write the wake-up latency histogram (cyclictest -h format)");
+  cli.add_flag("-q,--quiet", a.quiet, "print only the summary");
+}
+
+// What the parameter table gives the run besides the node options.
+struct Tables {
   app::HilConfig hil;
-  plant::PlantConfig pc;
+  plant::PlantConfig pc;  // loopback front end
   sim::Scenario sc;
   security::SecurityConfig sec;
+};
+
+// "" (empty) and v unchanged; "none": no pinning; else a CPU list. False if it is not one.
+bool CpuOption(const std::string& s, std::vector<int>* v) {
+  if (s.empty()) return true;
+  if (s == "none") {
+    v->clear();
+    return true;
+  }
+  return rt::ParseCpuList(s, v);
+}
+
+// The command line's overrides of the [rt] table (placement, clock, telemetry).
+void ApplyRtOverrides(const Args& a, app::RtConfig* rt) {
+  if (!a.clock.empty()) rt->clock = a.clock;
+  if (a.period_ns > 0) rt->period_ns = a.period_ns;
+  if (rt->clock == "lockstep") {  // simulated time: the lock-step placement (docs/HIL.md)
+    rt->fifo_priority = rt->lockstep_fifo_priority;
+    rt->io_fifo_priority = rt->lockstep_io_fifo_priority;
+  }
+  if (a.priority >= 0) rt->fifo_priority = a.priority;
+  if (a.io_priority >= 0) rt->io_fifo_priority = a.io_priority;
+  if (a.decimate > 0) rt->telemetry_decimate = a.decimate;
+  if (a.no_full) rt->telemetry_full = false;
+  if (a.no_mlock) rt->lock_memory = false;
+}
+
+// Loads the parameter table and the scenario and applies the command line to the node options.
+// 0, or 2 with the reason on stderr (bad config, CPU list, ops URL, memory).
+int Configure(const Args& a, app::RtNodeOptions* o, Tables* t) {
   try {
-    const app::ParameterTable t = app::LoadParameterTable(config_path, {.rt = true, .hil = true, .security = true});
-    o.cp = t.controller;
-    o.rt = t.rt;
-    hil = t.hil;
-    pc = t.plant;  // loopback front end
-    sec = t.security;
-    if (!scenario_path.empty()) sc = sim::LoadScenario(scenario_path, o.cp);
+    const app::ParameterTable pt = app::LoadParameterTable(a.config_path, {.rt = true, .hil = true, .security = true});
+    o->cp = pt.controller;
+    o->rt = pt.rt;
+    t->hil = pt.hil;
+    t->pc = pt.plant;
+    t->sec = pt.security;
+    if (!a.scenario_path.empty()) t->sc = sim::LoadScenario(a.scenario_path, o->cp);
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-rt: " << e.what() << "\n";
     return 2;
   }
-  auto cpu_opt = [](const std::string& s, std::vector<int>* v) {
-    if (s.empty()) return true;
-    if (s == "none") {
-      v->clear();
-      return true;
-    }
-    return rt::ParseCpuList(s, v);
-  };
-  if (!cpu_opt(cpus, &o.rt.cpus) || !cpu_opt(io_cpus, &o.rt.io_cpus)) {
+  if (!CpuOption(a.cpus, &o->rt.cpus) || !CpuOption(a.io_cpus, &o->rt.io_cpus)) {
     std::cerr << "svoc-rt: bad CPU list\n";
     return 2;
   }
-  if (!clock.empty()) o.rt.clock = clock;
-  if (period_ns > 0) o.rt.period_ns = period_ns;
-  if (o.rt.clock == "lockstep") {  // simulated time: the lock-step placement (docs/HIL.md)
-    o.rt.fifo_priority = o.rt.lockstep_fifo_priority;
-    o.rt.io_fifo_priority = o.rt.lockstep_io_fifo_priority;
-  }
-  if (priority >= 0) o.rt.fifo_priority = priority;
-  if (io_priority >= 0) o.rt.io_fifo_priority = io_priority;
-  if (decimate > 0) o.rt.telemetry_decimate = decimate;
-  if (no_full) o.rt.telemetry_full = false;
-  if (no_mlock) o.rt.lock_memory = false;
-  control::ParseControllerKind(controller, &o.kind);
-  o.ops_url = frontend == "loopback" ? "" : hil.ops_url;  // the board links keep the operator's ops bus
-  if (!ops_url.empty()) {
-    const std::string why = CheckOpsUrl(ops_url, hil, frontend == "lcm", &o.ops_url);
+  ApplyRtOverrides(a, &o->rt);
+  control::ParseControllerKind(a.controller, &o->kind);
+  o->ops_url = a.frontend == "loopback" ? "" : t->hil.ops_url;  // the board links keep the operator's ops bus
+  if (!a.ops_url.empty()) {
+    const std::string why = CheckOpsUrl(a.ops_url, t->hil, a.frontend == "lcm", &o->ops_url);
     if (!why.empty()) {
-      std::cerr << "svoc-rt: --ops-url " << why << " (" << config_path << ")\n";
+      std::cerr << "svoc-rt: --ops-url " << why << " (" << a.config_path << ")\n";
       return 2;
     }
   }
-  o.plant_status = frontend == "lcm";
-  o.quiet = quiet;
-  o.log_path = o_log;
-  const std::uint64_t ring = o_log.empty() ? 0 : app::LogWriter::RingBytes(static_cast<std::size_t>(o.rt.log_queue_batches),
-                                                                           app::TelemetryLogSlotBytes());
-  if (const std::string m = app::CheckMemoryFits(o.rt, ring, rt::ReadMemAvailableBytes()); !m.empty()) {
-    std::cerr << "svoc-rt: " << config_path << ": " << m << "\n";
+  o->plant_status = a.frontend == "lcm";
+  o->quiet = a.quiet;
+  o->log_path = a.o_log;
+  const std::uint64_t ring = a.o_log.empty() ? 0 : app::LogWriter::RingBytes(static_cast<std::size_t>(o->rt.log_queue_batches),
+                                                                             app::TelemetryLogSlotBytes());
+  if (const std::string m = app::CheckMemoryFits(o->rt, ring, rt::ReadMemAvailableBytes()); !m.empty()) {
+    std::cerr << "svoc-rt: " << a.config_path << ": " << m << "\n";
     return 2;
   }
-  if (!scenario_path.empty()) {
-    o.scenario = &sc;
-    o.stop_after_samples = static_cast<std::uint64_t>(std::llround(sc.duration_s / o.cp.ts_s));
+  if (!a.scenario_path.empty()) {
+    o->scenario = &t->sc;
+    o->stop_after_samples = static_cast<std::uint64_t>(std::llround(t->sc.duration_s / o->cp.ts_s));
   }
-  if (steps) o.stop_after_samples = steps;
+  if (a.steps) o->stop_after_samples = a.steps;
+  return 0;
+}
 
-  std::unique_ptr<io::FrontEnd> fe;
-  if (frontend == "can") {
-    io::CanFrontEndConfig cc;
-    cc.ifname = can_if;
-    cc.variant = can_variant == "fd" ? board::Variant::kFd : board::Variant::kClassic;
-    cc.exchange_rate_hz = 1.0 / o.cp.ts_s;  // one exchange per controller step
-    cc.bus.kind = can_bitrate <= 0.0 ? board::LinkKind::kVcan
+// --frontend can: the bus budget is a configuration check (refused: nullptr, exit 2, nothing opened).
+std::unique_ptr<io::FrontEnd> MakeCanFrontEnd(const Args& a, app::RtNodeOptions* o) {
+  io::CanFrontEndConfig cc;
+  cc.ifname = a.can_if;
+  cc.variant = a.can_variant == "fd" ? board::Variant::kFd : board::Variant::kClassic;
+  cc.exchange_rate_hz = 1.0 / o->cp.ts_s;  // one exchange per controller step
+  cc.bus.kind = a.can_bitrate <= 0.0 ? board::LinkKind::kVcan
                                      : (cc.variant == board::Variant::kFd ? board::LinkKind::kFd : board::LinkKind::kClassic);
-    cc.bus.nominal_bps = can_bitrate > 0.0 ? can_bitrate : 1e6;
-    cc.bus.data_bps = can_dbitrate;
-    if (link_max_load > 0.0) cc.bus.max_load = link_max_load;
-    // The bus budget is a configuration check: refused -> exit 2 before anything is opened.
-    const board::BudgetReport b = board::ComputeBudget(cc.bus, cc.exchange_rate_hz);
-    if (!b.ok) {
-      std::cerr << "svoc-rt: --frontend can: bus budget refused: " << b.message << "\n";
-      return 2;
-    }
-    o.hardware = can_if.rfind("vcan", 0) != 0;  // a real CAN interface drives hardware
-    fe = std::make_unique<io::CanFrontEnd>(cc);
-  } else if (frontend == "serial") {
-    if (serial_dev.empty()) {
-      std::cerr << "svoc-rt: --frontend serial needs --serial-dev\n";
-      return 2;
-    }
-    io::SerialFrontEndConfig sc2;
-    sc2.device = serial_dev;
-    sc2.baud = baud;
-    sc2.sample_period_s = o.cp.ts_s;
-    sc2.enforce_budget = !no_budget;
-    if (link_max_load > 0.0) sc2.max_load = link_max_load;
-    if (sc2.enforce_budget) {
-      const board::BusConfig bus{board::LinkKind::kSerial, static_cast<double>(baud), 0.0, sc2.max_load, 10};
-      const board::BudgetReport b = board::ComputeBudget(bus, 1.0 / sc2.sample_period_s);
-      if (!b.ok) {
-        std::cerr << "svoc-rt: --frontend serial: bus budget refused: " << b.message << "\n";
-        return 2;
-      }
-    }
-    // A pty (also through a symlink, as a test's unpluggable link makes) is the emulator; anything
-    // else is hardware.
-    std::error_code ec;
-    const std::string real = std::filesystem::canonical(serial_dev, ec).string();
-    o.hardware = (ec ? serial_dev : real).rfind("/dev/pts/", 0) != 0;
-    fe = std::make_unique<io::SerialFrontEnd>(sc2);
-  } else if (frontend == "lcm") {
-    io::LcmFrontEndOptions lo;
-    lo.url = hil.control_url;
-    lo.io_fifo_priority = o.rt.io_fifo_priority;
-    lo.io_cpus = o.rt.io_cpus;
-    fe = std::make_unique<io::LcmFrontEnd>(lo);
-  } else {
-    fe = std::make_unique<io::LoopbackFrontEnd>(pc.params, o.cp.ts_s);
+  cc.bus.nominal_bps = a.can_bitrate > 0.0 ? a.can_bitrate : 1e6;
+  cc.bus.data_bps = a.can_dbitrate;
+  if (a.link_max_load > 0.0) cc.bus.max_load = a.link_max_load;
+  const board::BudgetReport b = board::ComputeBudget(cc.bus, cc.exchange_rate_hz);
+  if (!b.ok) {
+    std::cerr << "svoc-rt: --frontend can: bus budget refused: " << b.message << "\n";
+    return nullptr;
   }
-  if (o.hardware && !arm) {
-    std::cerr << "svoc-rt: --frontend " << frontend << " on " << (frontend == "can" ? can_if : serial_dev)
+  o->hardware = a.can_if.rfind("vcan", 0) != 0;  // a real CAN interface drives hardware
+  return std::make_unique<io::CanFrontEnd>(cc);
+}
+
+// --frontend serial: needs --serial-dev; the baud rate is checked against the exchange rate.
+std::unique_ptr<io::FrontEnd> MakeSerialFrontEnd(const Args& a, app::RtNodeOptions* o) {
+  if (a.serial_dev.empty()) {
+    std::cerr << "svoc-rt: --frontend serial needs --serial-dev\n";
+    return nullptr;
+  }
+  io::SerialFrontEndConfig sc;
+  sc.device = a.serial_dev;
+  sc.baud = a.baud;
+  sc.sample_period_s = o->cp.ts_s;
+  sc.enforce_budget = !a.no_budget;
+  if (a.link_max_load > 0.0) sc.max_load = a.link_max_load;
+  if (sc.enforce_budget) {
+    const board::BusConfig bus{board::LinkKind::kSerial, static_cast<double>(a.baud), 0.0, sc.max_load, 10};
+    const board::BudgetReport b = board::ComputeBudget(bus, 1.0 / sc.sample_period_s);
+    if (!b.ok) {
+      std::cerr << "svoc-rt: --frontend serial: bus budget refused: " << b.message << "\n";
+      return nullptr;
+    }
+  }
+  // A pty (also through a symlink, as a test's unpluggable link makes) is the emulator; anything
+  // else is hardware.
+  std::error_code ec;
+  const std::string real = std::filesystem::canonical(a.serial_dev, ec).string();
+  o->hardware = (ec ? a.serial_dev : real).rfind("/dev/pts/", 0) != 0;
+  return std::make_unique<io::SerialFrontEnd>(sc);
+}
+
+// The front end of --frontend (not opened yet); nullptr with the reason on stderr: exit 2.
+std::unique_ptr<io::FrontEnd> MakeFrontEnd(const Args& a, const Tables& t, app::RtNodeOptions* o) {
+  if (a.frontend == "can") return MakeCanFrontEnd(a, o);
+  if (a.frontend == "serial") return MakeSerialFrontEnd(a, o);
+  if (a.frontend == "lcm") {
+    io::LcmFrontEndOptions lo;
+    lo.url = t.hil.control_url;
+    lo.io_fifo_priority = o->rt.io_fifo_priority;
+    lo.io_cpus = o->rt.io_cpus;
+    return std::make_unique<io::LcmFrontEnd>(lo);
+  }
+  return std::make_unique<io::LoopbackFrontEnd>(t.pc.params, o->cp.ts_s);
+}
+
+// Real hardware only with --arm; commands on a networked ops bus only signed ([security] require_auth:
+// no key, no start). 0, or 2 with the reason on stderr.
+int CheckArmAndAuth(const Args& a, const Tables& t, app::RtNodeOptions* o) {
+  const std::string& link = a.frontend == "can" ? a.can_if : a.serial_dev;
+  if (o->hardware && !a.arm) {
+    std::cerr << "svoc-rt: --frontend " << a.frontend << " on " << link
               << " drives REAL hardware (not vcan / a pty): refusing without --arm (nothing was opened)\n";
     return 2;
   }
-  if (o.hardware) {
-    std::fprintf(stderr, "svoc-rt: ARMED: driving real hardware on %s\n", (frontend == "can" ? can_if : serial_dev).c_str());
-  }
-  // Commands on a networked ops bus must be signed ([security] require_auth): no key, no start.
-  if (security::IsNetworkUrl(o.ops_url)) {
+  if (o->hardware) std::fprintf(stderr, "svoc-rt: ARMED: driving real hardware on %s\n", link.c_str());
+  if (security::IsNetworkUrl(o->ops_url)) {
     try {
-      o.auth = security::LoadAuthSetup(key_file, sec);
+      o->auth = security::LoadAuthSetup(a.key_file, t.sec);
     } catch (const security::AuthError& e) {
       std::cerr << "svoc-rt: " << e.what() << "\n";
       return 2;
     }
-    if (!o.auth.require_auth) {
-      std::cerr << "svoc-rt: WARNING: [security] require_auth = false: setpoints on " << o.ops_url
+    if (!o->auth.require_auth) {
+      std::cerr << "svoc-rt: WARNING: [security] require_auth = false: setpoints on " << o->ops_url
                 << " are accepted from anyone on the bus, unauthenticated\n";
     }
   }
-  std::cerr << security::LanWarnings("svoc-rt", {{"[hil] ops_url", o.ops_url},
-                                                 {"[hil] control_url", frontend == "lcm" ? hil.control_url : std::string()}});
-  std::FILE* histogram = nullptr;  // opened before the run: an unwritable path is refused before anything runs
-  if (!histogram_path.empty() && !(histogram = OpenHistogram(histogram_path))) return 2;
-  std::string err;
-  if (!fe->Open(&err)) {
-    std::cerr << "svoc-rt: front end " << fe->name() << ": " << err << "\n";
-    return 1;
-  }
-  if (!quiet) o.on_started = StartLine(controller, o.rt.clock, fe->name(), o.rt.fifo_priority, cpus);
-  app::RtNode node(o, *fe);
-  if (!node.Start(&err)) {
-    std::cerr << "svoc-rt: " << err << "\n";
-    return 1;
-  }
-  g_node = &node;
-  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, OnSignal);
-  int rc = node.Run();
-  g_node = nullptr;
-  fe->Close();
-  std::printf("svoc-rt: run ended: %s\n", node.summary().DescribeStop().c_str());
+  std::cerr << security::LanWarnings("svoc-rt", {{"[hil] ops_url", o->ops_url},
+                                                 {"[hil] control_url", a.frontend == "lcm" ? t.hil.control_url : std::string()}});
+  return 0;
+}
 
+// The summary and safety lines on stdout (and the trip / log-loss warnings on stderr). Returns the exit
+// code: rc, or 3 if it was 0 and the run ended tripped.
+int PrintSummary(const app::RtNode& node, int rc) {
   const app::RtSummary& s = node.summary();
   const auto& lat = node.runner().latency();
   const auto& cmp = node.runner().compute();
@@ -332,12 +341,16 @@ int Main(int argc, char** argv) {
                  "the RT loop was not affected\n", (unsigned long long)s.log.dropped(),
                  (unsigned long long)s.log.dropped_full, (unsigned long long)s.log.dropped_write);
   }
-  // The controller's protection and the board link's own counters (what the link faults did).
+  return rc;
+}
+
+// The controller's protection and the board link's own counters (what the link faults did).
+void PrintControllerAndLink(const app::RtNode& node, const io::FrontEnd* fe) {
   const control::Telemetry& ct = node.controller_telemetry();
   std::printf("svoc-rt: controller %s; bad_input_samples=%llu lost_samples=%llu\n",
               ct.trip.tripped() ? control::Describe(ct.trip).c_str() : "no trip",
               (unsigned long long)ct.bad_input_samples, (unsigned long long)ct.lost_samples);
-  if (const auto* cf = dynamic_cast<const io::CanFrontEnd*>(fe.get())) {
+  if (const auto* cf = dynamic_cast<const io::CanFrontEnd*>(fe)) {
     const io::CanLinkStats& l = cf->link_stats();
     std::printf("svoc-rt: link can decode_ok=%llu repeated=%llu bad_counter=%llu lost_frames=%llu bad_length=%llu "
                 "incomplete_groups=%llu error_frames=%llu bus_errors=%llu bus_off=%llu restarted=%llu "
@@ -348,7 +361,7 @@ int Main(int argc, char** argv) {
                 (unsigned long long)l.bus_errors, (unsigned long long)l.bus_off, (unsigned long long)l.restarted,
                 (unsigned long long)cf->socket_stats().iface_down_events, (unsigned long long)l.heartbeats_rx,
                 (unsigned long long)l.faults_rx, static_cast<unsigned>(l.last_fault.code));
-  } else if (const auto* sf = dynamic_cast<const io::SerialFrontEnd*>(fe.get())) {
+  } else if (const auto* sf = dynamic_cast<const io::SerialFrontEnd*>(fe)) {
     const io::SerialLinkStats& l = sf->link_stats();
     std::printf("svoc-rt: link serial decode_ok=%llu crc_errors=%llu framing_errors=%llu bad_length=%llu repeated=%llu "
                 "bad_counter=%llu lost_frames=%llu hangups=%llu reopens=%llu heartbeats_rx=%llu faults_rx=%llu "
@@ -359,13 +372,56 @@ int Main(int argc, char** argv) {
                 (unsigned long long)l.heartbeats_rx, (unsigned long long)l.faults_rx,
                 static_cast<unsigned>(l.last_fault.code));
   }
-  if (histogram) {
-    lat.WriteCyclictest(histogram);
-    if (std::ferror(histogram) || std::fclose(histogram) != 0) {
-      std::fprintf(stderr, "svoc-rt: --histogram %s: write failed: %s\n", histogram_path.c_str(), std::strerror(errno));
-      return rc == 0 ? 1 : rc;
-    }
+}
+
+// Writes the latency histogram opened before the run; a failed write turns an ok exit into 1.
+int WriteHistogram(std::FILE* histogram, const std::string& path, const app::RtNode& node, int rc) {
+  node.runner().latency().WriteCyclictest(histogram);
+  if (std::ferror(histogram) || std::fclose(histogram) != 0) {
+    std::fprintf(stderr, "svoc-rt: --histogram %s: write failed: %s\n", path.c_str(), std::strerror(errno));
+    return rc == 0 ? 1 : rc;
   }
+  return rc;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM; the board over SocketCAN or serial)"};
+  Args a;
+  AddOptions(cli, a);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = cli.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  app::RtNodeOptions o;
+  Tables t;  // outlives the node (o.scenario points into it)
+  if (const int rc = Configure(a, &o, &t); rc != 0) return rc;
+  std::unique_ptr<io::FrontEnd> fe = MakeFrontEnd(a, t, &o);
+  if (!fe) return 2;
+  if (const int rc = CheckArmAndAuth(a, t, &o); rc != 0) return rc;
+  std::FILE* histogram = nullptr;  // opened before the run: an unwritable path is refused before anything runs
+  if (!a.histogram_path.empty() && !(histogram = OpenHistogram(a.histogram_path))) return 2;
+  std::string err;
+  if (!fe->Open(&err)) {
+    std::cerr << "svoc-rt: front end " << fe->name() << ": " << err << "\n";
+    return 1;
+  }
+  if (!a.quiet) o.on_started = StartLine(a.controller, o.rt.clock, fe->name(), o.rt.fifo_priority, a.cpus);
+  app::RtNode node(o, *fe);
+  if (!node.Start(&err)) {
+    std::cerr << "svoc-rt: " << err << "\n";
+    return 1;
+  }
+  g_node = &node;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, OnSignal);
+  int rc = node.Run();
+  g_node = nullptr;
+  fe->Close();
+  std::printf("svoc-rt: run ended: %s\n", node.summary().DescribeStop().c_str());
+  rc = PrintSummary(node, rc);
+  PrintControllerAndLink(node, fe.get());
+  if (histogram) rc = WriteHistogram(histogram, a.histogram_path, node, rc);
   return rc;
 }
 

@@ -543,6 +543,56 @@ std::optional<int> Parse(CLI::App& app, const std::vector<std::string>& args, st
   return std::nullopt;
 }
 
+// keygen: a new key where --key-file / $SVOC_KEY_FILE / [security] key_file say (never overwrites one).
+int CmdKeygen(const Options& o, std::ostream& out) {
+  const std::string path = !o.keygen_path.empty() ? security::ExpandHome(o.keygen_path)
+                                                  : security::ResolveKeyFile(o.key_file, ReadSvocToml(o.config).security);
+  try {
+    security::WriteKeyFile(path);
+  } catch (const security::AuthError& e) {
+    throw InputError(std::string("keygen: ") + e.what());
+  }
+  out << "wrote a new 32-byte key to " << path << " (mode 0600). svoc-rt, svoc-plant and svoc-fault must all use "
+      << "this file: --key-file, $" << security::kKeyFileEnv << " or [security] key_file\n";
+  return kExitOk;
+}
+
+// sag: the event's arguments from the command line (units relative to the target's nominal V and f).
+SagArgs SagFromOptions(const Options& o, const Runner& r) {
+  const Nominal& nominal = r.nominal();
+  SagArgs a;
+  a.phases = Phases("PHASES", o.phases);
+  if (!o.residual.empty()) a.residual_pu = ParseResidualPu("RESIDUAL", o.residual, nominal.v_rms);
+  if (!o.for_.empty()) a.for_s = ParseDurationS("--for", o.for_, nominal.hz);
+  a.ramp_s = ParseDurationS("--ramp", o.ramp, nominal.hz);
+  if (!o.jump.empty()) a.jump_deg = ParseAngleDeg("--jump", o.jump);
+  if (!o.freq.empty()) a.frequency_hz = ParseFrequencyHz("--freq", o.freq);
+  a.at_s = r.At();
+  return a;
+}
+
+// setpoint: totals (--p / --q, split equally) or per phase (--p-phase / --q-phase), not both.
+control::PowerSetpoint SetpointFromOptions(const Options& o) {
+  const bool total = !o.p_total.empty() || !o.q_total.empty();
+  const bool per = !o.p_phase.empty() || !o.q_phase.empty();
+  if (total && per) throw InputError("setpoint: give --p/--q (totals) or --p-phase/--q-phase, not both");
+  if (!total && !per) throw InputError("setpoint: give --p/--q (totals, e.g. --p 600W) or --p-phase/--q-phase");
+  control::PowerSetpoint sp;
+  if (total) {
+    return control::PowerSetpoint::Total(o.p_total.empty() ? 0.0 : ParsePowerW("--p", o.p_total),
+                                         o.q_total.empty() ? 0.0 : ParseReactiveVar("--q", o.q_total));
+  }
+  if (!o.p_phase.empty()) {
+    const auto v = PerPhase("--p-phase", o.p_phase, false);
+    sp.p_w = {v[0], v[1], v[2]};
+  }
+  if (!o.q_phase.empty()) {
+    const auto v = PerPhase("--q-phase", o.q_phase, true);
+    sp.q_var = {v[0], v[1], v[2]};
+  }
+  return sp;
+}
+
 }  // namespace
 
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const std::string& data_dir) {
@@ -632,33 +682,12 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   try {
     if (*list) return CmdList(o, out, err);
     if (*show) return CmdShow(o, out);
-    if (*keygen) {
-      const std::string path = !o.keygen_path.empty() ? security::ExpandHome(o.keygen_path)
-                                                      : security::ResolveKeyFile(o.key_file, ReadSvocToml(o.config).security);
-      try {
-        security::WriteKeyFile(path);
-      } catch (const security::AuthError& e) {
-        throw InputError(std::string("keygen: ") + e.what());
-      }
-      out << "wrote a new 32-byte key to " << path << " (mode 0600). svoc-rt, svoc-plant and svoc-fault must all use "
-          << "this file: --key-file, $" << security::kKeyFileEnv << " or [security] key_file\n";
-      return kExitOk;
-    }
+    if (*keygen) return CmdKeygen(o, out);
 
     Runner r(o, out, err, data_dir);
     r.Prepare();
     const double hz = r.nominal().hz;
-    if (*sag) {
-      SagArgs a;
-      a.phases = Phases("PHASES", o.phases);
-      if (!o.residual.empty()) a.residual_pu = ParseResidualPu("RESIDUAL", o.residual, r.nominal().v_rms);
-      if (!o.for_.empty()) a.for_s = ParseDurationS("--for", o.for_, hz);
-      a.ramp_s = ParseDurationS("--ramp", o.ramp, hz);
-      if (!o.jump.empty()) a.jump_deg = ParseAngleDeg("--jump", o.jump);
-      if (!o.freq.empty()) a.frequency_hz = ParseFrequencyHz("--freq", o.freq);
-      a.at_s = r.At();
-      return r.Events(MakeSagPlan(a));
-    }
+    if (*sag) return r.Events(MakeSagPlan(SagFromOptions(o, r)));
     if (*clear) {
       return r.Events(MakeClearPlan(Phases("PHASES", o.clear_phases), ParseDurationS("--ramp", o.ramp, hz), r.At()));
     }
@@ -669,27 +698,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
     }
     if (*status) return r.Status();
     if (*reset) return r.Reset();
-    if (*setp) {
-      const bool total = !o.p_total.empty() || !o.q_total.empty();
-      const bool per = !o.p_phase.empty() || !o.q_phase.empty();
-      if (total && per) throw InputError("setpoint: give --p/--q (totals) or --p-phase/--q-phase, not both");
-      if (!total && !per) throw InputError("setpoint: give --p/--q (totals, e.g. --p 600W) or --p-phase/--q-phase");
-      control::PowerSetpoint sp;
-      if (total) {
-        sp = control::PowerSetpoint::Total(o.p_total.empty() ? 0.0 : ParsePowerW("--p", o.p_total),
-                                           o.q_total.empty() ? 0.0 : ParseReactiveVar("--q", o.q_total));
-      } else {
-        if (!o.p_phase.empty()) {
-          const auto v = PerPhase("--p-phase", o.p_phase, false);
-          sp.p_w = {v[0], v[1], v[2]};
-        }
-        if (!o.q_phase.empty()) {
-          const auto v = PerPhase("--q-phase", o.q_phase, true);
-          sp.q_var = {v[0], v[1], v[2]};
-        }
-      }
-      return r.Setpoint(sp);
-    }
+    if (*setp) return r.Setpoint(SetpointFromOptions(o));
     return kExitInput;
   } catch (const FaultError& e) {
     err << "svoc-fault: " << e.what() << "\n";
