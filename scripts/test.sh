@@ -7,7 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-scripts/pyvenv.sh          # build/venv: cantools, lcm, lizard (PyPI-only packages the tests use)
+scripts/pyvenv.sh          # build/venv: cantools, lcm, aiohttp, selenium, lizard (PyPI packages the tests use)
+scripts/console_assets.sh  # build/console_web: uPlot (npm registry) for the svoc-console page tests
 scripts/function_size.sh   # no product function over 150 lines or cyclomatic complexity 40 (lizard)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSVOC_WERROR=ON >/dev/null
 cmake --build build -j "$(nproc)"

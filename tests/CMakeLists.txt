@@ -22,5 +22,6 @@ add_subdirectory(hil)      # LCM HIL (two processes in a network namespace)
 add_subdirectory(fault)    # svoc-fault
 add_subdirectory(fuzz)     # libFuzzer harnesses (and their corpus replay as unit tests)
 add_subdirectory(security) # command authentication
+add_subdirectory(console)  # svoc-console: unit tests of its parts, headless chromium against the HIL
 add_subdirectory(install)  # cmake --install and find_package(svoc-hil)
 add_subdirectory(lint)     # repository hygiene (label lint)
