@@ -91,7 +91,8 @@ std::vector<std::string> FailureLines(const CaseOutcome& o) {
     if (!v.value("judged", true) || v.value("ok", true)) continue;
     std::string s = "FAIL " + Text(v["criterion"]) + " (" + Text(v["check"]) + ")";
     if (!Text(v["phase"]).empty()) s += " phase " + Text(v["phase"]);
-    s += " " + Text(v["window"]) + ": ";
+    s += ' ';  // not `" " + Text(...)`: GCC 12 -O3 misreads that insert-at-front as an overlapping memcpy
+    s += Text(v["window"]) + ": ";
     s += v["value"].is_null() ? Text(v["detail"]) : Text(v["value"]) + " " + Text(v["unit"]) + " vs limit " +
                                                        Text(v["op"]) + " " + Text(v["limit"]) + " " + Text(v["unit"]);
     out.push_back(s);

@@ -178,7 +178,9 @@ void WriteKeyFile(const std::string& path, std::size_t bytes) {
   // to its name (link() never overwrites: EEXIST). A full disk or a crash leaves either no key file or
   // a complete one, never an empty one that blocks the next keygen.
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-  std::string tmp = (dir / ("." + p.filename().string() + ".XXXXXX")).string();
+  std::string name = ".";  // built by appends: GCC 12 -O3 takes "." + string for an overlapping memcpy (-Wrestrict)
+  name += p.filename().string() + ".XXXXXX";
+  std::string tmp = (dir / name).string();
   const int fd = ::mkostemp(tmp.data(), O_CLOEXEC);  // mode 0600
   if (fd < 0) {
     OPENSSL_cleanse(text.data(), text.size());

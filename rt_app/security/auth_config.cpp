@@ -44,11 +44,21 @@ AuthSetup LoadAuthSetup(const std::string& cli_key_file, const SecurityConfig& c
   return s;
 }
 
+namespace {
+// "url" in quotes, built by appends (GCC 12 -O3 takes "\"" + string for an overlapping memcpy, -Wrestrict).
+std::string Quoted(std::string_view url) {
+  std::string q = "\"";
+  q += url;
+  q += '"';
+  return q;
+}
+}  // namespace
+
 std::string CheckBusUrl(std::string_view url, bool allow_lan, io::LcmUrl* out) {
   std::string why;
-  if (!io::ParseLcmUrl(url, out, &why)) return "\"" + std::string(url) + "\": " + why;
+  if (!io::ParseLcmUrl(url, out, &why)) return Quoted(url) + ": " + why;
   if (out->ttl > 0 && !allow_lan) {
-    return "\"" + std::string(url) + "\" has ttl=" + std::to_string(out->ttl) +
+    return Quoted(url) + " has ttl=" + std::to_string(out->ttl) +
            ": LCM traffic would leave this host. Crossing the LAN is an explicit choice: set [hil] allow_lan = true "
            "(and read docs/HIL.md \"Security\"), or use ttl=0";
   }

@@ -319,7 +319,7 @@ Verdict TripVerdict(const Criterion* c, const JudgeContext& ctx, double duration
   v.t1_s = duration_s;
   v.judged = !c || !c->report_only;
   const std::string expect = c ? c->expect : "none";
-  v.unit = "s";
+  v.unit = 's';  // a char, not "s": GCC 12 -O3 takes assigning that literal for an overlapping memcpy (-Wrestrict)
   v.detail = "expect " + expect;
   if (!ctx.trips.empty()) {
     v.value = ctx.trips.front().t_s;
