@@ -12,7 +12,7 @@ scripts/console_assets.sh  # build/console_web: uPlot (npm registry) for the svo
 scripts/function_size.sh   # no product function over 150 lines or cyclomatic complexity 40 (lizard)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSVOC_WERROR=ON >/dev/null
 cmake --build build -j "$(nproc)"
-ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|benchmark'
+ctest --test-dir build --output-on-failure -j "$(nproc)" -L 'unit|integration|benchmark|lint'
 
 # Fuzzing (docs/FUZZING.md): every libFuzzer target, clang + ASan + UBSan, into build-fuzz/,
 # 10 s each (measured 212 s with the clang build on 2 cores). Any crash / hang / leak fails the run.

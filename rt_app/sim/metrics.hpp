@@ -102,11 +102,13 @@ class CycleMeter {
 
  private:
   void Resum();
-  std::size_t n_, quarter_, count_ = 0;
-  std::vector<std::array<double, 3>> v_, pi_, qi_, ii_, vi_;  // ring buffers (v needs n + quarter)
+  std::size_t n_, count_ = 0;
+  double dv_scale_;                                            // 1 / (2 Ts w_n): central difference to -v(t - T/4)
+  std::vector<std::array<double, 3>> v_, pi_, qi_, q1i_, ii_, vi_;  // ring buffers (v: the last 3 samples)
+  control::Abc i_prev_{};
   std::vector<std::array<Phasor, 3>> dv_, di_;                // DFT terms
   std::vector<Phasor> rot_;                                   // exp(-j 2 pi k / N)
-  std::array<double, 3> sp_{}, sq_{}, si_{}, sv_{};
+  std::array<double, 3> sp_{}, sq_{}, sq2_{}, si_{}, sv_{};
   std::array<Phasor, 3> sdv_{}, sdi_{};
   control::Abc p_{}, q_{}, irms_{}, vrms_{};
   std::array<Phasor, 3> vph_{}, iph_{};
