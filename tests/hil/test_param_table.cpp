@@ -58,7 +58,15 @@ TEST(ParameterTable, APlantSampleTimeOtherThanTheControllersIsRefusedNamingBothP
 
 TEST(ParameterTable, AWallClockPeriodOtherThanTheControllersSampleTimeIsRefusedNamingBothPlaces) {
   const std::string e = ErrorWith("\\nperiod_ns = 50000 ", "\nperiod_ns = 100000 ");
-  EXPECT_TRUE(std::regex_search(e, std::regex("^svoc\\.toml:143:[0-9]+: rt\\.period_ns: 100000 ns differs from "
+  std::ifstream f(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");  // the line of [rt] period_ns
+  int line = 0, period_line = 0;
+  for (std::string l; std::getline(f, l) && period_line == 0;) {
+    ++line;
+    if (l.rfind("period_ns = 50000 ", 0) == 0) period_line = line;
+  }
+  ASSERT_GT(period_line, 10);
+  EXPECT_TRUE(std::regex_search(e, std::regex("^svoc\\.toml:" + std::to_string(period_line) +
+                                              ":[0-9]+: rt\\.period_ns: 100000 ns differs from "
                                               "controller\\.ts_s = 5e-05 s \\(svoc\\.toml:10:[0-9]+\\): .* must be 50000 ns")))
       << e;
   EXPECT_EQ(app::ExpectedPeriodNs(50e-6), 50000);
