@@ -32,6 +32,18 @@ std::string ErrorWith(const std::string& re, const std::string& line, app::Table
   return "";
 }
 
+// The 1-based number of the shipped table's first line matching `re` (0 if none).
+int ShippedLineOf(const std::string& re) {
+  std::ifstream f(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");
+  const std::regex r(re);
+  int line = 0;
+  for (std::string l; std::getline(f, l);) {
+    ++line;
+    if (std::regex_search(l, r)) return line;
+  }
+  return 0;
+}
+
 TEST(ParameterTable, TheShippedTableLoadsWithEveryTable) {
   const app::ParameterTable t =
       app::LoadParameterTable(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml", {.rt = true, .hil = true, .security = true});
@@ -43,12 +55,7 @@ TEST(ParameterTable, TheShippedTableLoadsWithEveryTable) {
 TEST(ParameterTable, APlantSampleTimeOtherThanTheControllersIsRefusedNamingBothPlaces) {
   const std::string e = ErrorWith("\\nts_s = 50e-6( +# \\[s\\] macro step)", "\nts_s = 100e-6$1");
   // The line of the plant's ts_s in the shipped table (the first "ts_s = " line is the controller's).
-  std::ifstream f(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");
-  int line = 0, plant_line = 0;
-  for (std::string l; std::getline(f, l) && plant_line == 0;) {
-    ++line;
-    if (std::regex_search(l, std::regex("^ts_s = 50e-6 +# \\[s\\] macro step"))) plant_line = line;
-  }
+  const int plant_line = ShippedLineOf("^ts_s = 50e-6 +# \\[s\\] macro step");
   ASSERT_GT(plant_line, 10);
   EXPECT_TRUE(std::regex_search(e, std::regex("^svoc\\.toml:" + std::to_string(plant_line) +
                                               ":[0-9]+: plant\\.ts_s: 0\\.0001 s differs from "
@@ -58,12 +65,7 @@ TEST(ParameterTable, APlantSampleTimeOtherThanTheControllersIsRefusedNamingBothP
 
 TEST(ParameterTable, AWallClockPeriodOtherThanTheControllersSampleTimeIsRefusedNamingBothPlaces) {
   const std::string e = ErrorWith("\\nperiod_ns = 50000 ", "\nperiod_ns = 100000 ");
-  std::ifstream f(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");  // the line of [rt] period_ns
-  int line = 0, period_line = 0;
-  for (std::string l; std::getline(f, l) && period_line == 0;) {
-    ++line;
-    if (l.rfind("period_ns = 50000 ", 0) == 0) period_line = line;
-  }
+  const int period_line = ShippedLineOf("^period_ns = 50000 ");  // the line of [rt] period_ns
   ASSERT_GT(period_line, 10);
   EXPECT_TRUE(std::regex_search(e, std::regex("^svoc\\.toml:" + std::to_string(period_line) +
                                               ":[0-9]+: rt\\.period_ns: 100000 ns differs from "
