@@ -754,7 +754,10 @@ TEST(LinkFaults, CanStuckBoardSampleCounterTripsTheControllerStale) {
 TEST(LinkFaults, CanBusOffAndInterfaceDownRecover) {
   RunCfg c;
   c.t = Transport::kCan;
-  c.samples = 1400;
+  // The interface goes down once the recorder has seen sample 1000; under emulation the
+  // board runs on for a few hundred samples while `ip link` forks, so the run is long enough
+  // for >100 commands after the restart even if the link went down as late as sample ~1700.
+  c.samples = 2000;
   c.wait_ms = 100;
   c.terminate_rt = true;
   long down_at = -1;
@@ -784,6 +787,7 @@ TEST(LinkFaults, CanBusOffAndInterfaceDownRecover) {
     if (r.board[k].sample >= down_at - 5 && r.board[k].latched && !r.board[k - 1].latched) off = r.board[k].sample;
   }
   ASSERT_GE(off, 0) << "the board never tripped";
+  ASSERT_LT(off, static_cast<long>(c.samples) - 200) << "the link went down too late to see it recover";
   for (const auto& b : r.board) {
     if (b.sample < off && b.cmd_ok) last_ok = b.sample;
   }
