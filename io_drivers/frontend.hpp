@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <string>
 
+#include "rt_app/runtime/readable_source.hpp"
+
 namespace svoc::io {
 
 // Plant / board -> controller, one per sample.
@@ -44,7 +46,7 @@ struct FrontEndStats {
   std::uint64_t fragments_dropped = 0;  // LCM: fragments of a message > 1 datagram, dropped unread
 };
 
-class FrontEnd {
+class FrontEnd : public rt::ReadableSource {
  public:
   virtual ~FrontEnd() = default;
   virtual bool Open(std::string* error) = 0;
@@ -54,7 +56,7 @@ class FrontEnd {
   // Queues a command for sending. False if it had to be dropped (counted in stats).
   virtual bool Write(const Command& c) noexcept = 0;
   // Waits until Read() would return true or `timeout_ns` passes. False on timeout.
-  virtual bool WaitReadable(std::int64_t timeout_ns) noexcept = 0;
+  bool WaitReadable(std::int64_t timeout_ns) noexcept override = 0;
   virtual const FrontEndStats& stats() const noexcept = 0;
   virtual const char* name() const noexcept = 0;
 };

@@ -30,8 +30,8 @@
 #include <cstdint>
 #include <ctime>
 
-#include "io_drivers/frontend.hpp"
 #include "runtime/histogram.hpp"
+#include "runtime/readable_source.hpp"
 
 namespace svoc::rt {
 
@@ -100,7 +100,7 @@ class WallClock final : public PeriodicClock {
 class LockStepClock final : public CycleClock {
  public:
   static constexpr std::int64_t kStopSliceNs = 10'000'000;
-  LockStepClock(io::FrontEnd& fe, std::int64_t timeout_ns, const std::atomic<bool>* stop) noexcept
+  LockStepClock(ReadableSource& fe, std::int64_t timeout_ns, const std::atomic<bool>* stop) noexcept
       : fe_(&fe), timeout_ns_(timeout_ns), stop_(stop) {}
   void Start() noexcept override {}
   // Waits in slices of at most kStopSliceNs, so a stop request (a signal, the peer's announced end)
@@ -119,7 +119,7 @@ class LockStepClock final : public CycleClock {
   bool lock_step() const noexcept override { return true; }
 
  private:
-  io::FrontEnd* fe_;
+  ReadableSource* fe_;
   std::int64_t timeout_ns_;
   const std::atomic<bool>* stop_;
 };

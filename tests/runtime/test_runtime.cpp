@@ -143,27 +143,22 @@ TEST(CyclicRunner, LateWakeUpsCountInTheLatencyHistogramAndCanCauseOverruns) {
   EXPECT_EQ(r.stats().overruns.load(), 1u);
 }
 
-// Lock-step: a fake front end that has a measurement for the first N waits.
-class FakeFrontEnd final : public io::FrontEnd {
+// Lock-step: a fake input (what a front end is to the clock) that has a measurement for the first N
+// waits; Read() gives its receive stamp.
+class FakeInput final : public ReadableSource {
  public:
   int ready = 0;
-  bool Open(std::string*) override { return true; }
-  void Close() override {}
-  bool Read(io::Measurement* m) noexcept override {
+  bool Read(std::int64_t* rx_time_ns) noexcept {
     if (ready <= 0) return false;
     --ready;
-    m->rx_time_ns = MonotonicNs() - 4'000;
+    *rx_time_ns = MonotonicNs() - 4'000;
     return true;
   }
-  bool Write(const io::Command&) noexcept override { return true; }
   bool WaitReadable(std::int64_t) noexcept override { return ready > 0; }
-  const io::FrontEndStats& stats() const noexcept override { return s_; }
-  const char* name() const noexcept override { return "fake"; }
-  io::FrontEndStats s_;
 };
 
 TEST(CyclicRunner, LockStepStepsOncePerMeasurementCountsStallsAndNeverOverruns) {
-  FakeFrontEnd fe;
+  FakeInput fe;
   fe.ready = 5;
   LockStepClock clk(fe, 1'000'000, nullptr);
   RunnerOptions o;
@@ -171,9 +166,9 @@ TEST(CyclicRunner, LockStepStepsOncePerMeasurementCountsStallsAndNeverOverruns) 
   CyclicRunner r(clk, o);
   int steps = 0;
   const RunExit e = r.Run([&](CycleContext& c) {
-    io::Measurement m;
-    ASSERT_TRUE(fe.Read(&m));
-    c.input_stamp_ns = m.rx_time_ns;
+    std::int64_t rx_time_ns = 0;
+    ASSERT_TRUE(fe.Read(&rx_time_ns));
+    c.input_stamp_ns = rx_time_ns;
     ++steps;
   });
   EXPECT_EQ(e, RunExit::kStalled);
