@@ -7,7 +7,7 @@
 #                                 svoc_board.dbc, lcm_types/*.lcm; the programs find it beside bin/
 #                                 (rt_app/app/data_dir.hpp)
 #   lib/systemd/system/           svoc-rt.service, ExecStart pointing at this prefix's bin/svoc-rt
-#   include/svoc-hil/             control/*.hpp, board/*.hpp
+#   include/svoc-hil/             control/*.hpp, common/*.hpp, board/*.hpp
 #   lib/ (CMAKE_INSTALL_LIBDIR)   libsvoc_control.a, libsvoc_board_codec.a, cmake/svoc-hil/
 include(CMakePackageConfigHelpers)
 
@@ -57,6 +57,9 @@ set_target_properties(svoc_board_codec PROPERTIES EXPORT_NAME board_codec)
 install(TARGETS svoc_control svoc_board_codec EXPORT svoc-hil-targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/rt_app/control/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/control
+        FILES_MATCHING PATTERN "*.hpp")
+# The vocabulary the controller core shares with the scenario model (header-only: names, setpoints).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/rt_app/common/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/common
         FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/io_drivers/board/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/board
         FILES_MATCHING PATTERN "*.hpp")

@@ -1,6 +1,5 @@
 # io_drivers: front ends behind one interface (LCM, SocketCAN, serial).
 add_subdirectory(lcm)
-add_subdirectory(loopback)
 # Gate-driver board link (docs/BOARD_PROTOCOL.md): pure protocol codec, SocketCAN and serial front ends.
 add_subdirectory(board)
 add_subdirectory(can)

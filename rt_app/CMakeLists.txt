@@ -1,6 +1,6 @@
 # Start-up configuration helpers (non-RT).
 add_library(svoc_config STATIC config/config_reader.cpp)
-target_include_directories(svoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(svoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(svoc_config PUBLIC tomlplusplus::tomlplusplus)
 svoc_target_options(svoc_config)
 
@@ -11,7 +11,7 @@ add_subdirectory(control)
 
 # Loader of the controller's section of the parameter table.
 add_library(svoc_controller_config STATIC config/controller_config.cpp)
-target_link_libraries(svoc_controller_config PUBLIC svoc_config svoc_control)
+target_link_libraries(svoc_controller_config PUBLIC svoc_config svoc_control_params)
 svoc_target_options(svoc_controller_config)
 
 # Result files written whole or not at all (checked writes, temporary name + rename, output sets).
@@ -19,11 +19,22 @@ add_library(svoc_output STATIC sim/output_set.cpp sim/stop_signal.cpp)
 target_include_directories(svoc_output PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 svoc_target_options(svoc_output)
 
-# The in-process lock-step runner, scenarios and metrics (offline simulator; not real-time).
-add_library(svoc_sim STATIC sim/scenario.cpp sim/scenario_player.cpp sim/metrics.cpp sim/runner.cpp
-                             sim/timeseries.cpp sim/acceptance.cpp sim/verdicts.cpp sim/matrix.cpp)
-target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_plant_solver svoc_output
-                      PRIVATE nlohmann_json::nlohmann_json)
+# The scenario model (files, events, windows, acceptance criteria): a leaf, no controller and no plant,
+# so the plant, the board emulator and svoc-fault load scenarios without either.
+add_library(svoc_scenario STATIC sim/scenario.cpp sim/acceptance.cpp)
+target_link_libraries(svoc_scenario PUBLIC svoc_config svoc_output)
+svoc_target_options(svoc_scenario)
+# The scenario checks against the controller's rating (LoadScenario(path, cp)): the controller's
+# header-only setpoint rule, not the controller.
+add_library(svoc_scenario_fit STATIC sim/scenario_fit.cpp)
+target_link_libraries(svoc_scenario_fit PUBLIC svoc_scenario svoc_control_params)
+svoc_target_options(svoc_scenario_fit)
+
+# The in-process lock-step runner, setpoint playback and metrics (offline simulator; not real-time).
+add_library(svoc_sim STATIC sim/setpoint_player.cpp sim/metrics.cpp sim/runner.cpp
+                             sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp)
+target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
+                      svoc_plant_solver svoc_output PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)
 
 # Real-time machinery: process setup, SPSC queues, cyclic runner.

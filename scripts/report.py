@@ -30,9 +30,24 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CONTROLLERS = ["svoc", "svoc-noest", "baseline"]
+CONTROLLERS = []  # from svoc-sim --list-names (rt_app/common/names.hpp): the one table of names
 PH = "abc"
 COLORS = {"a": "tab:red", "b": "tab:orange", "c": "tab:blue"}
+
+def list_names(sim):
+    """{"controllers": [...], "solvers": [...]} as svoc-sim prints them (--list-names)."""
+    r = subprocess.run([sim, "--list-names"], capture_output=True, text=True, check=False)
+    if r.returncode != 0:
+        sys.exit("report.py: %s --list-names failed (exit %d): %s" % (sim, r.returncode, r.stderr.strip()))
+    out = {}
+    for line in r.stdout.splitlines():
+        words = line.split()
+        if words:
+            out[words[0]] = words[1:]
+    if not out.get("controllers") or not out.get("solvers"):
+        sys.exit("report.py: %s --list-names printed no controller / solver names" % sim)
+    return out
+
 
 def load_json(path):
     with open(path) as f:
@@ -401,7 +416,7 @@ def main(argv):
     ap.add_argument("out_dir", nargs="?", default=os.path.join(ROOT, "out", "report"))
     ap.add_argument("--sim", default=os.path.join(ROOT, "build", "rt_app", "app", "svoc-sim"))
     ap.add_argument("--scenarios", default=os.path.join(ROOT, "scenarios", "paper"))
-    ap.add_argument("--solver", default="arkode", choices=["arkode", "exact"])
+    ap.add_argument("--solver", default="arkode", help="plant solver (one of svoc-sim --list-names)")
     ap.add_argument("-j", "--jobs", type=int, default=2, help="runs in parallel (default 2)")
     ap.add_argument("--decimate", type=int, default=1, help="passed to svoc-sim (default 1: full rate)")
     ap.add_argument("--report-only", action="store_true", help="do not run, re-read OUT_DIR")
@@ -411,6 +426,12 @@ def main(argv):
     if a.voltage_rms_figure:
         voltage_rms_figure(a.voltage_rms_figure, a.title or os.path.basename(a.voltage_rms_figure))
         return 0
+    if not os.access(a.sim, os.X_OK):
+        sys.exit("report.py: %s is not an executable (build svoc-sim first)" % a.sim)
+    names = list_names(a.sim)
+    CONTROLLERS[:] = names["controllers"]
+    if a.solver not in names["solvers"]:
+        sys.exit("report.py: --solver %s: not one of %s" % (a.solver, ", ".join(names["solvers"])))
     IMAX = 10.0
     try:
         with open(os.path.join(ROOT, "config", "svoc.toml"), "rb") as f:
@@ -424,8 +445,6 @@ def main(argv):
     t_start = time.monotonic()
     problems = []
     if not a.report_only:
-        if not os.access(a.sim, os.X_OK):
-            sys.exit("report.py: %s is not an executable (build svoc-sim first)" % a.sim)
         jobs = [(c, sc) for sc in scs for c in CONTROLLERS]
         with cf.ThreadPoolExecutor(max_workers=a.jobs) as ex:
             futs = [ex.submit(run_one, a.sim, a.solver, c, sc, out, a.decimate, []) for c, sc in jobs]

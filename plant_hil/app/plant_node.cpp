@@ -27,7 +27,7 @@
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth.hpp"
-#include "sim/scenario_player.hpp"
+#include "plant_hil/playback/scenario_plant.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
@@ -214,7 +214,7 @@ void PlantNode::OnRtStatus(const std::uint8_t* data, std::size_t size, std::stri
     }
     return;
   }
-  if (p.Ended(1) && !peer_ended_) {
+  if (p.Ended(svoc_lcm::status_t::ROLE_RT) && !peer_ended_) {
     peer_ended_ = true;
     peer_sample_ = p.st.sample;
     peer_why_ = p.Describe("svoc-rt");
@@ -250,10 +250,10 @@ void PlantNode::PublishStatus(std::int8_t state) {
   svoc_lcm::status_t st{};
   st.utime = io::UtimeNow();
   st.seq = status_seq_++;
-  st.role = 2;
+  st.role = svoc_lcm::status_t::ROLE_PLANT;
   st.state = state;
   st.degraded = static_cast<std::int32_t>(sum_.degraded);
-  st.clock = o_.lockstep ? 0 : 1;
+  st.clock = o_.lockstep ? svoc_lcm::status_t::CLOCK_LOCKSTEP : svoc_lcm::status_t::CLOCK_WALLCLOCK;
   st.sample = static_cast<std::int64_t>(plant_.sample());
   st.t_s = static_cast<double>(plant_.sample()) * ts_;
   st.cycles = static_cast<std::int64_t>(sum_.steps);
@@ -295,7 +295,7 @@ void PlantNode::End(app::StopCause cause, const std::string& why) {
   sum_.cmd_timeout_samples = cmd_watchdog_.timeout_samples();
   sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
-  for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? 3 : 4);  // end of run (repeated: udp)
+  for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? svoc_lcm::status_t::STATE_FINISHED : svoc_lcm::status_t::STATE_FAILED);  // end of run (repeated: udp)
 }
 
 void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
@@ -339,7 +339,7 @@ void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
     if ((sum_.steps & 255) == 0) {
       const std::int64_t now = rt::MonotonicNs();
       if (now >= next_status_ns) {
-        PublishStatus(1);
+        PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
         next_status_ns = now + 100'000'000;
       }
     }
@@ -369,7 +369,7 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
     PublishMeasurement();
     const std::int64_t now = rt::MonotonicNs();
     if (now >= next_status_ns) {
-      PublishStatus(1);
+      PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
       next_status_ns = now + 100'000'000;
     }
   }
@@ -379,7 +379,7 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
 void PlantNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* signal) {
   wall0_ = std::chrono::steady_clock::now();
   signal_ = signal;
-  PublishStatus(1);
+  PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
   if (o_.lockstep) {
     RunLockStep(stop);
   } else {

@@ -14,6 +14,6 @@ target_link_libraries(svoc_board_emulator_serial PUBLIC svoc_board_logic svoc_io
 svoc_target_options(svoc_board_emulator_serial)
 
 add_executable(svoc-board-emu svoc_board_emu_main.cpp)
-target_link_libraries(svoc-board-emu PRIVATE svoc_board_emulator svoc_board_emulator_serial svoc_plant_config svoc_sim
+target_link_libraries(svoc-board-emu PRIVATE svoc_board_emulator svoc_board_emulator_serial svoc_plant_config svoc_scenario_fit svoc_plant_playback
                       svoc_param_table svoc_data_dir CLI11::CLI11)
 svoc_target_options(svoc-board-emu)

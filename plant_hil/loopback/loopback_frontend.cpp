@@ -1,6 +1,6 @@
-#include "io_drivers/loopback/loopback_frontend.hpp"
+#include "plant_hil/loopback/loopback_frontend.hpp"
 
-#include "runtime/cyclic_runner.hpp"
+#include "rt_app/runtime/cyclic_runner.hpp"
 
 namespace svoc::io {
 

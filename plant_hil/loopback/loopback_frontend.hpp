@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "io_drivers/frontend.hpp"
-#include "solver/plant.hpp"
+#include "plant_hil/solver/plant.hpp"
 
 namespace svoc::io {
 

@@ -4,8 +4,12 @@
 #include <stdexcept>
 
 #include "model/network_model.hpp"
+#include "rt_app/common/names.hpp"
 
 namespace svoc::plant {
+
+static_assert(static_cast<int>(PlantSolverKind::kArkode) == 0 && static_cast<int>(PlantSolverKind::kExact) == 1,
+              "rt_app/common/names.hpp kSolvers lists every PlantSolverKind in its order");
 
 namespace {
 constexpr const char* kLoadKeys[kPhases] = {"load_a", "load_b", "load_c"};
@@ -134,8 +138,8 @@ NetworkParams LoadNetworkParams(svoc::config::TableReader& r, const PlantParams&
 PlantConfig LoadPlantConfig(svoc::config::TableReader& r) {
   PlantConfig c;
   c.params = LoadPlantParams(r);
-  const std::string solver = r.String("solver", {"arkode", "exact"});
-  c.solver.kind = solver == "exact" ? PlantSolverKind::kExact : PlantSolverKind::kArkode;
+  const std::string solver = r.String("solver", names::kSolvers);
+  c.solver.kind = static_cast<PlantSolverKind>(names::IndexOf(names::kSolvers, solver));
   c.solver.arkode_step_s = r.Number("arkode_step_s", 1e-7, c.params.ts_s, "s");
   const double n = c.params.ts_s / c.solver.arkode_step_s;
   if (std::abs(n - std::round(n)) > 1e-6 * n) {

@@ -19,7 +19,7 @@ svoc_target_options(svoc_data_dir)
 
 # The controller names the offline programs accept, and how they run their plotting scripts.
 add_library(svoc_program_util STATIC program_util.cpp)
-target_link_libraries(svoc_program_util PUBLIC svoc_control)
+target_link_libraries(svoc_program_util PUBLIC svoc_config)
 svoc_target_options(svoc_program_util)
 
 # svoc-sim: the offline simulator (controller + plant in one process, lock-step).
@@ -34,7 +34,7 @@ target_link_libraries(svoc_rt_node PUBLIC svoc_sim svoc_control svoc_config svoc
                       svoc_io_lcm svoc_security svoc_param_table svoc_lcm_log)
 svoc_target_options(svoc_rt_node)
 add_executable(svoc-rt svoc_rt_main.cpp)
-target_link_libraries(svoc-rt PRIVATE svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback
+target_link_libraries(svoc-rt PRIVATE svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback svoc_program_util
                       svoc_io_can svoc_io_serial svoc_data_dir
                       CLI11::CLI11)
 svoc_target_options(svoc-rt)
@@ -46,7 +46,7 @@ svoc_target_options(svoc-fault)
 
 # svoc-log-report: timeseries.csv + metrics.json from a HIL run's LCM log (same format as svoc-sim).
 add_executable(svoc-log-report svoc_log_report_main.cpp)
-target_link_libraries(svoc-log-report PRIVATE svoc_sim svoc_param_table svoc_lcm_log svoc_lcm_types svoc_data_dir CLI11::CLI11)
+target_link_libraries(svoc-log-report PRIVATE svoc_sim svoc_param_table svoc_program_util svoc_lcm_log svoc_lcm_types svoc_data_dir CLI11::CLI11)
 svoc_target_options(svoc-log-report)
 
 # svoc-envelope: a test matrix of scenarios run in parallel worker processes, every case judged.

@@ -3,9 +3,11 @@
 #include <time.h>
 
 #include <algorithm>
+
+#include <svoc_lcm/reset_ack_t.hpp>
 #include <climits>
 
-#include "sim/scenario_player.hpp"
+#include "sim/setpoint_player.hpp"
 
 namespace svoc::app {
 
@@ -44,8 +46,8 @@ void ControlCycle::HandleResets(std::int64_t sample) noexcept {
     const control::TripCause cause = ctrl_->telemetry().trip.cause;
     const bool tripped = cause != control::TripCause::kNone || runner_->stats().tripped.load(std::memory_order_relaxed);
     switch (sup_.JudgeReset(tripped)) {
-      case ResetVerdict::kNoMeasurements: a.error = 2; break;
-      case ResetVerdict::kNothingTripped: a.error = 1; break;
+      case ResetVerdict::kNoMeasurements: a.error = svoc_lcm::reset_ack_t::ERROR_NO_MEASUREMENTS; break;
+      case ResetVerdict::kNothingTripped: a.error = svoc_lcm::reset_ack_t::ERROR_NOTHING_TRIPPED; break;
       case ResetVerdict::kClear:
         ctrl_->ResetTrip();
         runner_->Rearm();

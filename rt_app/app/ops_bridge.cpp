@@ -11,13 +11,37 @@
 #include <svoc_lcm/setpoint_ack_t.hpp>
 #include <svoc_lcm/setpoint_t.hpp>
 
+#include "app/run_end.hpp"
 #include "app/setpoint_msg.hpp"
+#include "control/protection.hpp"
+#include "control/setpoints.hpp"
 #include "app/verified_message.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 
 namespace svoc::app {
 namespace ch = io::lcm_channels;
+
+// The codes the messages carry are the LCM definitions' consts (lcm_types/*.lcm); the C++ enums that
+// produce them must keep the same values.
+using St = svoc_lcm::status_t;
+using SpAck = svoc_lcm::setpoint_ack_t;
+static_assert(static_cast<int>(control::SetpointError::kNotFinite) == SpAck::ERROR_NOT_FINITE &&
+              static_cast<int>(control::SetpointError::kOverRating) == SpAck::ERROR_OVER_RATING);
+static_assert(static_cast<int>(control::TripCause::kOvercurrent) == St::TRIP_OVERCURRENT &&
+              static_cast<int>(control::TripCause::kDcUndervoltage) == St::TRIP_DC_UNDERVOLTAGE &&
+              static_cast<int>(control::TripCause::kDcOvervoltage) == St::TRIP_DC_OVERVOLTAGE &&
+              static_cast<int>(control::TripCause::kPccOvervoltage) == St::TRIP_PCC_OVERVOLTAGE &&
+              static_cast<int>(control::TripCause::kLossOfSync) == St::TRIP_LOSS_OF_SYNC &&
+              static_cast<int>(control::TripCause::kStaleMeasurements) == St::TRIP_STALE_MEASUREMENTS &&
+              static_cast<int>(control::TripCause::kMeasurementTimeout) == St::TRIP_MEASUREMENT_TIMEOUT &&
+              static_cast<int>(control::TripCause::kOverrun) == St::TRIP_OVERRUN &&
+              static_cast<int>(control::TripCause::kBoardTrip) == St::TRIP_BOARD &&
+              static_cast<int>(control::kLastTripCause) == St::TRIP_FREQUENCY_OUT_OF_RANGE);
+static_assert(static_cast<int>(StopCause::kEnd) == St::STOP_END && static_cast<int>(StopCause::kPeer) == St::STOP_PEER_ENDED &&
+              static_cast<int>(StopCause::kSignal) == St::STOP_SIGNAL &&
+              static_cast<int>(StopCause::kPeerSilent) == St::STOP_PEER_SILENT &&
+              static_cast<int>(StopCause::kFailed) == St::STOP_FAILURE);
 
 void FillTelemetry(const TelemetrySample& s, std::int64_t seq, std::int64_t dropped, std::int64_t utime,
                    svoc_lcm::telemetry_t* o) {
@@ -70,10 +94,10 @@ void FillStatus(const NodeSnapshot& s, std::int64_t seq, std::int64_t utime, svo
   *st = svoc_lcm::status_t{};
   st->utime = utime;
   st->seq = seq;
-  st->role = 1;
-  st->state = s.runner_tripped && s.state == 1 ? std::int8_t{2} : s.state;
+  st->role = svoc_lcm::status_t::ROLE_RT;
+  st->state = s.runner_tripped && s.state == svoc_lcm::status_t::STATE_RUNNING ? svoc_lcm::status_t::STATE_SAFE : s.state;
   st->degraded = static_cast<std::int32_t>(s.degraded);
-  st->clock = s.lock_step ? 0 : 1;
+  st->clock = s.lock_step ? svoc_lcm::status_t::CLOCK_LOCKSTEP : svoc_lcm::status_t::CLOCK_WALLCLOCK;
   st->sample = s.sample;
   st->t_s = s.t_s;
   st->cycles = static_cast<std::int64_t>(s.cycles);
@@ -86,7 +110,7 @@ void FillStatus(const NodeSnapshot& s, std::int64_t seq, std::int64_t utime, svo
   st->trip_limit = s.trip.limit;
   st->trip_sample = static_cast<std::int64_t>(s.trip.sample);
   st->ctrl_mode = s.ctrl_mode;
-  if (st->trip_cause != 0 && st->state == 1) st->state = 2;
+  if (st->trip_cause != svoc_lcm::status_t::TRIP_NONE && st->state == svoc_lcm::status_t::STATE_RUNNING) st->state = svoc_lcm::status_t::STATE_SAFE;
   st->resets = static_cast<std::int64_t>(s.resets);
   st->meas_timeouts = static_cast<std::int64_t>(s.meas_timeouts);
   st->sessions = static_cast<std::int64_t>(s.sessions);
@@ -170,7 +194,7 @@ void OpsBridge::OnPlantStatus(const std::uint8_t* data, std::size_t size, std::s
     }
     return;
   }
-  if (p.Ended(2)) {
+  if (p.Ended(svoc_lcm::status_t::ROLE_PLANT)) {
     const std::string why = p.Describe("svoc-plant");
     if (request_peer_stop_()) stop_detail_ = why;
   }
@@ -217,7 +241,7 @@ void OpsBridge::OnSetpoint(const std::uint8_t* data, std::size_t size, std::stri
         svoc_lcm::setpoint_ack_t ack{};
         ack.utime = io::UtimeNow();
         ack.seq = req.seq;
-        ack.error = 3;
+        ack.error = svoc_lcm::setpoint_ack_t::ERROR_QUEUE_FULL;
         ack.phase = -1;
         ops_->publish(ch::kSetpointAck, &ack);
       });

@@ -3,20 +3,22 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
-#include "control/controller.hpp"
+#include "common/names.hpp"
 
 extern char** environ;
 
 namespace svoc::app {
 
-std::vector<std::string> ControllerNames() {
-  std::vector<std::string> out;
-  for (int k = 0; k < 256; ++k) {
-    const std::string n = control::ControllerKindName(static_cast<control::ControllerKind>(k));
-    if (n == "?") break;
-    out.push_back(n);
-  }
-  return out;
+std::vector<std::string> ControllerNames() { return {names::kControllers.begin(), names::kControllers.end()}; }
+
+std::vector<std::string> SolverNames() { return {names::kSolvers.begin(), names::kSolvers.end()}; }
+
+std::string NamesListing() {
+  std::string out = "controllers";
+  for (auto n : names::kControllers) out.append(" ").append(n);
+  out += "\nsolvers";
+  for (auto n : names::kSolvers) out.append(" ").append(n);
+  return out + "\n";
 }
 
 bool RunProgram(const std::vector<std::string>& args) {

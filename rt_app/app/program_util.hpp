@@ -8,8 +8,13 @@
 
 namespace svoc::app {
 
-// "svoc", "svoc-noest", "baseline": every control::ControllerKind by its name.
+// "svoc", "svoc-noest", "baseline": every control::ControllerKind by its name (common/names.hpp).
 std::vector<std::string> ControllerNames();
+// "arkode", "exact": every plant::PlantSolverKind by its name (common/names.hpp).
+std::vector<std::string> SolverNames();
+// The names table as `svoc-sim --list-names` prints it for the scripts (scripts/report.py): one line
+// per list, "controllers svoc svoc-noest baseline", "solvers arkode exact".
+std::string NamesListing();
 
 // Runs argv[0] (an absolute path) with the arguments and waits: true if it exited with status 0
 // (the plotting scripts, with Debian's /usr/bin/python3).

@@ -16,7 +16,7 @@
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "security/auth.hpp"
-#include "sim/scenario_player.hpp"
+#include "sim/setpoint_player.hpp"
 
 namespace svoc::app {
 
@@ -205,7 +205,7 @@ rt::RunExit RtNode::RunRtThread() {
     RequestStop(StopCause::kFailed);
     return rt::RunExit::kStalled;
   }
-  impl_->shared.state = 1;
+  impl_->shared.state = svoc_lcm::status_t::STATE_RUNNING;
   ControlCycle& cycle = *impl_->cycle;
   if (opt_.on_rt_start) opt_.on_rt_start();
   const rt::RunExit exit = runner_->Run(
@@ -231,7 +231,7 @@ int RtNode::Run() {
   const std::uint64_t samples = im.cycle->samples();
   const bool failed = exit == rt::RunExit::kStalled || (stop_after && samples < stop_after);
   SettleStopCause(exit, stop_after && samples >= stop_after);
-  im.shared.state = failed ? 4 : 3;
+  im.shared.state = failed ? svoc_lcm::status_t::STATE_FAILED : svoc_lcm::status_t::STATE_FINISHED;
   im.shared.rt_done = true;
   if (im.service.joinable()) im.service.join();
 

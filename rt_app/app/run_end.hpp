@@ -66,7 +66,7 @@ struct PeerStatus {
   svoc_lcm::status_t st{};
   bool Trusted() const { return decoded && auth == security::Reason::kOk; }
   // The peer announced the end of its run (a trusted status of `role` with state finished / failed).
-  bool Ended(std::int8_t role) const { return Trusted() && st.role == role && (st.state == 3 || st.state == 4); }
+  bool Ended(std::int8_t role) const { return Trusted() && st.role == role && (st.state == svoc_lcm::status_t::STATE_FINISHED || st.state == svoc_lcm::status_t::STATE_FAILED); }
   // "svoc-plant announced the end of its run (finished at sample 20000: the scenario's end)".
   std::string Describe(const char* peer) const {
     std::string s = std::string(peer) + " announced the end of its run (" + StateName(st.state) + " at sample " +

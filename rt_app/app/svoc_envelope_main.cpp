@@ -76,7 +76,7 @@ bool ParseArgs(int argc, char** argv, Args* a, int* rc) {
   app.add_option("-c,--config", a->config, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", a->controller, "controller")->check(CLI::IsMember(svoc::app::ControllerNames()));
   app.add_option("--solver", a->solver, "plant integrator (default exact: the matrix-exponential plant)")
-      ->check(CLI::IsMember({"arkode", "exact"}));
+      ->check(CLI::IsMember(svoc::app::SolverNames()));
   app.add_option("-j,--jobs", a->jobs, "worker processes at a time (default: every CPU this process may use)")
       ->check(CLI::Range(1, 256));
   app.add_option("--filter", a->filter, "run only the cases whose name matches this regular expression");

@@ -23,10 +23,11 @@
 #include "app/data_dir.hpp"
 #include "app/lcm_log_format.hpp"
 #include "app/param_table.hpp"
+#include "app/program_util.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output_set.hpp"
 #include "sim/runner.hpp"
-#include "sim/scenario_player.hpp"
+#include "plant_hil/playback/scenario_plant.hpp"
 #include "sim/stop_signal.hpp"
 #include "sim/timeseries.hpp"
 
@@ -226,7 +227,7 @@ int Main(int argc, char** argv) {
                "exit 0 if none is missing");
   app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", controller, "controller that ran (for metrics.json)")
-      ->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
+      ->check(CLI::IsMember(svoc::app::ControllerNames()));
   app.add_option("--label", label, "run label for metrics.json");
   try {
     app.parse(argc, argv);

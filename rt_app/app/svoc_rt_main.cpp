@@ -20,6 +20,7 @@
 #include "app/data_dir.hpp"
 #include "app/log_writer.hpp"
 #include "app/param_table.hpp"
+#include "app/program_util.hpp"
 #include "app/rt_node.hpp"
 #include "bus_budget.hpp"
 #include "control/protection.hpp"
@@ -27,7 +28,7 @@
 #include "io_drivers/lcm/lcm_frontend.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "serial_frontend.hpp"
-#include "io_drivers/loopback/loopback_frontend.hpp"
+#include "plant_hil/loopback/loopback_frontend.hpp"
 #include "model/plant_config.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth_config.hpp"
@@ -129,7 +130,7 @@ void AddOptions(CLI::App& cli, Args& a) {
                  "`svoc-fault keygen` makes one)");
   cli.add_flag("--no-budget", a.no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
   cli.add_option("--clock", a.clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
-  cli.add_option("--controller", a.controller, "controller")->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
+  cli.add_option("--controller", a.controller, "controller")->check(CLI::IsMember(svoc::app::ControllerNames()));
   cli.add_option("-s,--scenario", a.scenario_path, "scenario: initial setpoint and setpoint events by sample; stops at its end")
       ->check(CLI::ExistingFile);
   cli.add_option("--period-ns", a.period_ns, "wall-clock period (default [rt] period_ns)")->check(CLI::Range(10000, 10000000));

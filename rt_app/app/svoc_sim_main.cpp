@@ -84,7 +84,7 @@ int Main(int argc, char** argv) {
   app.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", controller, "controller")->check(CLI::IsMember(svoc::app::ControllerNames()));
   app.add_option("--solver", solver, "plant integrator (default: [plant] solver of the config)")
-      ->check(CLI::IsMember({"arkode", "exact"}));
+      ->check(CLI::IsMember(svoc::app::SolverNames()));
   app.add_option("-o,--out", out_dir, "output folder (one sub-folder per scenario if several)");
   app.add_option("--decimate", decimate, "write every N-th sample to timeseries.csv")
       ->check(CLI::Range(1, 1000));
@@ -92,6 +92,13 @@ int Main(int argc, char** argv) {
   app.add_flag("--plots", plots, "also draw currents.png, power.png, voltages.png (needs the time series)");
   app.add_flag("--check", check, "validate the config and scenario(s), then exit");
   app.add_flag("-q,--quiet", quiet, "print only the summary line");
+  app.add_flag_callback(
+      "--list-names",
+      [] {
+        std::fputs(svoc::app::NamesListing().c_str(), stdout);
+        throw CLI::Success();
+      },
+      "print the controller and solver names (one list per line), then exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

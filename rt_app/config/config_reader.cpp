@@ -169,7 +169,7 @@ std::vector<std::string> TableReader::Keys() const {
 }
 
 std::vector<std::string> TableReader::StringArray(std::string_view key, std::size_t min_n,
-                                                  std::initializer_list<std::string_view> allowed) {
+                                                  std::span<const std::string_view> allowed) {
   std::string expected = "an array of at least " + std::to_string(min_n) + " strings";
   if (allowed.size() > 0) {
     expected += ", each one of";
@@ -303,7 +303,7 @@ bool TableReader::BoolOr(std::string_view key, bool fallback) {
   return Bool(key);
 }
 
-std::string TableReader::String(std::string_view key, std::initializer_list<std::string_view> allowed) {
+std::string TableReader::String(std::string_view key, std::span<const std::string_view> allowed) {
   std::string expected = "a string";
   if (allowed.size() > 0) {
     expected = "one of";
@@ -322,7 +322,7 @@ std::string TableReader::String(std::string_view key, std::initializer_list<std:
 }
 
 std::string TableReader::StringOr(std::string_view key, std::string fallback,
-                                  std::initializer_list<std::string_view> allowed) {
+                                  std::span<const std::string_view> allowed) {
   if (!Has(key)) {
     used_.emplace(key);
     return fallback;

@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <initializer_list>
 #include <set>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -47,13 +49,24 @@ class TableReader {
   std::int64_t IntegerOr(std::string_view key, std::int64_t fallback, std::int64_t lo, std::int64_t hi);
   bool Bool(std::string_view key);
   bool BoolOr(std::string_view key, bool fallback);
-  // A required string that must be one of `allowed` (if non-empty).
-  std::string String(std::string_view key, std::initializer_list<std::string_view> allowed = {});
+  // A required string that must be one of `allowed` (if non-empty; a list or a table of names such
+  // as common/names.hpp's).
+  std::string String(std::string_view key, std::span<const std::string_view> allowed);
+  std::string String(std::string_view key, std::initializer_list<std::string_view> allowed = {}) {
+    return String(key, std::span<const std::string_view>(allowed.begin(), allowed.size()));
+  }
+  std::string StringOr(std::string_view key, std::string fallback, std::span<const std::string_view> allowed);
   std::string StringOr(std::string_view key, std::string fallback,
-                       std::initializer_list<std::string_view> allowed = {});
+                       std::initializer_list<std::string_view> allowed = {}) {
+    return StringOr(key, std::move(fallback), std::span<const std::string_view>(allowed.begin(), allowed.size()));
+  }
   // A required array of strings (at least min_n), each one of `allowed` if that is non-empty.
+  std::vector<std::string> StringArray(std::string_view key, std::size_t min_n,
+                                       std::span<const std::string_view> allowed);
   std::vector<std::string> StringArray(std::string_view key, std::size_t min_n = 1,
-                                       std::initializer_list<std::string_view> allowed = {});
+                                       std::initializer_list<std::string_view> allowed = {}) {
+    return StringArray(key, min_n, std::span<const std::string_view>(allowed.begin(), allowed.size()));
+  }
   // A required array of at least min_n finite numbers, each in [lo, hi] (any length).
   std::vector<double> NumberList(std::string_view key, std::size_t min_n, double lo, double hi,
                                  std::string_view unit);

@@ -1,5 +1,6 @@
 #include "control/controller.hpp"
 
+#include "common/names.hpp"
 #include "control/moving_rms.hpp"
 
 #include <algorithm>
@@ -469,21 +470,18 @@ class BaselineController final : public ControllerBase {
 
 }  // namespace
 
+static_assert(names::kControllers.size() == 3 && static_cast<int>(ControllerKind::kBaseline) == 2,
+              "common/names.hpp kControllers lists every ControllerKind in its order");
+
 bool ParseControllerKind(std::string_view name, ControllerKind* out) noexcept {
-  if (name == "svoc") *out = ControllerKind::kSvoc;
-  else if (name == "svoc-noest") *out = ControllerKind::kSvocNoEstimator;
-  else if (name == "baseline") *out = ControllerKind::kBaseline;
-  else return false;
+  const int k = names::IndexOf(names::kControllers, name);
+  if (k < 0) return false;
+  *out = static_cast<ControllerKind>(k);
   return true;
 }
 
 const char* ControllerKindName(ControllerKind k) noexcept {
-  switch (k) {
-    case ControllerKind::kSvoc: return "svoc";
-    case ControllerKind::kSvocNoEstimator: return "svoc-noest";
-    case ControllerKind::kBaseline: return "baseline";
-  }
-  return "?";
+  return names::NameOf(names::kControllers, static_cast<int>(k));
 }
 
 std::unique_ptr<Controller> MakeController(ControllerKind kind, const ControllerParams& p) {

@@ -2,24 +2,14 @@
 
 #include <sstream>
 
+#include "common/names.hpp"
+
 namespace svoc::control {
 
-const char* TripCauseName(TripCause c) noexcept {
-  switch (c) {
-    case TripCause::kNone: return "none";
-    case TripCause::kOvercurrent: return "overcurrent";
-    case TripCause::kDcUndervoltage: return "dc-link undervoltage";
-    case TripCause::kDcOvervoltage: return "dc-link overvoltage";
-    case TripCause::kPccOvervoltage: return "PCC overvoltage";
-    case TripCause::kLossOfSync: return "loss of synchronism";
-    case TripCause::kStaleMeasurements: return "stale measurements";
-    case TripCause::kMeasurementTimeout: return "measurement timeout";
-    case TripCause::kOverrun: return "RT overrun";
-    case TripCause::kBoardTrip: return "board";
-    case TripCause::kFrequencyOutOfRange: return "frequency out of range";
-  }
-  return "?";
-}
+static_assert(names::kTripCauses.size() == static_cast<std::size_t>(kLastTripCause) + 1,
+              "common/names.hpp kTripCauses lists every TripCause in its order");
+
+const char* TripCauseName(TripCause c) noexcept { return names::NameOf(names::kTripCauses, static_cast<int>(c)); }
 
 std::string Describe(const TripInfo& t) {
   if (!t.tripped()) return "not tripped";

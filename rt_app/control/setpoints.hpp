@@ -4,21 +4,17 @@
 // the check result says which field failed and why (Describe() formats it, outside the RT path).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <sstream>
 #include <string>
 
+#include "common/power_setpoint.hpp"
 #include "control/types.hpp"
 
 namespace svoc::control {
 
-struct PowerSetpoint {
-  Abc p_w{0.0, 0.0, 0.0};    // P*_x per phase, W
-  Abc q_var{0.0, 0.0, 0.0};  // Q*_x per phase, var
-  // Total three-phase setpoint, split equally over the phases.
-  static PowerSetpoint Total(double p_total_w, double q_total_var) noexcept {
-    return {{p_total_w / 3, p_total_w / 3, p_total_w / 3}, {q_total_var / 3, q_total_var / 3, q_total_var / 3}};
-  }
-};
+using svoc::PowerSetpoint;  // common/power_setpoint.hpp
 
 enum class SetpointError : std::uint8_t { kOk = 0, kNotFinite = 1, kOverRating = 2 };
 
@@ -31,9 +27,36 @@ struct SetpointCheck {
   bool ok() const noexcept { return error == SetpointError::kOk; }
 };
 
-SetpointCheck ValidateSetpoint(const PowerSetpoint& sp, double s_rated_va) noexcept;
+// Inline (header-only) so the programs that only check a scenario's setpoints against the rating
+// (svoc-plant, svoc-board-emu, svoc-fault) apply the controller's rule without linking the controller.
+inline SetpointCheck ValidateSetpoint(const PowerSetpoint& sp, double s_rated_va) noexcept {
+  const double limit = s_rated_va / 3.0;
+  for (int x = 0; x < 3; ++x) {
+    if (!std::isfinite(sp.p_w[x])) return {SetpointError::kNotFinite, x, false, sp.p_w[x], limit};
+    if (!std::isfinite(sp.q_var[x])) return {SetpointError::kNotFinite, x, true, sp.q_var[x], limit};
+  }
+  for (int x = 0; x < 3; ++x) {
+    const double s = std::hypot(sp.p_w[x], sp.q_var[x]);
+    if (s > limit * (1.0 + 1e-12)) return {SetpointError::kOverRating, x, false, s, limit};
+  }
+  return {};
+}
+
 // e.g. "setpoint rejected: P*_b = nan W is not finite" (NOT real-time safe: allocates).
-std::string Describe(const SetpointCheck& c);
+inline std::string Describe(const SetpointCheck& c) {
+  if (c.ok()) return "setpoint accepted";
+  std::ostringstream os;
+  const char ph = static_cast<char>('a' + c.phase);
+  if (c.error == SetpointError::kNotFinite) {
+    os << "setpoint rejected: " << (c.is_q ? "Q*_" : "P*_") << ph << " = " << c.value
+       << (c.is_q ? " var" : " W") << " is not finite";
+  } else {
+    os << "setpoint rejected: phase " << ph << " apparent power sqrt(P*^2 + Q*^2) = " << c.value
+       << " VA exceeds the per-phase rating S_rated/3 = " << c.limit_va << " VA (allowed range [0, "
+       << c.limit_va << "] VA per phase)";
+  }
+  return os.str();
+}
 
 // Moves the applied setpoint toward the target at a bounded rate (W/s and var/s per phase).
 class SetpointRamp {

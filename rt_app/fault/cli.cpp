@@ -234,7 +234,7 @@ class Runner {
     return kExitOk;
   }
 
-  int Setpoint(const control::PowerSetpoint& sp) {
+  int Setpoint(const PowerSetpoint& sp) {
     if (Real()) {
       throw InputError("setpoint: P*, Q* go to the running controller, which only the virtual target (LCM) "
                        "reaches; an AC source has no controller");
@@ -411,7 +411,7 @@ class Runner {
                     e.frequency_hz.value_or(0.0), e.ramp_s);
       out_ << buf;
     }
-    std::vector<std::pair<double, control::PowerSetpoint>> sps;
+    std::vector<std::pair<double, PowerSetpoint>> sps;
     if (plan.name == "setpoint" && plan.initial) sps.emplace_back(plan.start_delay_s, *plan.initial);
     for (const auto& sp : plan.setpoints) sps.emplace_back(plan.start_delay_s + sp.t_s, sp.sp);
     for (const auto& [t, sp] : sps) {
@@ -560,14 +560,14 @@ SagArgs SagFromOptions(const Options& o, const Runner& r) {
 }
 
 // setpoint: totals (--p / --q, split equally) or per phase (--p-phase / --q-phase), not both.
-control::PowerSetpoint SetpointFromOptions(const Options& o) {
+PowerSetpoint SetpointFromOptions(const Options& o) {
   const bool total = !o.p_total.empty() || !o.q_total.empty();
   const bool per = !o.p_phase.empty() || !o.q_phase.empty();
   if (total && per) throw InputError("setpoint: give --p/--q (totals) or --p-phase/--q-phase, not both");
   if (!total && !per) throw InputError("setpoint: give --p/--q (totals, e.g. --p 600W) or --p-phase/--q-phase");
-  control::PowerSetpoint sp;
+  PowerSetpoint sp;
   if (total) {
-    return control::PowerSetpoint::Total(o.p_total.empty() ? 0.0 : ParsePowerW("--p", o.p_total),
+    return PowerSetpoint::Total(o.p_total.empty() ? 0.0 : ParsePowerW("--p", o.p_total),
                                          o.q_total.empty() ? 0.0 : ParseReactiveVar("--q", o.q_total));
   }
   if (!o.p_phase.empty()) {

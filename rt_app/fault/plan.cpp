@@ -31,7 +31,7 @@ std::string DescribeEvent(const sim::GridEvent& e) {
   return s;
 }
 
-std::string DescribeSetpoint(const control::PowerSetpoint& sp) {
+std::string DescribeSetpoint(const PowerSetpoint& sp) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "P* = [%.1f, %.1f, %.1f] W  Q* = [%.1f, %.1f, %.1f] var", sp.p_w[0], sp.p_w[1],
                 sp.p_w[2], sp.q_var[0], sp.q_var[1], sp.q_var[2]);
@@ -86,7 +86,7 @@ Plan MakeClearPlan(const std::array<bool, 3>& phases, double ramp_s, double at_s
   return p;
 }
 
-Plan MakeSetpointPlan(const control::PowerSetpoint& sp, double at_s) {
+Plan MakeSetpointPlan(const PowerSetpoint& sp, double at_s) {
   Plan p;
   p.name = "setpoint";
   p.start_delay_s = at_s;

@@ -18,7 +18,7 @@ struct Plan {
   double start_delay_s = 0.0;                      // --at
   double end_s = 0.0;                              // last event (or the scenario's duration)
   std::vector<sim::GridEvent> grid;                // time-sorted
-  std::optional<control::PowerSetpoint> initial;   // scenario's [initial] / `setpoint`
+  std::optional<PowerSetpoint> initial;   // scenario's [initial] / `setpoint`
   std::vector<sim::SetpointEvent> setpoints;       // time-sorted
 };
 
@@ -36,12 +36,12 @@ struct SagArgs {
 // Throws InputError if the event changes nothing, or --for <= 0 or --for <= --ramp.
 Plan MakeSagPlan(const SagArgs& a);
 Plan MakeClearPlan(const std::array<bool, 3>& phases, double ramp_s, double at_s);
-Plan MakeSetpointPlan(const control::PowerSetpoint& sp, double at_s);
+Plan MakeSetpointPlan(const PowerSetpoint& sp, double at_s);
 // The scenario's events; phases left away from nominal at the end get a clear at duration_s.
 Plan PlanFromScenario(const sim::Scenario& sc, double at_s);
 
 // One line per event, e.g. "+0.500 s  a  residual 0.100 pu  ramp 0.010 s".
 std::string DescribeEvent(const sim::GridEvent& e);
-std::string DescribeSetpoint(const control::PowerSetpoint& sp);
+std::string DescribeSetpoint(const PowerSetpoint& sp);
 
 }  // namespace svoc::fault

@@ -23,7 +23,7 @@
 #include <svoc_lcm/setpoint_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
-#include "control/protection.hpp"
+#include "common/names.hpp"
 #include "fault/errors.hpp"
 #include "fault/target.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
@@ -292,7 +292,7 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
   }
 
   // Setpoints at their wall-clock times; grid-event progress from the heartbeat meanwhile.
-  struct Sp { double t; control::PowerSetpoint sp; };
+  struct Sp { double t; PowerSetpoint sp; };
   std::vector<Sp> sps;
   if (plan.name == "setpoint" && plan.initial) sps.push_back({0.0, *plan.initial});
   for (const auto& s : plan.setpoints) sps.push_back({s.t_s, s.sp});
@@ -363,7 +363,7 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
 
 namespace {
 const char* TripName(int c) {  // status_t.trip_cause / reset_ack_t.cleared_cause
-  return c >= 0 && c <= static_cast<int>(control::kLastTripCause) ? control::TripCauseName(static_cast<control::TripCause>(c)) : "unknown";
+  return c >= 0 && c < static_cast<int>(names::kTripCauses.size()) ? names::NameOf(names::kTripCauses, c) : "unknown";
 }
 }  // namespace
 
@@ -401,9 +401,10 @@ std::string VirtualTarget::ResetController() {
                   TripName(a.cleared_cause));
     return buf;
   }
-  const char* why = a.error == 1   ? "nothing was tripped"
-                    : a.error == 2 ? "svoc-rt receives no measurements (plant / board down): restart it, then reset"
-                    : a.error == 3 ? "svoc-rt's reset queue was full"
+  const char* why = a.error == svoc_lcm::reset_ack_t::ERROR_NOTHING_TRIPPED ? "nothing was tripped"
+                    : a.error == svoc_lcm::reset_ack_t::ERROR_NO_MEASUREMENTS
+                        ? "svoc-rt receives no measurements (plant / board down): restart it, then reset"
+                    : a.error == svoc_lcm::reset_ack_t::ERROR_QUEUE_FULL ? "svoc-rt's reset queue was full"
                                    : AuthRejection(a.error);
   std::snprintf(buf, sizeof buf, "%svirtual: svoc-rt REFUSED the reset: error %d, %s", before.c_str(), a.error, why);
   throw TargetError(buf);

@@ -4,8 +4,7 @@
 #include <cmath>
 
 #include "config/config_reader.hpp"
-#include "control/protection.hpp"
-#include "sim/metrics.hpp"
+#include "common/names.hpp"
 #include "sim/scenario.hpp"
 
 namespace svoc::sim {
@@ -152,7 +151,7 @@ void ReadApplicability(TableReader& t, Criterion& c, const AcceptanceOptions& op
     if (c.check != CheckKind::kPBand && c.check != CheckKind::kQBand) t.Fail("statistic", "only for p_band and q_band");
     c.statistic = t.String("statistic", {"each_cycle", "mean"}) == "mean" ? Statistic::kMean : Statistic::kEachCycle;
   }
-  if (t.Has("controllers")) c.controllers = t.StringArray("controllers", 1, {"svoc", "svoc-noest", "baseline"});
+  if (t.Has("controllers")) c.controllers = t.StringArray("controllers", 1, names::kControllers);
   if (t.Has("families")) {
     if (!opt.allow_families) t.Fail("families", "only in test matrix files (a scenario is one case)");
     c.families = t.StringArray("families", 1);
@@ -255,11 +254,7 @@ const char* AnchorName(Anchor a) {
 
 std::vector<std::string> TripCauseNames() {
   std::vector<std::string> out{"any"};
-  for (int c = 1; c <= 32; ++c) {
-    const std::string n = control::TripCauseName(static_cast<control::TripCause>(c));
-    if (n == "?") break;
-    out.push_back(n);
-  }
+  for (std::size_t c = 1; c < names::kTripCauses.size(); ++c) out.emplace_back(names::kTripCauses[c]);
   return out;
 }
 

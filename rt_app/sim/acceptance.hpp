@@ -24,6 +24,10 @@ namespace svoc::sim {
 
 struct Scenario;
 
+// Synchronisation and setpoint ramp-in from zero: metrics "overall" and the acceptance windows
+// "run" and "pre" start here.
+inline constexpr double kStartupS = 0.3;
+
 enum class CheckKind {
   kPBand,       // one-cycle P within +-band of P* (or ref_w)
   kQBand,       // one-cycle Q within +-band_var of Q* (or ref_var), optionally only while |V/Vn - 1| <= v_within_pct
@@ -101,7 +105,7 @@ std::vector<WindowInstance> ResolveWindows(const Criterion& c, const Scenario& s
 // Throws config::ConfigError (prefixed with the criterion's location) if a criterion refers to a
 // window or an event kind the scenario does not have, or one of its windows is empty.
 void ValidateAcceptance(const Scenario& sc, const std::vector<Criterion>& criteria);
-// The trip causes a trip criterion may expect (control::TripCauseName of every cause), plus "any".
+// The trip causes a trip criterion may expect (common/names.hpp kTripCauses but "none"), plus "any".
 std::vector<std::string> TripCauseNames();
 
 }  // namespace svoc::sim

@@ -44,7 +44,7 @@ bool ValidName(const std::string& s) {
   });
 }
 
-std::string PerPhase(const control::PowerSetpoint& sp) {
+std::string PerPhase(const PowerSetpoint& sp) {
   return "p_w = [" + Num(sp.p_w[0]) + ", " + Num(sp.p_w[1]) + ", " + Num(sp.p_w[2]) + "]\nq_var = [" +
          Num(sp.q_var[0]) + ", " + Num(sp.q_var[1]) + ", " + Num(sp.q_var[2]) + "]\n";
 }
@@ -71,7 +71,7 @@ struct Draft {
     body << "[[grid]]\nt_s = " << Num(t) << "\nphases = \"" << phases << "\"\nclear = true\n";
     if (ramp > 0) body << "ramp_s = " << Num(ramp) << "\n";
   }
-  void Setpoint(double t, const control::PowerSetpoint& sp) { body << "[[setpoint]]\nt_s = " << Num(t) << "\n" << PerPhase(sp); }
+  void Setpoint(double t, const PowerSetpoint& sp) { body << "[[setpoint]]\nt_s = " << Num(t) << "\n" << PerPhase(sp); }
   void Window(const std::string& window, double t0, double t1) {
     if (t1 > t0 + 0.02) body << "[[window]]\nname = \"" << window << "\"\nt0_s = " << Num(t0) << "\nt1_s = " << Num(t1) << "\n";
   }
@@ -80,7 +80,7 @@ struct Draft {
 struct Family {
   std::string name, kind;
   std::vector<bool> loads{false};
-  control::PowerSetpoint initial;
+  PowerSetpoint initial;
   Defaults d;
 };
 
@@ -95,8 +95,8 @@ std::vector<std::string> PhaseSets(TableReader& t, const char* key) {
   return v;
 }
 
-std::vector<control::PowerSetpoint> Steps(TableReader& t) {
-  std::vector<control::PowerSetpoint> out;
+std::vector<PowerSetpoint> Steps(TableReader& t) {
+  std::vector<PowerSetpoint> out;
   for (TableReader& s : t.TableArray("steps", false)) {
     out.push_back(ReadSetpoint(s));
     s.Finish();
@@ -215,11 +215,11 @@ void GenFrequencyRamp(TableReader& t, const Family& f, double f_n, std::vector<D
     }
 }
 
-std::string StepTag(const control::PowerSetpoint& sp) {
+std::string StepTag(const PowerSetpoint& sp) {
   return "p" + Tag(std::round(Total(sp.p_w))) + "_q" + Tag(std::round(Total(sp.q_var)));
 }
 
-std::string StepText(const control::PowerSetpoint& sp) {
+std::string StepText(const PowerSetpoint& sp) {
   return "P* " + Num(Total(sp.p_w)) + " W, Q* " + Num(Total(sp.q_var)) + " var";
 }
 
@@ -289,7 +289,7 @@ std::vector<Draft> ReadFamily(TableReader& t, const Defaults& d, const MatrixOpt
   f->d = d;
   f->d.settle_s = t.NumberOr("settle_s", d.settle_s, 0.05, 600.0, "s after the last event");
   if (t.Has("load")) f->loads = t.BoolArray("load");
-  f->initial = control::PowerSetpoint::Total(t.NumberOr("p_total_w", d.p_total_w, -1e5, 1e5, "W"),
+  f->initial = PowerSetpoint::Total(t.NumberOr("p_total_w", d.p_total_w, -1e5, 1e5, "W"),
                                              t.NumberOr("q_total_var", d.q_total_var, -1e5, 1e5, "var"));
   std::vector<Draft> out;
   if (f->kind == "fault") GenFault(t, *f, &out);

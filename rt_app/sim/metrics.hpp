@@ -27,9 +27,7 @@
 
 namespace svoc::sim {
 
-// Synchronisation and setpoint ramp-in from zero: metrics "overall" and the acceptance windows
-// "run" and "pre" start here.
-inline constexpr double kStartupS = 0.3;
+// kStartupS (sim/acceptance.hpp): metrics "overall" start there too.
 
 using Phasor = std::complex<double>;
 

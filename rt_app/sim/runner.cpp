@@ -9,7 +9,8 @@
 
 #include "config/config_reader.hpp"
 #include "sim/output_set.hpp"
-#include "sim/scenario_player.hpp"
+#include "plant_hil/playback/scenario_plant.hpp"
+#include "sim/setpoint_player.hpp"
 #include "sim/stop_signal.hpp"
 #include "sim/timeseries.hpp"
 

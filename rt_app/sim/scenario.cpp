@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "common/names.hpp"
 #include "config/config_reader.hpp"
 #include "sim/output_set.hpp"
 
@@ -22,7 +23,7 @@ double ReadTime(TableReader& t, double duration) {
 }  // namespace
 
 // A setpoint given either as totals (split equally) or per phase.
-control::PowerSetpoint ReadSetpoint(TableReader& t) {
+PowerSetpoint ReadSetpoint(TableReader& t) {
   const bool total = t.Has("p_total_w") || t.Has("q_total_var");
   const bool per_phase = t.Has("p_w") || t.Has("q_var");
   if (total && per_phase) {
@@ -32,10 +33,10 @@ control::PowerSetpoint ReadSetpoint(TableReader& t) {
     t.Fail("p_total_w", "missing (expected p_total_w in W, or p_w = [a, b, c] in W)");
   }
   if (total) {
-    return control::PowerSetpoint::Total(t.NumberOr("p_total_w", 0.0, -kPlausibleW, kPlausibleW, "W"),
+    return PowerSetpoint::Total(t.NumberOr("p_total_w", 0.0, -kPlausibleW, kPlausibleW, "W"),
                                          t.NumberOr("q_total_var", 0.0, -kPlausibleW, kPlausibleW, "var"));
   }
-  control::PowerSetpoint sp;
+  PowerSetpoint sp;
   if (t.Has("p_w")) {
     const auto v = t.NumberArray("p_w", 3, -kPlausibleW, kPlausibleW, "W");
     std::copy(v.begin(), v.end(), sp.p_w.begin());
@@ -90,7 +91,7 @@ Scenario ParseScenario(const std::string& text, const std::string& name) {
   }
   sc.description = r.StringOr("description", "");
   sc.duration_s = r.Number("duration_s", 0.01, 3600.0, "s");
-  sc.default_controller = r.StringOr("controller", "svoc", {"svoc", "svoc-noest", "baseline"});
+  sc.default_controller = r.StringOr("controller", "svoc", names::kControllers);
 
   if (r.Has("load")) {
     TableReader l = r.Table("load");
@@ -200,26 +201,6 @@ Scenario LoadScenario(const std::string& path) {
     if (failed) throw config::ConfigError(path + ": cannot read scenario file");
   }
   return ParseScenario(text, path);
-}
-
-void CheckScenarioFits(const Scenario& sc, const control::ControllerParams& cp) {
-  auto check = [&](const control::PowerSetpoint& sp, const std::string& where, const std::string& what) {
-    const control::SetpointCheck c = control::ValidateSetpoint(sp, cp.s_rated_va);
-    if (!c.ok()) {
-      throw config::ConfigError(where + ": " + what + ": " + control::Describe(c) +
-                                " (controller.s_rated_va = " + std::to_string(cp.s_rated_va) + " VA)");
-    }
-  };
-  check(sc.initial, sc.initial_where, "initial");
-  for (std::size_t i = 0; i < sc.setpoints.size(); ++i) {
-    check(sc.setpoints[i].sp, sc.setpoints[i].where, "setpoint at t_s = " + std::to_string(sc.setpoints[i].t_s));
-  }
-}
-
-Scenario LoadScenario(const std::string& path, const control::ControllerParams& cp) {
-  Scenario sc = LoadScenario(path);
-  CheckScenarioFits(sc, cp);
-  return sc;
 }
 
 }  // namespace svoc::sim

@@ -11,9 +11,12 @@
 #include <string_view>
 #include <vector>
 
-#include "control/params.hpp"
-#include "control/setpoints.hpp"
+#include "common/power_setpoint.hpp"
 #include "sim/acceptance.hpp"
+
+namespace svoc::control {
+struct ControllerParams;
+}
 
 namespace svoc::sim {
 
@@ -38,7 +41,7 @@ struct LoadSpec {          // RL load at the PCC, the same in every phase
 
 struct SetpointEvent {
   double t_s = 0.0;
-  control::PowerSetpoint sp;  // per phase, W / var (validated against the rating by the controller)
+  PowerSetpoint sp;  // per phase, W / var (validated against the rating by the controller)
   std::string where;          // "file:line:col" of its [[setpoint]] table, for messages
 };
 
@@ -63,7 +66,7 @@ struct Scenario {
   double duration_s = 0.0;
   std::string default_controller;          // hint for reports ("svoc" if absent)
   LoadSpec load;
-  control::PowerSetpoint initial;          // setpoint at t = 0
+  PowerSetpoint initial;          // setpoint at t = 0
   std::string initial_where;               // "file:line:col" of [initial]
   std::vector<SetpointEvent> setpoints;    // time-sorted
   std::vector<GridEvent> grid;             // time-sorted
@@ -75,7 +78,7 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path);
 // The setpoint keys of [initial] / [[setpoint]] (p_total_w, q_total_var or p_w, q_var) of a table;
 // the caller Finish()es the table.
-control::PowerSetpoint ReadSetpoint(config::TableReader& t);
+PowerSetpoint ReadSetpoint(config::TableReader& t);
 Scenario ParseScenario(const std::string& text, const std::string& name);
 // LoadScenario, then everything a run with this controller would refuse (CheckScenarioFits). Every
 // program that runs a scenario loads it this way, so --check refuses what the run would.

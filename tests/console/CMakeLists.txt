@@ -11,6 +11,10 @@ foreach(suite GridEstimatorTest ConsoleViewTest CommandsTest AccessTest RunsTest
            COMMAND ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_unit.${suite})
   set_tests_properties(ConsoleUnit.${suite} PROPERTIES LABELS unit TIMEOUT 60)
 endforeach()
+# The console's names of the status / ack codes against the consts of lcm_types/*.lcm (lcm-gen --python).
+add_test(NAME ConsoleUnit.EveryStatusAndAckCodeOfTheLcmDefinitionsHasAConsoleName
+         COMMAND ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_unit.LcmCodesTest)
+set_tests_properties(ConsoleUnit.EveryStatusAndAckCodeOfTheLcmDefinitionsHasAConsoleName PROPERTIES LABELS unit TIMEOUT 60)
 
 # Debian's headless chromium drives the page against a lock-step HIL (svoc-plant + svoc-rt over LCM
 # udpm), each test in its own private network namespace. Screenshots: build/tests/console/artifacts/.

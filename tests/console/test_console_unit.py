@@ -269,3 +269,23 @@ class RunsTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class LcmCodesTest(unittest.TestCase):
+    """The console's names for the status / ack codes cover exactly the consts of lcm_types/*.lcm."""
+
+    @staticmethod
+    def consts(cls, prefix):
+        return {v for k, v in vars(cls).items() if k.startswith(prefix) and isinstance(v, int)}
+
+    def test_every_code_has_a_console_name(self):
+        import sys
+        sys.path.insert(0, os.path.join(os.environ["SVOC_BUILD"], "lcm_types", "python"))
+        from svoc_lcm import reset_ack_t, setpoint_ack_t, status_t
+        self.assertEqual(set(telemetry.TRIP_CAUSES), self.consts(status_t, "TRIP_"))
+        self.assertEqual(set(telemetry.STATES), self.consts(status_t, "STATE_"))
+        self.assertEqual(set(telemetry.CTRL_MODES), self.consts(status_t, "CTRL_MODE_"))
+        self.assertEqual(set(telemetry.DEGRADED_BITS), self.consts(status_t, "DEGRADED_"))
+        self.assertEqual(set(telemetry.STOP_CAUSES), self.consts(status_t, "STOP_"))
+        self.assertEqual(set(telemetry.ACK_ERRORS["setpoint"]), self.consts(setpoint_ack_t, "ERROR_"))
+        self.assertEqual(set(telemetry.ACK_ERRORS["reset"]), self.consts(reset_ack_t, "ERROR_"))

@@ -38,14 +38,14 @@ Ctrls& Get() {
   return *k;
 }
 
-bool SameBits(const control::PowerSetpoint& a, const control::PowerSetpoint& b) {
+bool SameBits(const PowerSetpoint& a, const PowerSetpoint& b) {
   return std::memcmp(a.p_w.data(), b.p_w.data(), sizeof a.p_w) == 0 &&
          std::memcmp(a.q_var.data(), b.q_var.data(), sizeof a.q_var) == 0;
 }
 
 // The rule of setpoints.hpp, written again: the first non-finite value (phase order, P before Q),
 // else the first phase over the rating.
-control::SetpointCheck Oracle(const control::PowerSetpoint& sp, double s_rated) {
+control::SetpointCheck Oracle(const PowerSetpoint& sp, double s_rated) {
   const double lim = s_rated / 3.0;
   for (int x = 0; x < 3; ++x) {
     if (!std::isfinite(sp.p_w[x])) return {control::SetpointError::kNotFinite, x, false, sp.p_w[x], lim};
@@ -68,14 +68,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   svoc::fuzz::ForEachChunk(data, size, [&](const std::uint8_t* d, std::size_t n) {
     svoc_lcm::setpoint_t msg{};
     if (!svoc::fuzz::LcmDecodeChecked(d, n, &msg)) return;  // lcm-cpp drops it before the handler
-    const control::PowerSetpoint sp = app::SetpointFromLcm(msg);
+    const PowerSetpoint sp = app::SetpointFromLcm(msg);
     for (int x = 0; x < 3; ++x) {
       FUZZ_CHECK(std::memcmp(&sp.p_w[x], &msg.p_w[x], sizeof(double)) == 0, "p_w[%d]", x);
       FUZZ_CHECK(std::memcmp(&sp.q_var[x], &msg.q_var[x], sizeof(double)) == 0, "q_var[%d]", x);
     }
     const control::SetpointCheck want = Oracle(sp, k.p.s_rated_va);
     for (auto& c : k.c) {
-      const control::PowerSetpoint target = c->telemetry().setpoint_target;
+      const PowerSetpoint target = c->telemetry().setpoint_target;
       const std::uint64_t rejected = c->telemetry().rejected_setpoints;
       const control::SetpointCheck chk = c->SetSetpoint(sp);
       const control::Telemetry& t = c->telemetry();

@@ -18,6 +18,8 @@
 #include "fault/plan.hpp"
 #include "fault/scpi_profile.hpp"
 #include "fuzz_util.hpp"
+#include "control/params.hpp"
+#include "control/setpoints.hpp"
 #include "sim/scenario.hpp"
 
 using namespace svoc;
@@ -39,7 +41,7 @@ Tools& Get() {
   return *t;
 }
 
-void CheckSetpoint(const control::PowerSetpoint& sp) {
+void CheckSetpoint(const PowerSetpoint& sp) {
   for (int x = 0; x < 3; ++x) FUZZ_CHECK(std::isfinite(sp.p_w[x]) && std::isfinite(sp.q_var[x]), "setpoint not finite");
 }
 }  // namespace

@@ -23,7 +23,7 @@
 
 #include "app/rt_node.hpp"
 #include "config/controller_config.hpp"
-#include "io_drivers/loopback/loopback_frontend.hpp"
+#include "plant_hil/loopback/loopback_frontend.hpp"
 #include "malloc_guard.hpp"
 #include "model/plant_config.hpp"
 #include "runtime/monotonic.hpp"

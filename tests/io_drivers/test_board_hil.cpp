@@ -65,7 +65,8 @@
 #include "serial_codec.hpp"
 #include "sim/metrics.hpp"
 #include "sim/runner.hpp"
-#include "sim/scenario_player.hpp"
+#include "plant_hil/playback/scenario_plant.hpp"
+#include "sim/setpoint_player.hpp"
 
 namespace svoc::test {
 namespace {

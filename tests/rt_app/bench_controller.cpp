@@ -18,7 +18,7 @@ using namespace svoc;
 // active), then times the controller alone on replayed inputs.
 std::vector<control::ControllerInputs> RecordInputs(control::ControllerKind kind, bool fault) {
   auto c = control::MakeController(kind, test::ShippedParams());
-  c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  c->SetSetpoint(PowerSetpoint::Total(600.0, 0.0));
   test::ToyPlant plant;
   std::vector<control::ControllerInputs> rec;
   control::ControllerOutputs out;
@@ -36,7 +36,7 @@ std::vector<control::ControllerInputs> RecordInputs(control::ControllerKind kind
 void BM_Step(benchmark::State& state, control::ControllerKind kind, bool fault) {
   const auto rec = RecordInputs(kind, fault);
   auto c = control::MakeController(kind, test::ShippedParams());
-  c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  c->SetSetpoint(PowerSetpoint::Total(600.0, 0.0));
   control::ControllerOutputs out;
   std::size_t k = 0;
   std::uint64_t sample = 0;  // replayed inputs get a fresh, increasing sample counter
@@ -59,7 +59,7 @@ void BM_Step(benchmark::State& state, control::ControllerKind kind, bool fault) 
 void BM_StepDistribution(benchmark::State& state) {
   const auto rec = RecordInputs(control::ControllerKind::kSvoc, true);
   auto c = control::MakeController(control::ControllerKind::kSvoc, test::ShippedParams());
-  c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  c->SetSetpoint(PowerSetpoint::Total(600.0, 0.0));
   control::ControllerOutputs out;
   std::vector<double> ns(100000);
   for (auto _ : state) {

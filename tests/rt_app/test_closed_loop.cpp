@@ -19,7 +19,7 @@ struct Loop {
   std::uint64_t k = 0;
   explicit Loop(const control::ControllerParams& p = ShippedParams(), double p_total = 600.0, double q_total = 0.0)
       : c(control::MakeController(control::ControllerKind::kSvoc, p)) {
-    c->SetSetpoint(control::PowerSetpoint::Total(p_total, q_total));
+    c->SetSetpoint(PowerSetpoint::Total(p_total, q_total));
   }
   // Runs `seconds`, calling check(telemetry) after every step.
   template <class F>
@@ -59,7 +59,7 @@ TEST(ClosedLoop, QStarIsTrackedWithinTenVarAndZeroMeansZero) {
   Loop l;
   l.Run(1.5);
   for (int x = 0; x < 3; ++x) EXPECT_LE(std::abs(l.tel().q_var[x]), 10.0) << x;
-  l.c->SetSetpoint(control::PowerSetpoint::Total(600.0, 450.0));  // +150 var per phase
+  l.c->SetSetpoint(PowerSetpoint::Total(600.0, 450.0));  // +150 var per phase
   l.Run(2.0);
   for (int x = 0; x < 3; ++x) EXPECT_NEAR(l.tel().q_var[x], 150.0, 10.0) << x;
   // Without the trim the droop alone leaves the PCC capacitance's offset (the test can fail).
@@ -99,7 +99,7 @@ TEST(ClosedLoop, BaselineLimitsEachPhasesCurrentInAOnePhaseFault) {
   // three cycles within 1.05 Imax, here on the toy plant).
   const auto p = ShippedParams();
   auto c = control::MakeController(control::ControllerKind::kBaseline, p);
-  c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  c->SetSetpoint(PowerSetpoint::Total(600.0, 0.0));
   ToyPlant plant;
   control::ControllerInputs in;
   control::ControllerOutputs out;

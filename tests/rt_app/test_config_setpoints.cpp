@@ -137,16 +137,16 @@ class SetpointTest : public ::testing::Test {
 };
 
 TEST_F(SetpointTest, ValidSetpointIsAcceptedAndBecomesTheTarget) {
-  const auto r = c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  const auto r = c->SetSetpoint(PowerSetpoint::Total(600.0, 0.0));
   EXPECT_TRUE(r.ok());
   EXPECT_DOUBLE_EQ(c->telemetry().setpoint_target.p_w[1], 200.0);
 }
 
 TEST_F(SetpointTest, NanInfAndOverRatingAreRejectedReportedAndChangeNothing) {
-  ASSERT_TRUE(c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0)).ok());
+  ASSERT_TRUE(c->SetSetpoint(PowerSetpoint::Total(600.0, 0.0)).ok());
   const auto before = c->telemetry().setpoint_target;
   struct Case {
-    control::PowerSetpoint sp;
+    PowerSetpoint sp;
     control::SetpointError err;
     std::string text;
   };
@@ -156,7 +156,7 @@ TEST_F(SetpointTest, NanInfAndOverRatingAreRejectedReportedAndChangeNothing) {
       {{{200, 200, 200}, {0, 0, inf}}, control::SetpointError::kNotFinite, "Q*_c = inf var is not finite"},
       {{{-inf, 200, 200}, {0, 0, 0}}, control::SetpointError::kNotFinite, "P*_a = -inf W"},
       {{{300, 300, 300}, {200, 0, 0}}, control::SetpointError::kOverRating, "phase a apparent power"},
-      {control::PowerSetpoint::Total(1200.0, 0.0), control::SetpointError::kOverRating, "333.333 VA"},
+      {PowerSetpoint::Total(1200.0, 0.0), control::SetpointError::kOverRating, "333.333 VA"},
   };
   std::uint64_t n = c->telemetry().rejected_setpoints;
   for (const auto& k : cases) {
@@ -171,7 +171,7 @@ TEST_F(SetpointTest, NanInfAndOverRatingAreRejectedReportedAndChangeNothing) {
     }
   }
   // Exactly at the rating is allowed (the range is closed).
-  EXPECT_TRUE(c->SetSetpoint(control::PowerSetpoint::Total(1000.0, 0.0)).ok());
+  EXPECT_TRUE(c->SetSetpoint(PowerSetpoint::Total(1000.0, 0.0)).ok());
 }
 
 TEST(ControllerKind, NamesRoundTripAndUnknownIsRefused) {

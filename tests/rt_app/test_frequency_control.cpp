@@ -10,7 +10,7 @@ namespace svoc::test {
 namespace {
 
 using control::FrequencyControl;
-using control::PowerSetpoint;
+using svoc::PowerSetpoint;
 
 constexpr double kSph = 1000.0 / 3.0;  // per-phase rating of the shipped table, VA
 

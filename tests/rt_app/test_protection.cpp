@@ -20,7 +20,7 @@ struct Loop {
   control::ControllerInputs in;
   control::ControllerOutputs out;
   std::uint64_t k = 0;
-  Loop() { c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0)); }
+  Loop() { c->SetSetpoint(PowerSetpoint::Total(600.0, 0.0)); }
   template <class F>
   void Run(double seconds, F tamper) {
     const auto n = static_cast<std::uint64_t>(seconds / kTs);
@@ -136,7 +136,7 @@ TEST(Protection, LossOfSynchronismTripsWhenTheOscillatorSlipsPoles) {
   p.freq.tau_c_s = 1e6;
   Loop l;
   l.c = control::MakeController(control::ControllerKind::kSvoc, p);
-  l.c->SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  l.c->SetSetpoint(PowerSetpoint::Total(600.0, 0.0));
   l.Run(0.5);
   ASSERT_FALSE(l.tel().trip.tripped());
   l.plant.f_hz = 49.0;

@@ -23,7 +23,7 @@ Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
   Visited seen;
   // Everything above is constructed before the guard is armed.
   MallocGuard guard;
-  c.SetSetpoint(control::PowerSetpoint::Total(600.0, 0.0));
+  c.SetSetpoint(PowerSetpoint::Total(600.0, 0.0));
   for (int k = 0; k < n_steps; ++k) {
     const double t = k * kTs;
     plant.grid_pu = {1.0, 1.0, 1.0};
@@ -31,8 +31,8 @@ Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
     if (t > 3.0 && t < 3.8) plant.grid_pu = {1.0, 0.1, 0.1};
     if (t > 3.9 && t < 4.2) plant.grid_pu = {0.1, 0.1, 0.1};
     plant.f_hz = t > 4.3 ? 49.0 : 50.0;
-    if (k == 90000) c.SetSetpoint(control::PowerSetpoint::Total(900.0, 300.0));
-    if (k == 90001) c.SetSetpoint(control::PowerSetpoint::Total(std::nan(""), 0.0));  // rejected
+    if (k == 90000) c.SetSetpoint(PowerSetpoint::Total(900.0, 300.0));
+    if (k == 90001) c.SetSetpoint(PowerSetpoint::Total(std::nan(""), 0.0));  // rejected
     in.sample = static_cast<std::uint64_t>(k);
     in.t_s = t;
     for (int x = 0; x < 3; ++x) {

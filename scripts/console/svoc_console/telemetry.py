@@ -31,10 +31,13 @@ import collections
 import math
 
 PHASES = "abc"
+# The codes are the consts of lcm_types/status_t.lcm, setpoint_ack_t.lcm and reset_ack_t.lcm
+# (ConsoleUnit.EveryStatusAndAckCodeOfTheLcmDefinitionsHasAConsoleName checks that every one has a name here).
 TRIP_CAUSES = {
     0: ("none", ""), 1: ("overcurrent", "A"), 2: ("dc undervoltage", "V"), 3: ("dc overvoltage", "V"),
     4: ("PCC overvoltage", "V"), 5: ("loss of synchronism", "Hz"), 6: ("stale measurements", "samples"),
     7: ("measurement timeout", "ms"), 8: ("RT overrun", "cycles"), 9: ("board", ""),
+    10: ("frequency out of range", "Hz"),
 }
 DEGRADED_BITS = {1: "mlockall refused", 2: "SCHED_FIFO refused", 4: "CPU affinity refused",
                  8: "stack/heap pre-fault failed"}
@@ -44,7 +47,7 @@ ESTIMATOR = {0: "off", 1: "one phase", 2: "two phases", 3: "all faulty"}
 ACK_ERRORS = {
     "setpoint": {0: "ok", 1: "not finite", 2: "over rating", 3: "queue full", 4: "unauthenticated",
                  5: "bad MAC", 6: "replayed", 7: "stale"},
-    "reset": {0: "ok", 1: "nothing was tripped", 3: "queue full", 4: "unauthenticated", 5: "bad MAC",
+    "reset": {0: "ok", 1: "nothing was tripped", 2: "no measurements (plant / board down)", 3: "queue full", 4: "unauthenticated", 5: "bad MAC",
               6: "replayed", 7: "stale"},
 }
 STOP_CAUSES = {0: "", 1: "end reached", 2: "peer announced its end", 3: "signal", 4: "peer went silent",
