@@ -7,11 +7,10 @@
 #include <cerrno>
 #include <cstring>
 
-#include <lcm/lcm-cpp.hpp>
-
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
+#include "io_drivers/lcm/udpm_sender.hpp"
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/process_setup.hpp"
 
@@ -37,18 +36,16 @@ bool LcmFrontEnd::Open(std::string* error) {
     if (error) *error = "LCM: \"" + opt_.url + "\": " + (why.empty() ? "the control bus must be a udpm:// bus" : why);
     return false;
   }
-  lcm_ = std::make_unique<lcm::LCM>(url.text);
-  if (!lcm_->good()) {
-    if (error) *error = "LCM: cannot open " + url.text + " (no multicast route? run under scripts/netns.sh)";
-    lcm_.reset();
-    return false;
-  }
+  sender_ = std::make_unique<UdpmSender>(url);
   receiver_ = std::make_unique<UdpmReceiver>(url);
-  if (!receiver_->Open(error)) {
-    lcm_.reset();
+  if (!sender_->Open(error) || !receiver_->Open(error)) {
+    sender_.reset();
     receiver_.reset();
     return false;
   }
+  receiver_->Subscribe(opt_.measurement_channel,
+                       [this](const std::uint8_t* d, std::size_t n, std::string_view) { OnMeasurement(d, n); });
+  if (opt_.inline_io) return true;
   rx_efd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   tx_efd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (rx_efd_ < 0 || tx_efd_ < 0) {
@@ -56,8 +53,6 @@ bool LcmFrontEnd::Open(std::string* error) {
     Close();
     return false;
   }
-  receiver_->Subscribe(opt_.measurement_channel,
-                       [this](const std::uint8_t* d, std::size_t n, std::string_view) { OnMeasurement(d, n); });
   stop_ = false;
   io_ = std::thread([this] { IoLoop(); });
   return true;
@@ -69,7 +64,7 @@ void LcmFrontEnd::Close() {
     Signal(tx_efd_);
     io_.join();
   }
-  lcm_.reset();
+  sender_.reset();
   receiver_.reset();
   if (rx_efd_ >= 0) ::close(rx_efd_);
   if (tx_efd_ >= 0) ::close(tx_efd_);
@@ -96,18 +91,21 @@ void LcmFrontEnd::IoLoop() {
   PublishQueued();  // whatever the RT thread queued last
 }
 
+bool LcmFrontEnd::Send(const Command& c) noexcept {
+  svoc_lcm::command_t msg;
+  const double t_s = static_cast<std::int64_t>(c.sample) == last_rx_sample_ ? last_rx_t_s_ : -1.0;
+  ToLcm(c, t_s, tx_seq_++, &msg);
+  if (sender_->Publish(opt_.command_channel.c_str(), msg)) {
+    tx_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  publish_errors_.fetch_add(1, std::memory_order_relaxed);
+  return false;
+}
+
 void LcmFrontEnd::PublishQueued() {
   TxItem it;
-  svoc_lcm::command_t msg;
-  while (tx_q_.TryPop(&it)) {
-    const double t_s = static_cast<std::int64_t>(it.c.sample) == last_rx_sample_ ? last_rx_t_s_ : -1.0;
-    ToLcm(it.c, t_s, tx_seq_++, &msg);
-    if (lcm_->publish(opt_.command_channel, &msg) == 0) {
-      tx_.fetch_add(1, std::memory_order_relaxed);
-    } else {
-      publish_errors_.fetch_add(1, std::memory_order_relaxed);
-    }
-  }
+  while (tx_q_.TryPop(&it)) Send(it.c);
 }
 
 void LcmFrontEnd::OnMeasurement(const std::uint8_t* data, std::size_t size) {
@@ -126,23 +124,40 @@ void LcmFrontEnd::OnMeasurement(const std::uint8_t* data, std::size_t size) {
   last_rx_t_s_ = msg.t_s;
   m.rx_time_ns = now;
   rx_q_.TryPush(m);  // a full queue drops and counts
-  Signal(rx_efd_);
+  if (!opt_.inline_io) Signal(rx_efd_);
 }
 
 bool LcmFrontEnd::Read(Measurement* m) noexcept {
+  if (opt_.inline_io && receiver_) receiver_->Poll();
   if (!rx_q_.TryPop(m)) return false;
   while (rx_q_.TryPop(m)) ++superseded_;  // keep the newest
   return true;
 }
 
 bool LcmFrontEnd::Write(const Command& c) noexcept {
+  if (opt_.inline_io) return sender_ && Send(c);
   if (!tx_q_.TryPush(TxItem{c})) return false;
   Signal(tx_efd_);
   return true;
 }
 
+bool LcmFrontEnd::WaitInline(std::int64_t timeout_ns) noexcept {
+  if (!receiver_) return false;
+  const std::int64_t deadline = rt::MonotonicNs() + timeout_ns;
+  pollfd fd{receiver_->fd(), POLLIN, 0};
+  for (;;) {
+    receiver_->Poll();
+    if (!rx_q_.empty()) return true;
+    const std::int64_t left = deadline - rt::MonotonicNs();
+    if (left <= 0) return false;
+    timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
+    if (::ppoll(&fd, 1, &ts, nullptr) < 0 && errno != EINTR) return false;
+  }
+}
+
 bool LcmFrontEnd::WaitReadable(std::int64_t timeout_ns) noexcept {
   if (!rx_q_.empty()) return true;
+  if (opt_.inline_io) return WaitInline(timeout_ns);
   const std::int64_t deadline = rt::MonotonicNs() + timeout_ns;
   pollfd fd{rx_efd_, POLLIN, 0};
   for (;;) {

@@ -1,13 +1,19 @@
 // The LCM front end: svoc-rt <-> the virtual plant (svoc-plant) over LCM udpm, the first backend of
-// io_drivers/frontend.hpp.
+// io_drivers/frontend.hpp. Measurements (measurement_t on SVOC_MEAS) arrive through the bounded
+// receive path (udpm_receiver.hpp: never LCM's, which allocates whatever a forged fragment header
+// claims); commands (command_t on SVOC_CMD) leave through the allocation-free send path
+// (udpm_sender.hpp: never lcm::LCM::publish, which allocates and locks). The URL is parsed once
+// (lcm_url.hpp); a malformed one fails Open().
 //
-// Threads: Open() starts one non-RT I/O thread. It receives measurement_t on SVOC_MEAS through the
-// bounded receive path (udpm_receiver.hpp: never LCM's, which allocates whatever a forged fragment
-// header claims), decodes it, stamps the receive time (CLOCK_MONOTONIC) and pushes it into a bounded
-// SPSC queue, then signals an eventfd; it drains the command queue, encodes and publishes command_t
-// on SVOC_CMD (lcm_t, publish only) whenever the RT thread signals (eventfd) that a command is queued.
-// The URL is parsed once (lcm_url.hpp); a malformed one fails Open().
-// The RT thread only touches the queues and the eventfds: it never calls LCM, never allocates.
+// Two ways to run the I/O ([rt] lcm_io):
+//   * thread: Open() starts one non-RT I/O thread. It receives, decodes, stamps the receive time
+//     (CLOCK_MONOTONIC) and pushes each measurement into a bounded SPSC queue, then signals an
+//     eventfd; it drains the command queue and sends whenever the RT thread signals (eventfd) that a
+//     command is queued. The RT thread only touches the queues and the eventfds. A lock-step
+//     exchange crosses four thread wake-ups (plant -> I/O -> RT -> I/O -> plant).
+//   * inline: no I/O thread; the RT thread receives in Read()/WaitReadable() and sends in Write()
+//     itself (one recv/poll/sendto each, allocation-free): two wake-ups per exchange, as in a plain
+//     ping-pong. The RT thread then pays the socket system calls (a few us each).
 //
 // Read() returns the newest queued measurement; older queued ones are dropped and counted
 // (rx_dropped). counter_gaps counts measurements whose sample counter is neither the previous one
@@ -26,13 +32,10 @@
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "runtime/spsc_queue.hpp"
 
-namespace lcm {
-class LCM;
-}  // namespace lcm
-
 namespace svoc::io {
 
 class UdpmReceiver;
+class UdpmSender;
 
 struct LcmFrontEndOptions {
   std::string url = lcm_channels::kDefaultControlUrl;
@@ -40,6 +43,7 @@ struct LcmFrontEndOptions {
   std::string command_channel = lcm_channels::kCommand;
   int io_fifo_priority = 0;   // SCHED_FIFO priority of the I/O thread; 0 = leave SCHED_OTHER
   std::vector<int> io_cpus;   // pin the I/O thread; empty = don't
+  bool inline_io = false;     // true: no I/O thread, the RT thread receives and sends (see above)
 };
 
 class LcmFrontEnd final : public FrontEnd {
@@ -52,7 +56,7 @@ class LcmFrontEnd final : public FrontEnd {
   bool Write(const Command& c) noexcept override;
   bool WaitReadable(std::int64_t timeout_ns) noexcept override;
   const FrontEndStats& stats() const noexcept override;
-  const char* name() const noexcept override { return "lcm"; }
+  const char* name() const noexcept override { return opt_.inline_io ? "lcm (inline i/o)" : "lcm (i/o thread)"; }
   // Degradation flags of the I/O thread's setup (runtime/process_setup.hpp); valid after Open().
   std::uint32_t io_degraded() const noexcept { return io_degraded_.load(); }
 
@@ -63,9 +67,11 @@ class LcmFrontEnd final : public FrontEnd {
   void IoLoop();
   void OnMeasurement(const std::uint8_t* data, std::size_t size);
   void PublishQueued();
+  bool Send(const Command& c) noexcept;
+  bool WaitInline(std::int64_t timeout_ns) noexcept;
 
   LcmFrontEndOptions opt_;
-  std::unique_ptr<lcm::LCM> lcm_;     // publish only
+  std::unique_ptr<UdpmSender> sender_;      // SVOC_CMD
   std::unique_ptr<UdpmReceiver> receiver_;  // SVOC_MEAS
   std::thread io_;
   std::atomic<bool> stop_{false};

@@ -4,6 +4,7 @@
 #include <pthread.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +26,7 @@
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "runtime/cyclic_runner.hpp"
+#include "runtime/histogram.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth.hpp"
 #include "sim/scenario_player.hpp"
@@ -102,6 +104,13 @@ class PlantNode {
   std::int64_t peer_sample_ = -1;
   std::string peer_why_;
   const std::atomic<int>* signal_ = nullptr;
+  // Command latency: the first publication time of the last kStamps measurements, by sample.
+  static constexpr std::size_t kStamps = 64;
+  struct Stamp {
+    std::int64_t sample = -1, ns = 0;
+  };
+  std::array<Stamp, kStamps> stamps_{};
+  std::unique_ptr<rt::LatencyHistogram> latency_ = std::make_unique<rt::LatencyHistogram>();
 };
 
 bool PlantNode::Open() {
@@ -159,6 +168,11 @@ void PlantNode::OnCommand(const std::uint8_t* data, std::size_t size) {
   }
   io::Command c;
   if (!guard_.Accept(m, &c)) return;  // counted: the last good command stays in force
+  Stamp& st = stamps_[static_cast<std::size_t>(m.sample) % kStamps];
+  if (st.sample == m.sample) {
+    latency_->Add(rt::MonotonicNs() - st.ns);
+    st.sample = -1;  // a duplicate answer does not count twice
+  }
   cmd_ = c;
   cmd_watchdog_.OnCommand(c.sample);
   if (c.sample == waiting_for_) {
@@ -242,6 +256,8 @@ void PlantNode::PublishMeasurement() {
   meas_.board_status = (meas_.board_status & board::status::kTripCmdTimeout) | guard_.BoardStatus(pm.i_inv_a);
   svoc_lcm::measurement_t mm{};
   io::ToLcm(meas_, meas_seq_++, &mm);
+  Stamp& st = stamps_[static_cast<std::size_t>(pm.sample) % kStamps];
+  if (st.sample != static_cast<std::int64_t>(pm.sample)) st = {static_cast<std::int64_t>(pm.sample), rt::MonotonicNs()};
   bus_->publish(ch::kMeasurement, &mm);
 }
 
@@ -295,6 +311,9 @@ void PlantNode::End(app::StopCause cause, const std::string& why) {
   sum_.cmd_timeout_samples = cmd_watchdog_.timeout_samples();
   sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
+  sum_.latency = {latency_->count(), us(latency_->PercentileNs(0.5)), us(latency_->PercentileNs(0.99)),
+                  us(latency_->PercentileNs(0.999)), us(latency_->max_ns())};
   for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? 3 : 4);  // end of run (repeated: udp)
 }
 

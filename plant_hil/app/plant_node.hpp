@@ -49,6 +49,15 @@ struct PlantNodeOptions {
   security::AuthSetup auth;
 };
 
+// The measurement-to-command latency as the plant sees it: from publishing measurement k (its first
+// transmission) to receiving the command that answers k (its first copy), in 1 us bins. In
+// lock-step one of these is a step's round trip; on the wall clock it is what svoc-rt adds to the
+// loop, the transport both ways included.
+struct CommandLatency {
+  std::uint64_t count = 0;
+  double p50_us = 0, p99_us = 0, p999_us = 0, max_us = 0;
+};
+
 struct PlantSummary {
   std::uint64_t steps = 0, retransmits = 0, stale_commands = 0, decode_errors = 0;
   std::uint64_t grid_events_applied = 0, grid_events_rejected = 0;  // rejected: range checks (not auth)
@@ -59,6 +68,7 @@ struct PlantSummary {
   std::uint64_t oc_trips = 0;           // the plant's own overcurrent trip (the board's I_trip)
   std::uint64_t fragments_dropped = 0;  // LCM fragments dropped unread (control + ops bus)
   double wall_s = 0.0;
+  CommandLatency latency;
   std::uint32_t degraded = 0;
   bool ok = false;
   std::string error;

@@ -23,6 +23,7 @@ RtConfig LoadRtConfig(config::TableReader& r) {
   c.io_cpus = Cpus(r, "io_cpus");
   c.lockstep_fifo_priority = static_cast<int>(r.Integer("lockstep_fifo_priority", 0, 99));
   c.lockstep_io_fifo_priority = static_cast<int>(r.Integer("lockstep_io_fifo_priority", 0, 99));
+  c.lcm_io = r.String("lcm_io", {"auto", "inline", "thread"});
   c.lock_memory = r.Bool("lock_memory");
   c.prefault_heap_kb = r.Integer("prefault_heap_kb", 0, 4 * 1024 * 1024);
   c.prefault_stack_kb = r.Integer("prefault_stack_kb", 0, 8 * 1024);

@@ -20,6 +20,7 @@ struct RtConfig {
   int lockstep_fifo_priority = 0;        // the same two in lock-step (simulated time)
   int lockstep_io_fifo_priority = 0;
   std::vector<int> io_cpus;
+  std::string lcm_io = "auto";           // "auto" | "inline" | "thread" (lcm_frontend.hpp)
   bool lock_memory = true;
   std::int64_t prefault_heap_kb = 0;
   std::int64_t prefault_stack_kb = 0;
@@ -47,6 +48,10 @@ struct HilConfig {
 };
 
 RtConfig LoadRtConfig(config::TableReader& rt);   // calls Finish()
+// [rt] lcm_io resolved for the clock: true = the loop thread does the LCM socket I/O itself.
+inline bool LcmIoInline(const RtConfig& rt) {
+  return rt.lcm_io == "inline" || (rt.lcm_io == "auto" && rt.clock == "lockstep");
+}
 
 // Upper bound of [rt] log_queue_batches: 65536 events of 11.3 kB (a full telemetry batch) = 742 MB of ring.
 inline constexpr std::int64_t kMaxLogQueueBatches = 65536;

@@ -91,7 +91,7 @@ std::function<void(std::uint32_t)> StartLine(std::string controller, std::string
 struct Args {
   std::string config_path = app::DataPath("config/svoc.toml");
   std::string frontend = "lcm", clock, controller = "svoc", scenario_path, histogram_path;
-  std::string cpus, io_cpus, o_log;
+  std::string cpus, io_cpus, o_log, lcm_io;
   int priority = -1, io_priority = -1, decimate = 0;
   std::uint64_t steps = 0;
   std::int64_t period_ns = 0;
@@ -129,6 +129,8 @@ void AddOptions(CLI::App& cli, Args& a) {
                  "`svoc-fault keygen` makes one)");
   cli.add_flag("--no-budget", a.no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
   cli.add_option("--clock", a.clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
+  cli.add_option("--lcm-io", a.lcm_io, "LCM socket I/O on the loop thread or an I/O thread (default: [rt] lcm_io)")
+      ->check(CLI::IsMember({"auto", "inline", "thread"}));
   cli.add_option("--controller", a.controller, "controller")->check(CLI::IsMember({"svoc", "svoc-noest", "baseline"}));
   cli.add_option("-s,--scenario", a.scenario_path, "scenario: initial setpoint and setpoint events by sample; stops at its end")
       ->check(CLI::ExistingFile);
@@ -169,6 +171,7 @@ bool CpuOption(const std::string& s, std::vector<int>* v) {
 // The command line's overrides of the [rt] table (placement, clock, telemetry).
 void ApplyRtOverrides(const Args& a, app::RtConfig* rt) {
   if (!a.clock.empty()) rt->clock = a.clock;
+  if (!a.lcm_io.empty()) rt->lcm_io = a.lcm_io;
   if (a.period_ns > 0) rt->period_ns = a.period_ns;
   if (rt->clock == "lockstep") {  // simulated time: the lock-step placement (docs/HIL.md)
     rt->fifo_priority = rt->lockstep_fifo_priority;
@@ -285,6 +288,7 @@ std::unique_ptr<io::FrontEnd> MakeFrontEnd(const Args& a, const Tables& t, app::
     lo.url = t.hil.control_url;
     lo.io_fifo_priority = o->rt.io_fifo_priority;
     lo.io_cpus = o->rt.io_cpus;
+    lo.inline_io = app::LcmIoInline(o->rt);
     return std::make_unique<io::LcmFrontEnd>(lo);
   }
   return std::make_unique<io::LoopbackFrontEnd>(t.pc.params, o->cp.ts_s);

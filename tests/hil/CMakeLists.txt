@@ -25,10 +25,11 @@ target_link_libraries(test_rt_alloc PRIVATE svoc_rt_node svoc_plant_node svoc_co
                       svoc_malloc_guard GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_rt_alloc PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(test_rt_alloc)
-add_test(NAME RtThreadAllocation.NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn
-         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_rt_alloc>)
-set_tests_properties(RtThreadAllocation.NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn
-                     PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+foreach(case NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn NoHeapCallsOnTheRtThreadWhenItDoesTheLcmSocketIoItself)
+  add_test(NAME RtThreadAllocation.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_rt_alloc> --gtest_filter=RtThreadAllocation.${case})
+  set_tests_properties(RtThreadAllocation.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
 
 # Codec round trips of every LCM type (no sockets).
 svoc_add_test(test_lcm_codec LABELS unit SOURCES test_lcm_codec.cpp LIBS svoc_io_lcm)
@@ -121,3 +122,20 @@ set_tests_properties(SvocRt.CommandLineValuesAreCheckedAndTheStartLineSaysWhatTh
 # The parameter table as every program loads it: every table validated, cross-table checks, [rt] bounds.
 svoc_add_test(test_param_table LABELS unit SOURCES test_param_table.cpp LIBS svoc_param_table)
 target_compile_definitions(test_param_table PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The transport's own speed: a plain LCM udpm ping-pong between two processes with the HIL's
+# messages (scripts/hil_throughput.sh prints it beside the lock-step HIL and the ratio). As a ctest
+# (label benchmark) it only checks that every round trip is answered.
+add_executable(bench_lcm_pingpong bench_lcm_pingpong.cpp)
+target_link_libraries(bench_lcm_pingpong PRIVATE svoc_io_lcm)
+svoc_target_options(bench_lcm_pingpong)
+add_test(NAME bench_lcm_pingpong
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:bench_lcm_pingpong> --count 2000 --warmup 100)
+set_tests_properties(bench_lcm_pingpong PROPERTIES LABELS benchmark TIMEOUT 120 RUN_SERIAL TRUE)
+
+# The allocation-free udpm send path against LCM's own receiver (netns).
+add_executable(test_udpm_sender test_udpm_sender.cpp)
+target_link_libraries(test_udpm_sender PRIVATE svoc_io_lcm GTest::gtest GTest::gtest_main)
+svoc_target_options(test_udpm_sender)
+add_test(NAME UdpmSender COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_udpm_sender>)
+set_tests_properties(UdpmSender PROPERTIES LABELS integration TIMEOUT 60)

@@ -1,5 +1,5 @@
 // Zero heap calls on the RT thread over 10^5 cycles with telemetry on: svoc-rt's wiring (RtNode)
-// in-process with the LCM front end, the ops bus (full-rate and decimated telemetry, status) and
+// in-process with the LCM front end (its I/O on an I/O thread, and inline on the RT thread), the ops bus (full-rate and decimated telemetry, status) and
 // the virtual plant node in another thread, over real LCM udpm (run under scripts/netns.sh). Only
 // the RT thread is counted (ThreadMallocGuard); the LCM, telemetry and plant threads allocate.
 #include <gtest/gtest.h>
@@ -17,7 +17,8 @@
 namespace svoc::test {
 namespace {
 
-TEST(RtThreadAllocation, NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn) {
+// inline_io: the RT thread also does the LCM socket I/O ([rt] lcm_io = "inline").
+void ExpectNoHeapCallsOnTheRtThread(bool inline_io) {
   const std::string root = SVOC_SOURCE_DIR;
   const std::string path = root + "/config/svoc.toml";
   const toml::table t = config::ParseFile(path);
@@ -50,6 +51,7 @@ TEST(RtThreadAllocation, NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn) {
 
   io::LcmFrontEndOptions lo;
   lo.url = hil.control_url;
+  lo.inline_io = inline_io;
   io::LcmFrontEnd fe(lo);
   std::string err;
   ASSERT_TRUE(fe.Open(&err)) << err;
@@ -74,6 +76,12 @@ TEST(RtThreadAllocation, NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn) {
   EXPECT_EQ(node.summary().telemetry_dropped, 0u);
   EXPECT_EQ(ThreadMallocGuard::Count(), 0u) << "heap calls on the RT thread";
   std::filesystem::remove_all(key_dir);
+}
+
+TEST(RtThreadAllocation, NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn) { ExpectNoHeapCallsOnTheRtThread(false); }
+
+TEST(RtThreadAllocation, NoHeapCallsOnTheRtThreadWhenItDoesTheLcmSocketIoItself) {
+  ExpectNoHeapCallsOnTheRtThread(true);
 }
 
 }  // namespace
