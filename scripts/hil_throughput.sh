@@ -133,9 +133,11 @@ echo "wall clock, 2 s, default placement: latency in us (p50 p99 p99.9 max)"
 for io in $LCM_IOS; do
   out=$(scripts/netns.sh sh -c "$PLANT -q -s $SCENARIO --solver exact --clock wallclock --steps 40000 & \
         $RT -q -s $SCENARIO --clock wallclock --steps 40000 --lcm-io $io; wait" 2>&1 || true)
+  grep -q "command latency" <<<"$out" || { echo "  HIL (lcm_io $io) failed: $(tail -1 <<<"$out")"; continue; }
   sed -nE "s/^svoc-plant: command latency.* n=([0-9]+) p50=([0-9.]+) p99=([0-9.]+) p999=([0-9.]+) max=([0-9.]+).*/  HIL measurement->command (lcm_io $io): \2 \3 \4 \5 (n=\1)/p" <<<"$out"
 done
 for path in lcm raw; do
   out=$(scripts/netns.sh "$PINGPONG" --count 40000 --path $path --cpu 0 2>&1 || true)
+  grep -q rtt_us <<<"$out" || { echo "  ping-pong ($path) failed: $(tail -1 <<<"$out")"; continue; }
   sed -nE "s/.*rtt_us p50=([0-9.]+) p99=([0-9.]+) p999=([0-9.]+) max=([0-9.]+).*/  ping-pong round trip ($path): \1 \2 \3 \4/p" <<<"$out"
 done
