@@ -5,12 +5,20 @@ set(SVOC_VENV_PYTHON ${PROJECT_SOURCE_DIR}/build/venv/bin/python CACHE FILEPATH 
 set(_console_env PYTHONPATH=${PROJECT_SOURCE_DIR}/scripts/console:${CMAKE_CURRENT_SOURCE_DIR}
                  SVOC_BUILD=${PROJECT_BINARY_DIR})
 
-# The pure parts: telemetry view and grid estimator, command -> svoc-fault argv, tokens, past runs.
-foreach(suite GridEstimatorTest ConsoleViewTest CommandsTest AccessTest RunsTest)
+# The pure parts: telemetry view and grid estimator, command -> svoc-fault argv, tokens, past runs,
+# the ops-bus URL and datagram parse.
+foreach(suite GridEstimatorTest ConsoleViewTest CommandsTest AccessTest RunsTest UdpmParseTest)
   add_test(NAME ConsoleUnit.${suite}
            COMMAND ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_unit.${suite})
   set_tests_properties(ConsoleUnit.${suite} PROPERTIES LABELS unit TIMEOUT 60)
 endforeach()
+
+# The console's own ops-bus receive path: its kernel filter on real udpm (netns), against PyPI lcm.
+add_test(NAME ConsoleUdpm.TheKernelFilterDropsFragmentsAndJunkAndLcmsMessagesArriveIntact
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_COMMAND} -E env
+                 ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_udpm)
+set_tests_properties(ConsoleUdpm.TheKernelFilterDropsFragmentsAndJunkAndLcmsMessagesArriveIntact
+                     PROPERTIES LABELS integration TIMEOUT 60)
 
 # Debian's headless chromium drives the page against a lock-step HIL (svoc-plant + svoc-rt over LCM
 # udpm), each test in its own private network namespace. Screenshots: build/tests/console/artifacts/.

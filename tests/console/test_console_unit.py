@@ -6,10 +6,11 @@ import json
 import math
 import os
 import stat
+import struct
 import tempfile
 import unittest
 
-from svoc_console import access, commands, runs, telemetry
+from svoc_console import access, commands, runs, telemetry, udpm
 
 F_NOM, V_NOM = 50.0, 50.0
 DT = 1e-3  # SVOC_TELEM: every 20th sample of 50 us
@@ -269,3 +270,29 @@ class RunsTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class UdpmParseTest(unittest.TestCase):
+    def test_the_project_urls_parse_and_everything_else_is_refused_naming_the_field(self):
+        self.assertEqual(udpm.parse_url("udpm://239.255.76.67:7668?ttl=0"), ("239.255.76.67", 7668, 0))
+        self.assertEqual(udpm.parse_url("udpm://239.255.76.67:7668?ttl=0&recv_buf_size=16777216"),
+                         ("239.255.76.67", 7668, 16777216))
+        for bad, field in [("udpm://10.0.0.1:7668", "multicast"), ("udpm://239.255.76.67", "port"),
+                           ("udpm://239.255.76.67:0", "port"), ("udpm://239.255.76.67:70000", "port"),
+                           ("udpm://239.255.76.67:7668?ttl=0&ttl=1", "ttl"), ("udpm://239.255.76.67:7668?ttl=300", "ttl"),
+                           ("udpm://239.255.76.67:7668?recv_buf_size=10", "recv_buf_size"),
+                           ("udpm://239.255.76.67:7668?x=1", "'x'"), ("memq://", "udpm")]:
+            with self.assertRaises(ValueError, msg=bad) as e:
+                udpm.parse_url(bad)
+            self.assertIn(field, str(e.exception), bad)
+
+    def test_only_whole_messages_with_a_channel_parse(self):
+        head = struct.pack(">II", 0x4C433032, 7)
+        self.assertEqual(udpm.parse_datagram(head + b"SVOC_TELEM\0abc"), ("SVOC_TELEM", b"abc"))
+        self.assertEqual(udpm.parse_datagram(head + b"SVOC_TELEM\0"), ("SVOC_TELEM", b""))
+        self.assertIsNone(udpm.parse_datagram(struct.pack(">II", 0x4C433033, 7) + b"SVOC_TELEM\0abc"))  # fragment
+        self.assertIsNone(udpm.parse_datagram(head + b"\0abc"))          # empty channel
+        self.assertIsNone(udpm.parse_datagram(head + b"C" * 64 + b"\0"))  # channel name too long
+        self.assertIsNone(udpm.parse_datagram(head + b"NO_TERMINATOR"))
+        self.assertIsNone(udpm.parse_datagram(b"LC0"))
+        self.assertIsNone(udpm.parse_datagram(head + b"\xff\xfe\0x"))   # not ASCII

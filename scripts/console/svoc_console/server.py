@@ -23,7 +23,7 @@ import tomllib
 
 from aiohttp import web, WSMsgType
 
-from . import access, commands, runs, telemetry
+from . import access, commands, runs, telemetry, udpm
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
 WEB = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "web"))
@@ -49,19 +49,19 @@ def _to_dict(msg):
 
 
 class LcmListener(threading.Thread):
+    """The ops bus through the console's own filtered receive path (udpm.py: the full-rate telemetry's
+    fragments are dropped in the kernel), decoded with the lcm-gen Python types."""
+
     def __init__(self, url, types_dir, view, lock):
         super().__init__(name="lcm", daemon=True)
         sys.path.insert(0, types_dir)
-        import lcm  # noqa: E402 (PyPI lcm in build/venv)
         from svoc_lcm import telemetry_t, status_t, setpoint_ack_t, reset_ack_t  # noqa: E402 (lcm-gen --python)
         self.types = {"SVOC_TELEM": telemetry_t, "SVOC_STATUS_RT": status_t, "SVOC_STATUS_PLANT": status_t,
                       "SVOC_SETPOINT_ACK": setpoint_ack_t, "SVOC_RESET_ACK": reset_ack_t}
-        self.lc = lcm.LCM(url)
+        self.rx = udpm.Receiver(url)
         self.view, self.lock = view, lock
         self.stop = threading.Event()
         self.decode_errors = 0
-        for ch in CHANNELS_OPS:
-            self.lc.subscribe(ch, self._on_message)
 
     def _on_message(self, channel, data):
         try:
@@ -82,7 +82,9 @@ class LcmListener(threading.Thread):
 
     def run(self):
         while not self.stop.is_set():
-            self.lc.handle_timeout(100)
+            for channel, data in self.rx.poll(0.1):
+                if channel in self.types:
+                    self._on_message(channel, data)
 
 
 # ---- svoc-fault as a child process -------------------------------------------------------------------
