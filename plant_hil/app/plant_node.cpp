@@ -25,6 +25,7 @@
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
+#include "io_drivers/lcm/udpm_sender.hpp"
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/histogram.hpp"
 #include "runtime/process_setup.hpp"
@@ -87,6 +88,7 @@ class PlantNode {
   std::uint64_t n_ = 0;
   std::unique_ptr<lcm::LCM> bus_, ops_;  // publish only
   std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
+  std::unique_ptr<io::UdpmSender> meas_tx_;  // SVOC_MEAS: every step, without LCM's per-message allocation
   std::unique_ptr<security::Verifier> verifier_;  // null: require_auth = false
   std::unique_ptr<security::Signer> signer_;
   security::RateLimitedLog auth_log_;
@@ -122,7 +124,8 @@ bool PlantNode::Open() {
   }
   bus_ = std::make_unique<lcm::LCM>(control.text);
   bus_rx_ = std::make_unique<io::UdpmReceiver>(control);
-  if (!bus_->good() || !bus_rx_->Open(&why)) {
+  meas_tx_ = std::make_unique<io::UdpmSender>(control);
+  if (!bus_->good() || !bus_rx_->Open(&why) || !meas_tx_->Open(&why)) {
     sum_.error = "LCM: cannot open " + control.text + " (no multicast route? run under scripts/netns.sh) " + why;
     return false;
   }
@@ -258,7 +261,7 @@ void PlantNode::PublishMeasurement() {
   io::ToLcm(meas_, meas_seq_++, &mm);
   Stamp& st = stamps_[static_cast<std::size_t>(pm.sample) % kStamps];
   if (st.sample != static_cast<std::int64_t>(pm.sample)) st = {static_cast<std::int64_t>(pm.sample), rt::MonotonicNs()};
-  bus_->publish(ch::kMeasurement, &mm);
+  if (!meas_tx_->Publish(ch::kMeasurement, mm)) ++sum_.publish_errors;
 }
 
 void PlantNode::PublishStatus(std::int8_t state) {

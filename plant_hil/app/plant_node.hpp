@@ -67,6 +67,7 @@ struct PlantSummary {
   std::uint64_t commands_rejected = 0;  // non-finite reference / negative sample: never applied
   std::uint64_t oc_trips = 0;           // the plant's own overcurrent trip (the board's I_trip)
   std::uint64_t fragments_dropped = 0;  // LCM fragments dropped unread (control + ops bus)
+  std::uint64_t publish_errors = 0;     // measurements sendto() refused (the peer sees a gap)
   double wall_s = 0.0;
   CommandLatency latency;
   std::uint32_t degraded = 0;

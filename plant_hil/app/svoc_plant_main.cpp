@@ -105,13 +105,13 @@ int Main(int argc, char** argv) {
     if (s.stop != app::StopCause::kNone) std::printf("svoc-plant: run ended: %s\n", s.DescribeStop().c_str());
     std::printf("svoc-plant: summary steps=%llu wall_s=%.3f steps_per_s=%.0f retransmits=%llu stale_commands=%llu "
                 "grid_events=%llu rejected=%llu auth_rejected=%llu cmd_timeouts=%llu commands_rejected=%llu "
-                "oc_trips=%llu fragments_dropped=%llu solver=%s degraded=%s%s%s\n",
+                "oc_trips=%llu fragments_dropped=%llu publish_errors=%llu solver=%s degraded=%s%s%s\n",
                 (unsigned long long)s.steps, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0,
                 (unsigned long long)s.retransmits, (unsigned long long)s.stale_commands,
                 (unsigned long long)s.grid_events_applied, (unsigned long long)s.grid_events_rejected,
                 (unsigned long long)s.auth.rejected(), (unsigned long long)s.cmd_timeouts,
                 (unsigned long long)s.commands_rejected, (unsigned long long)s.oc_trips,
-                (unsigned long long)s.fragments_dropped,
+                (unsigned long long)s.fragments_dropped, (unsigned long long)s.publish_errors,
                 o.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode", rt::DescribeDegraded(s.degraded).c_str(),
                 s.ok ? "" : " error=", s.error.c_str());
     std::printf("svoc-plant: command latency (measurement published -> its command received) n=%llu p50=%.0f "
