@@ -21,7 +21,9 @@ svoc_target_options(svoc_output)
 
 # The in-process lock-step runner, scenarios and metrics (offline simulator; not real-time).
 add_library(svoc_sim STATIC sim/scenario.cpp sim/scenario_player.cpp sim/metrics.cpp sim/runner.cpp
-                             sim/timeseries.cpp sim/acceptance.cpp sim/verdicts.cpp sim/matrix.cpp)
+                             sim/timeseries.cpp sim/acceptance.cpp sim/verdicts.cpp sim/matrix.cpp
+                             sim/microgrid_scenario.cpp sim/sync_check.cpp sim/microgrid_player.cpp
+                             sim/microgrid_runner.cpp)
 target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_plant_solver svoc_output
                       PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)

@@ -63,6 +63,7 @@ int Main(int argc, char** argv) {
     hil = t.hil;
     sec = t.security;
     sc = sim::LoadScenario(scenario_path, t.controller);
+    sim::RefuseMicrogrid(sc, "svoc-plant");
     period_s = pc.params.ts_s;
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-plant: " << e.what() << "\n";

@@ -117,6 +117,7 @@ int main(int argc, char** argv) {
   if (!scenario_path.empty()) {
     try {
       sc = sim::LoadScenario(scenario_path, cp);
+      sim::RefuseMicrogrid(sc, "svoc-board-emu");
       splant = std::make_unique<sim::ScenarioPlant>(sc, pc.params, pc.solver.kind);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "svoc-board-emu: %s\n", e.what());

@@ -243,6 +243,7 @@ int Main(int argc, char** argv) {
   try {
     table = app::LoadParameterTable(config_path);
     sc = sim::LoadScenario(scenario_path, table.controller);
+    sim::RefuseMicrogrid(sc, "svoc-log-report");
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-log-report: " << out::Printable(e.what()) << "\n";
     return 2;

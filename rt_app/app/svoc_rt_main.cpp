@@ -191,7 +191,10 @@ int Configure(const Args& a, app::RtNodeOptions* o, Tables* t) {
     t->hil = pt.hil;
     t->pc = pt.plant;
     t->sec = pt.security;
-    if (!a.scenario_path.empty()) t->sc = sim::LoadScenario(a.scenario_path, o->cp);
+    if (!a.scenario_path.empty()) {
+      t->sc = sim::LoadScenario(a.scenario_path, o->cp);
+      sim::RefuseMicrogrid(t->sc, "svoc-rt");
+    }
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-rt: " << e.what() << "\n";
     return 2;

@@ -21,6 +21,7 @@
 #include "app/param_table.hpp"
 #include "app/program_util.hpp"
 #include "sim/output_set.hpp"
+#include "sim/microgrid_runner.hpp"
 #include "sim/runner.hpp"
 #include "sim/stop_signal.hpp"
 
@@ -44,6 +45,29 @@ void PrintRun(const sim::Scenario& sc, const sim::RunResult& r, const std::strin
   std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time) %s%s%s\n", sc.name.c_str(),
               controller.c_str(), double(r.steps) * ts_s, r.wall_s, r.realtime_factor, outcome,
               dir.empty() ? "" : " -> ", out::Printable(dir).c_str());
+}
+
+// A microgrid scenario's run (N controllers, the N-branch plant): metrics.json only (per inverter and
+// bus; no time series). Returns the result for the exit code.
+sim::MicrogridRunResult RunMicrogridScenario(const sim::Scenario& sc, const control::ControllerParams& cp,
+                                             const plant::PlantConfig& pc, const sim::RunOptions& opt,
+                                             out::OutputSet* set, const std::string& controller, bool quiet) {
+  sim::RunOptions o = opt;
+  o.timeseries_csv = set && !opt.timeseries_csv.empty() ? set->Path("timeseries.csv") : "";
+  const sim::MicrogridRunResult r = sim::RunMicrogrid(sc, cp, pc, o);
+  if (set) {
+    sim::WriteMicrogridMetricsJson(set->Path("metrics.json"), sc, opt, r);
+    set->Commit();
+  }
+  for (const auto& m : r.messages) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+  for (const auto& m : r.failures) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+  if (!quiet) {
+    const char* outcome = !r.completed ? "INCOMPLETE" : (r.ok ? "passed" : "FAILED");
+    std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time, %zu inverters) %s%s%s\n", sc.name.c_str(),
+                controller.c_str(), double(r.steps) * cp.ts_s, r.wall_s, r.realtime_factor, r.inverters.size(), outcome,
+                set ? " -> " : "", set ? out::Printable(set->dir()).c_str() : "");
+  }
+  return r;
 }
 
 int ExitCode(bool incomplete, bool failed) {
@@ -152,6 +176,15 @@ int Main(int argc, char** argv) {
     const std::string dir = set ? set->dir() : "";
     opt.timeseries_csv = (set && !no_timeseries) ? set->Path("timeseries.csv") : "";
     try {
+      if (sc.microgrid.present) {
+        const sim::MicrogridRunResult r = RunMicrogridScenario(sc, cp, pc, opt, set, controller, quiet);
+        sim_total += static_cast<double>(r.steps) * cp.ts_s;
+        wall_total += r.wall_s;
+        if (r.interrupted_by) return 128 + r.interrupted_by;
+        incomplete |= !r.completed;
+        failed |= !r.ok;
+        continue;
+      }
       const sim::RunResult r = sim::RunScenario(sc, cp, pc.params, opt);
       if (set) sim::WriteMetricsJson(set->Path("metrics.json"), sc, opt, r);
       sim_total += static_cast<double>(r.steps) * cp.ts_s;

@@ -76,6 +76,20 @@ control::ControllerParams LoadControllerParams(TableReader& t) {
   p.qtrack.trim_max_pu = qt.Number("trim_max_pu", 0.0, 0.5, "pu");
   qt.Finish();
 
+  // Islanded operation (rt_app/control/island.hpp); optional: a table without it gets these defaults.
+  if (t.Has("island")) {
+    TableReader is = t.Table("island");
+    p.island.resync_tau_s = is.NumberOr("resync_tau_s", p.island.resync_tau_s, 0.01, 100.0, "s");
+    p.island.resync_k_phase = is.NumberOr("resync_k_phase", p.island.resync_k_phase, 0.0, 100.0, "1/s");
+    p.island.resync_max_pu = is.NumberOr("resync_max_pu", p.island.resync_max_pu, 0.0, 1.0, "pu");
+    p.island.ki_v = is.NumberOr("ki_v", p.island.ki_v, 0.0, 1e5, "A/(V s)");
+    p.island.ki_v_rotation_deg = is.NumberOr("ki_v_rotation_deg", p.island.ki_v_rotation_deg, -90.0, 90.0, "deg");
+    p.island.sync_feedback = is.BoolOr("sync_feedback", p.island.sync_feedback);
+    p.island.q_trim_fade_s = is.NumberOr("q_trim_fade_s", p.island.q_trim_fade_s, 0.0, 100.0, "s");
+    p.island.virtual_l_h = is.NumberOr("virtual_l_h", p.island.virtual_l_h, 0.0, 0.1, "H");
+    is.Finish();
+  }
+
   TableReader pr = t.Table("protection");
   p.protection.oc_trip_a = pr.Number("oc_trip_a", 0.1, 1000.0, "A");
   p.protection.vdc_min_v = pr.Number("vdc_min_v", 0.0, 2000.0, "V");

@@ -1,5 +1,6 @@
 #include "control/controller.hpp"
 
+#include "control/island.hpp"
 #include "control/moving_rms.hpp"
 
 #include <algorithm>
@@ -109,6 +110,7 @@ class ControllerBase : public Controller {
     consecutive_bad_ = 0;
     last_sample_ = in.sample;
     have_last_ = true;
+    tel_.islanded = !in.grid_breaker_closed;
     if (CheckInstantaneous(in)) {
       SafeOutputs(out);
       return;
@@ -218,6 +220,7 @@ class ControllerBase : public Controller {
       f_grid_hz_ += (p_.ts_s / 0.02) * (f_inst - f_grid_hz_);
     }
     zg_pos_prev_ = grid_present ? zg_pos : Complex{};
+    grid_present_ = grid_present;
     tel_.f_grid_hz = f_grid_hz_;
     return CheckFrequency(grid_present, zg_pos, sample);
   }
@@ -237,11 +240,15 @@ class ControllerBase : public Controller {
       Trip(TripCause::kFrequencyOutOfRange, -1, f_osc, below ? pr.f_min_hz : pr.f_max_hz, sample);
       return true;
     }
+    // Islanded (the breaker is open) there is no synchronism with the grid to lose: no slip is
+    // counted, and it starts from zero at the reconnection (docs/CONTROL_DESIGN.md section 12).
+    const bool connected = grid_present && !tel_.islanded;
     const Complex rel = PositivePhasor() * std::conj(zg_pos);
-    if (grid_present && Norm2(rel_prev_) > 0.0) {
+    if (connected && Norm2(rel_prev_) > 0.0) {
       slip_rad_ += std::arg(rel * std::conj(rel_prev_)) - slip_rad_ * slip_leak_;
     }
-    rel_prev_ = grid_present ? rel : Complex{};
+    if (tel_.islanded) slip_rad_ = 0.0;
+    rel_prev_ = connected ? rel : Complex{};
     tel_.slip_cycles = slip_rad_ / (2.0 * kPi);
     if (std::abs(tel_.slip_cycles) > pr.slip_cycles) {
       Trip(TripCause::kLossOfSync, -1, std::abs(tel_.slip_cycles), pr.slip_cycles, sample);
@@ -256,6 +263,7 @@ class ControllerBase : public Controller {
   AbcZ zv_{}, zi_{}, zg_{};
   Complex zg_pos_prev_{};
   double f_grid_hz_ = 0.0;
+  bool grid_present_ = false;  // the measured grid(-side) voltage is above 0.2 pu
   SetpointRamp ramp_;
   std::uint64_t n_sync_, samples_ = 0;
   std::uint32_t n_pcc_ov_, n_f_range_;
@@ -284,6 +292,9 @@ class SvocController final : public ControllerBase {
         freq_(p.freq, p.osc.k_v * p.osc.k_i / p.osc.c_f, p.v_n_rms, p.f_n_hz, p.s_rated_va / 3.0,
               p.protection.f_min_hz, p.protection.f_max_hz, p.ts_s),
         qtrack_(p.qtrack, p.v_n_rms, p.s_rated_va / 3.0, p.ts_s),
+        island_(p.island, p.freq.droop_pct / 100.0 * 2.0 * kPi * p.f_n_hz / (p.s_rated_va / 3.0), p.s_rated_va / 3.0,
+                p.ramp_w_per_s, p.ts_s),
+        fade_(p.island.q_trim_fade_s, p.ts_s),
         y_grid_(p.freq.x_grid_ohm > 0.0 ? Complex{0.0, -1.0 / p.freq.x_grid_ohm} : Complex{}),
         v_min_pk_(p.freq.v_min_pu * kSqrt2 * p.v_n_rms) {
     for (auto& r : reg_) r = VoltageRegulator(p.loop, p.ts_s);
@@ -292,6 +303,7 @@ class SvocController final : public ControllerBase {
   ControllerKind kind() const noexcept override {
     return estimator_ ? ControllerKind::kSvoc : ControllerKind::kSvocNoEstimator;
   }
+  void SetResync(bool on) noexcept override { resync_ = on; }
 
  protected:
   double Omega() const noexcept override { return ref_.omega(); }
@@ -309,12 +321,12 @@ class SvocController final : public ControllerBase {
   void Control(const ControllerInputs& in, Abc* i_ref) noexcept override {
     // Setpoints for eq. (17): P*_eff (droop, rating) and Q*, divided by the Q-tracking trim so that i*
     // delivers them at the trimmed reference.
-    const PowerSetpoint& sp = ramp_.applied();
+    const PowerSetpoint sp = IslandSetpoint(ramp_.applied());
     const Abc p_eff = freq_.EffectiveP(sp);
     Abc p_osc{}, q_osc{};
     for (int x = 0; x < 3; ++x) {
-      p_osc[x] = p_eff[x] / (1.0 + qtrack_.trim()[x]);
-      q_osc[x] = sp.q_var[x] / (1.0 + qtrack_.trim()[x]);
+      p_osc[x] = p_eff[x] / (1.0 + fade_.Trim(qtrack_.trim())[x]);
+      q_osc[x] = sp.q_var[x] / (1.0 + fade_.Trim(qtrack_.trim())[x]);
     }
     // Fault detector on the PCC amplitudes and the deviations from the setpoint currents.
     const AbcZ i_set = ref_.ReferenceCurrents(p_osc, q_osc);
@@ -322,14 +334,26 @@ class SvocController final : public ControllerBase {
     const Abc dev{Mag(zi_[0] - i_set[0]), Mag(zi_[1] - i_set[1]), Mag(zi_[2] - i_set[2])};
     const std::array<bool, 3>& faulty = detector_.Step(amp, dev);
     tel_.faulty = faulty;
-    const Abc& trim = qtrack_.Step(amp, tel_.q_var, sp.q_var, faulty);
+    // Islanded, Q is the island's load, not a setpoint to track: the trim holds and fades out of the
+    // reference (and back in after the reconnection), so that the island's amplitudes are the droops'
+    // alone and the inverters do not circulate Q through different trims (section 12).
+    fade_.Step(tel_.islanded);
+    const Abc trim = fade_.Trim(tel_.islanded ? qtrack_.trim() : qtrack_.Step(amp, tel_.q_var, sp.q_var, faulty));
     AbcZ v_ref = ref_.v_ref();
     for (int x = 0; x < 3; ++x) v_ref[x] *= 1.0 + trim[x];
+    // Islanded: a virtual inductance in series with the reference, faded in with the trim's fade-out
+    // (section 12): it decouples paralleled inverters on short lines.
+    const double w_v = (1.0 - fade_.weight()) * p_.island.virtual_l_h;
+    if (w_v > 0.0)
+      for (int x = 0; x < 3; ++x) v_ref[x] -= Complex{0.0, w_v * ref_.omega()} * zi_[x];
 
     // Feedback into the S-VOC: synchronising feedback while the PCC is strong enough to sync to, then
     // the estimator (eqs. 28-32) for the faulty phases.
     const bool strong = Mag(SymmetricalComponents(zv_).pos) >= v_min_pk_;
-    const AbcZ i_fb = strong ? SynchronisingFeedback(zi_, v_ref, zv_, y_grid_) : zi_;
+    // Islanded, and until the island's virtual inductance has faded out after a reconnection, no
+    // synchronising feedback: its model current X_grid^-1 (v* - v_pcc) would read the virtual drop.
+    const bool sync_fb = strong && ((!tel_.islanded && fade_.weight() == 1.0) || p_.island.sync_feedback);
+    const AbcZ i_fb = sync_fb ? SynchronisingFeedback(zi_, v_ref, zv_, y_grid_) : zi_;
     EstimatedFeedback fb{i_fb, EstimatorMode::kOff};
     if (estimator_) fb = EstimateFeedback(i_fb, faulty);
     tel_.estimator = fb.mode;
@@ -351,7 +375,38 @@ class SvocController final : public ControllerBase {
     freq_.Reset();
     ref_.SetCentre(freq_.omega_c(), freq_.rotation());
     qtrack_.Reset();
-    for (auto& r : reg_) r.Reset();
+    island_.Reset();
+    fade_.Reset();
+    for (auto& r : reg_) {
+      r.Reset();
+      r.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
+    }
+    loops_islanded_ = false;
+  }
+
+  // The applied setpoint plus the island's resynchronisation offset (island.hpp); on a change of the
+  // breaker state the voltage loops take the island's (or back the configured) integral action.
+  PowerSetpoint IslandSetpoint(const PowerSetpoint& applied) noexcept {
+    // The island's loops from the opening until the trim has faded back in after the reconnection.
+    const bool island_loops = tel_.islanded || fade_.weight() < 1.0;
+    if (island_loops != loops_islanded_) {
+      loops_islanded_ = island_loops;
+      for (auto& r : reg_) {
+        if (loops_islanded_) r.SetIntegral(p_.island.ki_v, p_.island.ki_v_rotation_deg);
+        else r.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
+      }
+    }
+    const Sequences g = SymmetricalComponents(zg_), v = SymmetricalComponents(zv_);
+    const bool active = tel_.islanded && resync_ && grid_present_ && Norm2(v.pos) > 0.0;
+    const double d_phi = active ? std::arg(g.pos * std::conj(v.pos)) : 0.0;
+    const double d_omega = active ? 2.0 * kPi * f_grid_hz_ - Omega() : 0.0;
+    const double off = island_.Step(tel_.islanded, active, d_omega, d_phi);
+    tel_.resync_active = active;
+    tel_.resync_offset_w = off;
+    PowerSetpoint sp = applied;
+    if (off != 0.0)
+      for (double& p : sp.p_w) p += off;
+    return sp;
   }
 
   // Per-phase nested loops (Fig. 5) in each phase's own frame, eqs. (23)-(27).
@@ -376,6 +431,10 @@ class SvocController final : public ControllerBase {
   FaultDetector detector_;
   FrequencyControl freq_;
   QTracking qtrack_;
+  IslandResync island_;
+  TrimFade fade_;
+  bool resync_ = false;
+  bool loops_islanded_ = false;  // the voltage loops run the island's integral action
   Complex y_grid_;
   double v_min_pk_;
   std::array<VoltageRegulator, 3> reg_{};

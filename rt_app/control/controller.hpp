@@ -53,6 +53,8 @@ struct ControllerInputs {
   Abc i_inv_a{};             // inverter-side inductor current, A
   Abc v_grid_v{};            // grid-emulator voltage, V
   double v_dc_v = 0.0;       // total dc-link voltage, V
+  bool grid_breaker_closed = true;  // the grid breaker's auxiliary contact: false = islanded (v_grid_v is
+                                    // then the grid side of the open breaker)
 };
 
 struct ControllerOutputs {
@@ -81,6 +83,9 @@ struct Telemetry {
   std::uint64_t lost_samples = 0;       // sum of gaps in the sample counter
   std::uint64_t rejected_setpoints = 0;
   TripInfo trip{};                      // the latched trip, if any
+  bool islanded = false;                // the last sample's grid breaker was open
+  bool resync_active = false;           // resynchronising to the grid side of the breaker (island.hpp)
+  double resync_offset_w = 0.0;         // its P* offset per phase, W
 };
 
 class Controller {
@@ -98,6 +103,9 @@ class Controller {
   // trip (gates off until ResetTrip). Ignored if already tripped (the first cause is kept).
   virtual void TripExternal(const TripInfo& t) noexcept = 0;
   virtual ControllerKind kind() const noexcept = 0;
+  // Islanded: resynchronise the island to the grid side of the open breaker (island.hpp) while on.
+  // Controllers without islanding support ignore it.
+  virtual void SetResync(bool on) noexcept { (void)on; }
 };
 
 // Builds a controller (NOT real-time safe: allocates once; nothing allocates afterwards).

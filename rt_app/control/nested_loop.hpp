@@ -80,6 +80,9 @@ class VoltageRegulator {
   double LimitScale(double mag) const noexcept { return mag > i_max_pk_ ? i_max_pk_ / mag : 1.0; }
 
   void Reset(Complex x0 = {}) noexcept { x_ = x0; }
+  // Replaces the integral gain and its rotation (the island's values, island.hpp); the integrator's
+  // state is kept, so the reference is continuous through the change.
+  void SetIntegral(double ki_v, double rotation_deg) noexcept { ki_rot_ = std::polar(ki_v, -rotation_deg * kPi / 180.0); }
   Complex integrator() const noexcept { return x_; }
   double i_max_pk() const noexcept { return i_max_pk_; }
   double kp() const noexcept { return kp_; }

@@ -58,6 +58,17 @@ struct QTrackingParams {      // q_tracking.hpp
   double trim_max_pu = 0.0;  // |trim| <= trim_max_pu of the reference amplitude, pu
 };
 
+struct IslandParams {          // island.hpp
+  double resync_tau_s = 0.2;    // frequency-matching time constant of the resynchronisation, s
+  double resync_k_phase = 1.0;  // phase-matching gain of the resynchronisation, 1/s
+  double resync_max_pu = 0.95;  // |offset| <= resync_max_pu * S_phase, pu
+  double ki_v = 50.0;           // islanded: integral voltage gain, A/(V s)
+  double ki_v_rotation_deg = 30.0; // islanded: rotation of the integral action, deg
+  bool sync_feedback = false;   // islanded: keep the synchronising feedback (its grid reactance model)
+  double q_trim_fade_s = 0.5;   // the Q* trim fades out of the reference over this after islanding, s
+  double virtual_l_h = 2e-3;    // islanded: virtual inductance in series with the reference (faded in), H
+};
+
 struct ProtectionParams {
   double oc_trip_a = 0.0;       // instantaneous overcurrent trip per phase, A (peak)
   double vdc_min_v = 0.0;       // dc-link undervoltage trip, V (total)
@@ -85,6 +96,7 @@ struct ControllerParams {
   FaultDetectorParams fault;
   FrequencyParams freq;
   QTrackingParams qtrack;
+  IslandParams island;
   ProtectionParams protection;
 };
 

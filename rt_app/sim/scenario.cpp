@@ -173,6 +173,7 @@ Scenario ParseScenario(const std::string& text, const std::string& name) {
     t.Finish();
     sc.windows.push_back(w);
   }
+  ParseMicrogrid(r, &sc);
   if (r.Has("acceptance")) {
     TableReader acc = r.Table("acceptance");
     sc.acceptance = ParseAcceptance(acc);
@@ -203,17 +204,39 @@ Scenario LoadScenario(const std::string& path) {
 }
 
 void CheckScenarioFits(const Scenario& sc, const control::ControllerParams& cp) {
-  auto check = [&](const control::PowerSetpoint& sp, const std::string& where, const std::string& what) {
-    const control::SetpointCheck c = control::ValidateSetpoint(sp, cp.s_rated_va);
+  auto check = [&](const control::PowerSetpoint& sp, double s_rated, const std::string& rating_key,
+                   const std::string& where, const std::string& what) {
+    const control::SetpointCheck c = control::ValidateSetpoint(sp, s_rated);
     if (!c.ok()) {
-      throw config::ConfigError(where + ": " + what + ": " + control::Describe(c) +
-                                " (controller.s_rated_va = " + std::to_string(cp.s_rated_va) + " VA)");
+      throw config::ConfigError(where + ": " + what + ": " + control::Describe(c) + " (" + rating_key + " = " +
+                                std::to_string(s_rated) + " VA)");
     }
   };
-  check(sc.initial, sc.initial_where, "initial");
-  for (std::size_t i = 0; i < sc.setpoints.size(); ++i) {
-    check(sc.setpoints[i].sp, sc.setpoints[i].where, "setpoint at t_s = " + std::to_string(sc.setpoints[i].t_s));
+  if (!sc.microgrid.present) {
+    check(sc.initial, cp.s_rated_va, "controller.s_rated_va", sc.initial_where, "initial");
+    for (std::size_t i = 0; i < sc.setpoints.size(); ++i) {
+      check(sc.setpoints[i].sp, cp.s_rated_va, "controller.s_rated_va", sc.setpoints[i].where,
+            "setpoint at t_s = " + std::to_string(sc.setpoints[i].t_s));
+    }
+    return;
   }
+  // A microgrid: every inverter's own setpoint, and every [[setpoint]] (given to each), against its rating.
+  for (std::size_t k = 0; k < sc.microgrid.inverters.size(); ++k) {
+    const MicrogridInverter& inv = sc.microgrid.inverters[k];
+    const std::string key = "microgrid.inverter[" + std::to_string(k) + "].rating_va";
+    if (inv.initial) check(*inv.initial, inv.rating_va, key, inv.where, "inverter " + std::to_string(k + 1));
+    else check(sc.initial, inv.rating_va, key, sc.initial_where, "initial, for inverter " + std::to_string(k + 1));
+    for (const SetpointEvent& e : sc.setpoints) {
+      check(e.sp, inv.rating_va, key, e.where, "setpoint at t_s = " + std::to_string(e.t_s) + ", for inverter " +
+                                                  std::to_string(k + 1));
+    }
+  }
+}
+
+void RefuseMicrogrid(const Scenario& sc, const std::string& program) {
+  if (!sc.microgrid.present) return;
+  throw config::ConfigError(sc.file + ": [microgrid]: a microgrid scenario (" + std::to_string(sc.microgrid.inverters.size()) +
+                            " inverters, a grid breaker) runs in svoc-sim; " + program + " drives one inverter");
 }
 
 Scenario LoadScenario(const std::string& path, const control::ControllerParams& cp) {

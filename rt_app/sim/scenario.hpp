@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -58,6 +59,58 @@ struct Window {
   double t0_s = 0.0, t1_s = 0.0;
 };
 
+// ---- Microgrid scenarios (scenarios/README.md "Microgrid"): the N-branch plant, its breaker and
+// load banks. Absent ([microgrid] not given): the single-inverter plant, as before.
+struct PhaseLoad {         // one phase of a bus load bank: R + L behind a contactor
+  bool enabled = false;
+  double r_ohm = 0.0, l_h = 0.0;
+};
+using BankLoad = std::array<PhaseLoad, 3>;
+
+struct MicrogridInverter {
+  double rating_va = 1000.0;          // its controller's S_rated (and the base of sharing ratios)
+  double line_r_ohm = 0.0, line_l_h = 0.0;  // line from its Cf to the bus (0, 0: none)
+  std::optional<control::PowerSetpoint> initial;  // its setpoint at t = 0 (default: [initial])
+  double start_s = 0.0;               // its controller starts (synchronises, then gates on) here
+  std::string where;
+};
+
+enum class BreakerAction : std::uint8_t { kOpen, kClose, kReconnect };
+const char* BreakerActionName(BreakerAction a);
+
+struct BreakerEvent {
+  double t_s = 0.0;
+  BreakerAction action = BreakerAction::kOpen;
+  bool forced = false;       // open: every pole at once (default: each at its current zero)
+  bool resync = true;        // reconnect: ask the controllers to resynchronise to the grid first
+  double timeout_s = 10.0;   // reconnect: refused if the sync check has not passed within this
+  bool expect_closed = true; // reconnect: the outcome the scenario expects (closed / refused)
+  std::string where;
+};
+
+struct LoadStepEvent {
+  double t_s = 0.0;
+  int bank = 0;                                  // 0-based
+  std::array<std::optional<PhaseLoad>, 3> phase; // absent: that phase unchanged
+  std::string where;
+};
+
+struct SyncCheckSpec {     // the ANSI 25 relay's settings (reconnect events)
+  double max_df_hz = 0.1, max_dphi_deg = 10.0, max_dv_pct = 5.0;
+  double hold_s = 0.02;    // all three inside their windows for this long before the close command
+};
+
+struct MicrogridSpec {
+  bool present = false;
+  bool breaker_closed = true;          // at t = 0
+  double bus_c_f = 0.0;
+  std::vector<MicrogridInverter> inverters;  // 1..4
+  std::vector<BankLoad> extra_loads;   // banks 2..4 at t = 0 (bank 1: [load] or the config's)
+  SyncCheckSpec sync;
+  std::vector<BreakerEvent> breaker;   // time-sorted
+  std::vector<LoadStepEvent> load_steps;  // time-sorted
+};
+
 struct Scenario {
   std::string name, description, file;
   double duration_s = 0.0;
@@ -69,7 +122,12 @@ struct Scenario {
   std::vector<GridEvent> grid;             // time-sorted
   std::vector<Window> windows;
   std::vector<Criterion> acceptance;       // [acceptance] (acceptance.hpp), in file order
+  MicrogridSpec microgrid;                 // [microgrid], [[breaker]], [[load_step]]
 };
+
+// [microgrid], [[breaker]] and [[load_step]] of a scenario file (microgrid_scenario.cpp); the
+// caller Finish()es r. Throws config::ConfigError naming file:line, key, value and range.
+void ParseMicrogrid(config::TableReader& r, Scenario* sc);
 
 // The file's own rules (format, ranges, limits, the name). Throws config::ConfigError.
 Scenario LoadScenario(const std::string& path);
@@ -83,6 +141,10 @@ Scenario LoadScenario(const std::string& path, const control::ControllerParams& 
 // [initial] and every [[setpoint]] within the rating (control::ValidateSetpoint); throws
 // config::ConfigError naming the table's file:line.
 void CheckScenarioFits(const Scenario& sc, const control::ControllerParams& cp);
+
+// The programs that drive one inverter (svoc-rt, svoc-plant, svoc-board-emu, svoc-log-report) refuse a
+// microgrid scenario rather than run its first inverter alone: throws config::ConfigError naming it.
+void RefuseMicrogrid(const Scenario& sc, const std::string& program);
 
 // "a", "bc", "abc", ... -> flags; false if malformed (empty, repeated, or not in a/b/c).
 bool ParsePhases(const std::string& s, std::array<bool, 3>* out);

@@ -1,7 +1,8 @@
 // The 20 kHz path never touches the heap: construct, then 10^5 controller steps through every mode
 // (synchronising, normal, current limiting, estimator with one, two and three faulty phases, the
 // centre frequency following an off-nominal grid, Q* tracking, setpoint changes, rejected setpoints,
-// bad inputs) while a malloc guard counts heap calls.
+// bad inputs, the island blocks: loops, trim fade, virtual inductance, resynchronisation) while a malloc
+// guard counts heap calls.
 #include <gtest/gtest.h>
 
 #include "control/controller.hpp"
@@ -14,6 +15,7 @@ namespace {
 
 struct Visited {
   bool running = false, limiting = false, one = false, two = false, all = false, off_nominal = false;
+  bool islanded = false, resync = false;
 };
 
 Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
@@ -41,6 +43,10 @@ Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
       in.v_grid_v[x] = plant.Grid(x, t);
     }
     in.v_dc_v = (k == 50000) ? std::nan("") : 200.0;  // one bad sample
+    // The breaker's auxiliary contact reports an island from 4.6 s (the toy plant stays on its grid:
+    // only the code paths matter here), with a resynchronisation from 4.7 s.
+    in.grid_breaker_closed = !(t > 4.6 && t < 4.9);
+    c.SetResync(t > 4.7);
     c.Step(in, &out);
     plant.Step(out.v_inv_ref_v, out.gates_enabled);
     const auto& tel = c.telemetry();
@@ -50,6 +56,8 @@ Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
     seen.two |= tel.estimator == control::EstimatorMode::kTwoPhase;
     seen.all |= tel.estimator == control::EstimatorMode::kAllFaulty;
     seen.off_nominal |= std::abs(tel.freq_hz - 50.0) > 0.5;
+    seen.islanded |= tel.islanded;
+    seen.resync |= tel.resync_active;
   }
   *mallocs = guard.Count();
   return seen;
@@ -66,6 +74,8 @@ TEST(ZeroAllocation, SvocStepsThroughEveryModeWithoutHeapCalls) {
   EXPECT_TRUE(v.two);
   EXPECT_TRUE(v.all);
   EXPECT_TRUE(v.off_nominal);
+  EXPECT_TRUE(v.islanded);
+  EXPECT_TRUE(v.resync);
   EXPECT_EQ(c->telemetry().bad_input_samples, 1u);
   EXPECT_EQ(c->telemetry().rejected_setpoints, 1u);
 }

@@ -52,3 +52,19 @@ target_compile_definitions(test_result_integrity PRIVATE ${_defs} SVOC_SIM_BIN="
   SVOC_BOARD_EMU_BIN="$<TARGET_FILE:svoc-board-emu>" SVOC_LOG_REPORT_BIN="$<TARGET_FILE:svoc-log-report>"
   SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
 add_dependencies(test_result_integrity svoc-sim svoc-rt svoc-plant svoc-board-emu svoc-log-report svoc-fault)
+
+# Microgrid scenarios: format, synchronism check, per-rating controllers, the N-branch scenario plant.
+svoc_add_test(test_microgrid_scenario LABELS unit SOURCES test_microgrid_scenario.cpp
+  LIBS svoc_sim svoc_controller_config svoc_plant_config)
+target_compile_definitions(test_microgrid_scenario PRIVATE ${_defs})
+
+# The microgrid acceptance (islanded operation, sharing, unbalanced loads, grid loss, resynchronised
+# reconnection) as runs of scenarios/microgrid/ in the simulator. The criteria the controller does not
+# meet yet (README "Microgrid": Q sharing) carry the label microgrid-acceptance (not run by
+# scripts/test.sh; `ctest -L microgrid-acceptance` runs them).
+svoc_add_test(test_microgrid_acceptance LABELS integration TIMEOUT 900 SOURCES test_microgrid_acceptance.cpp
+  LIBS svoc_sim svoc_controller_config svoc_plant_config)
+target_compile_definitions(test_microgrid_acceptance PRIVATE ${_defs})
+svoc_add_test(test_microgrid_q_sharing LABELS microgrid-acceptance TIMEOUT 900 SOURCES test_microgrid_q_sharing.cpp
+  LIBS svoc_sim svoc_controller_config svoc_plant_config)
+target_compile_definitions(test_microgrid_q_sharing PRIVATE ${_defs})

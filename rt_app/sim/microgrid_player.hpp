@@ -1,0 +1,83 @@
+// The N-branch plant as a microgrid scenario sees it (the counterpart of ScenarioPlant for
+// MicrogridPlant): the scenario's inverters (rating, line), load banks and initial breaker state on
+// top of the configured plant; a gates-off pre-roll before t = 0; then, as the samples come, the
+// grid events (GridEventPlayer), the [[load_step]] events and the [[breaker]] events:
+//   open       the breaker opens (each pole at its current zero, or forced);
+//   close      it closes at once, whatever the voltages across it (an unsupervised close);
+//   reconnect  a synchronism check (SyncCheck, the scenario's [microgrid.sync_check] windows) is armed:
+//              the breaker closes at the first sample after the check has held for hold_s, or the
+//              reconnection is refused with the check's reading once timeout_s has passed. While it is
+//              armed with resync = true, resync_requested() asks the controllers to resynchronise.
+// Every event's outcome is recorded (records()). Measurements carry the scenario's sample counter and
+// time (k, k * Ts). NOT real-time safe (records and messages allocate).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/plant_config.hpp"
+#include "sim/scenario.hpp"
+#include "sim/scenario_player.hpp"
+#include "sim/sync_check.hpp"
+#include "solver/microgrid.hpp"
+
+namespace svoc::sim {
+
+struct BreakerRecord {
+  double t_s = 0.0;          // the event's time
+  BreakerAction action = BreakerAction::kOpen;
+  std::string outcome;       // "opened", "closed", "refused", "unchanged" (already in that state)
+  double t_done_s = 0.0;     // when the breaker was commanded (or the reconnection refused)
+  std::string detail;        // the sync check's reading at the decision (reconnect)
+  SyncReading sync;          // ditto, as numbers
+  bool expect_closed = true; // reconnect only
+  bool ok = true;            // the outcome the scenario expects
+};
+
+struct LoadStepRecord {
+  double t_s = 0.0;
+  int bank = 0;
+  bool applied = true;
+  std::string detail;
+};
+
+// The scenario's network: n branches as the configured branch 1 with the scenario's ratings and lines,
+// bank 1 = the scenario's [load] (or the configured one), banks 2.. = [[microgrid.load]], the breaker's
+// initial state. Throws config::ConfigError if the plant refuses the network (naming the reason).
+plant::NetworkParams MicrogridNetwork(const Scenario& sc, const plant::PlantConfig& pc);
+
+class MicrogridScenarioPlant {
+ public:
+  MicrogridScenarioPlant(const Scenario& sc, const plant::PlantConfig& pc, plant::PlantSolverKind solver,
+                         double preroll_s = 0.3);
+  // Applies the events due at the present sample, then returns its measurement.
+  plant::NetworkMeasurements Measure();
+  plant::StepStatus Step(const plant::NetworkInputs& in) noexcept;
+  std::uint64_t sample() const noexcept { return k_; }
+  bool resync_requested() const noexcept { return armed_ && armed_resync_; }
+  const std::vector<BreakerRecord>& records() const { return records_; }
+  const std::vector<LoadStepRecord>& load_records() const { return load_records_; }
+  plant::MicrogridPlant& plant() noexcept { return *plant_; }
+  const SyncCheck& sync_check() const { return sync_; }
+
+ private:
+  void ApplyBreaker(const BreakerEvent& e, double t);
+  void ApplyLoadStep(const LoadStepEvent& e, double t);
+  void UpdateRelay(const plant::NetworkMeasurements& m, double t);
+
+  const Scenario& sc_;
+  std::unique_ptr<plant::MicrogridPlant> plant_;
+  GridEventPlayer grid_;
+  SyncCheck sync_;
+  double ts_;
+  std::uint64_t k_ = 0;
+  std::size_t next_breaker_ = 0, next_load_ = 0;
+  bool armed_ = false, armed_resync_ = false;
+  double armed_deadline_ = 0.0, in_window_since_ = -1.0;
+  std::size_t armed_record_ = 0;
+  std::vector<BreakerRecord> records_;
+  std::vector<LoadStepRecord> load_records_;
+};
+
+}  // namespace svoc::sim
