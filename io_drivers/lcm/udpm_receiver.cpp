@@ -1,6 +1,7 @@
 #include "io_drivers/lcm/udpm_receiver.hpp"
 
 #include <arpa/inet.h>
+#include <linux/filter.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -67,6 +68,60 @@ void UdpmReceiver::Close() {
 }
 
 void UdpmReceiver::Subscribe(std::string channel, Handler h) { subs_.emplace_back(std::move(channel), std::move(h)); }
+
+// Layout seen by the filter: [0, 8) UDP header, [8, 12) LCM magic, [12, 16) sequence number, [16, ...)
+// the channel name and its NUL. Per channel: a length check, its name + NUL compared 4 bytes (then 1)
+// at a time, a match returns 0 (drop); any mismatch goes on to the next channel; the end keeps the
+// datagram whole. A load past the end of a datagram would end the program with "drop", hence the
+// length check first.
+std::vector<UdpmReceiver::BpfInsn> UdpmReceiver::DropFilter(const std::vector<std::string>& channels) {
+  constexpr std::uint16_t kLdLen = BPF_LD | BPF_W | BPF_LEN, kLdW = BPF_LD | BPF_W | BPF_ABS,
+                          kLdB = BPF_LD | BPF_B | BPF_ABS, kJeq = BPF_JMP | BPF_JEQ | BPF_K,
+                          kJge = BPF_JMP | BPF_JGE | BPF_K, kRet = BPF_RET | BPF_K;
+  constexpr std::uint32_t kName = 16, kKeep = 0xFFFFFFFFu;
+  std::vector<BpfInsn> p;
+  p.push_back({kLdW, 0, 0, 8});
+  p.push_back({kJeq, 0, 0, kMagicShort});  // jf patched to "keep" below
+  for (const std::string& c : channels) {
+    if (c.empty() || c.size() > kMaxChannel) return {};
+    const std::string name = c + '\0';
+    const std::size_t words = name.size() / 4, bytes = name.size() % 4;
+    const auto size = static_cast<std::uint8_t>(2 + 2 * words + 2 * bytes + 1);
+    const std::size_t start = p.size();
+    auto miss = [&] { return static_cast<std::uint8_t>(size - (p.size() - start) - 1); };
+    p.push_back({kLdLen, 0, 0, 0});
+    p.push_back({kJge, 0, miss(), static_cast<std::uint32_t>(kName + name.size())});
+    for (std::size_t w = 0; w < words; ++w) {
+      p.push_back({kLdW, 0, 0, static_cast<std::uint32_t>(kName + 4 * w)});
+      p.push_back({kJeq, 0, miss(), Be32(reinterpret_cast<const std::uint8_t*>(name.data()) + 4 * w)});
+    }
+    for (std::size_t b = 0; b < bytes; ++b) {
+      const std::size_t at = 4 * words + b;
+      p.push_back({kLdB, 0, 0, static_cast<std::uint32_t>(kName + at)});
+      p.push_back({kJeq, 0, miss(), static_cast<std::uint8_t>(name[at])});
+    }
+    p.push_back({kRet, 0, 0, 0});  // this channel: drop
+  }
+  p.push_back({kRet, 0, 0, kKeep});
+  p[1].jf = static_cast<std::uint8_t>(p.size() - 1 - 2);  // not "LC02": keep (fragments are counted here)
+  return p;
+}
+
+bool UdpmReceiver::DropInKernel(const std::vector<std::string>& channels, std::string* error) {
+  const std::vector<BpfInsn> prog = DropFilter(channels);
+  if (prog.empty() || prog.size() > 255 || fd_ < 0) {
+    if (error) *error = "LCM receive on " + url_.text + ": cannot filter these channels (names 1..63 bytes, after Open())";
+    return false;
+  }
+  std::vector<sock_filter> f;
+  for (const BpfInsn& i : prog) f.push_back(sock_filter{i.code, i.jt, i.jf, i.k});
+  sock_fprog fp{static_cast<unsigned short>(f.size()), f.data()};
+  if (::setsockopt(fd_, SOL_SOCKET, SO_ATTACH_FILTER, &fp, sizeof fp) != 0) {
+    if (error) *error = "LCM receive on " + url_.text + ": " + Errno("SO_ATTACH_FILTER");
+    return false;
+  }
+  return true;
+}
 
 UdpmReceiver::Packet UdpmReceiver::Parse(const std::uint8_t* pkt, std::size_t len, std::string_view* channel,
                                          const std::uint8_t** payload, std::size_t* payload_len) noexcept {

@@ -57,6 +57,11 @@ class UdpmReceiver {
   void Close();
   // Before Poll()/Wait() are called from another thread.
   void Subscribe(std::string channel, Handler h);
+  // After Open(): a classic BPF socket filter that drops whole messages on these channels in the
+  // kernel, before they are queued or wake anyone. For a tool that shares a bus with the 20 kHz
+  // exchange but reads only its rare acks (svoc-fault on the control bus): at 2 x 20-30 k datagrams/s
+  // its socket buffer would overflow and lose the ack it waits for. False + *error if refused.
+  bool DropInKernel(const std::vector<std::string>& channels, std::string* error);
   int fd() const noexcept { return fd_; }
   // Reads the datagrams that are waiting (at most 64, so a flood cannot monopolise the caller), without
   // blocking, and dispatches them. Returns the number of messages delivered to handlers.
@@ -71,6 +76,15 @@ class UdpmReceiver {
   enum class Packet : std::uint8_t { kMessage, kFragment, kMalformed };
   static Packet Parse(const std::uint8_t* pkt, std::size_t len, std::string_view* channel,
                       const std::uint8_t** payload, std::size_t* payload_len) noexcept;
+  // The filter program DropInKernel attaches (pure; for the tests): classic BPF over the datagram as
+  // a UDP socket's filter sees it (the 8-byte UDP header, then the LCM packet). Each instruction is
+  // {code, jt, jf, k}. Empty if a channel name is empty or longer than LCM allows (63).
+  struct BpfInsn {
+    std::uint16_t code;
+    std::uint8_t jt, jf;
+    std::uint32_t k;
+  };
+  static std::vector<BpfInsn> DropFilter(const std::vector<std::string>& channels);
 
  private:
   void Dispatch(const std::uint8_t* pkt, std::size_t len) noexcept;

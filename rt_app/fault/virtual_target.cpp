@@ -6,6 +6,8 @@
 // heartbeat and sends every event with at_sample = that sample + (start delay + t) / Ts, so a plan
 // plays with the plant's timing (exact in lock-step, whatever the wall-clock speed of the HIL).
 // Setpoints carry no sample: they are sent at their wall-clock time.
+#include <poll.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +30,7 @@
 #include "fault/target.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
+#include "io_drivers/lcm/udpm_receiver.hpp"
 #include "security/auth.hpp"
 
 namespace svoc::fault {
@@ -82,13 +85,28 @@ bool SeparateBuses(const std::string& control, const std::string& ops) {
 // Decodes a received message into *m; a malformed one is counted and reported once per 10 s (never the
 // unlimited "error -1 decoding ..." lines of LCM's typed handlers).
 template <typename M>
-bool DecodeOrCount(const lcm::ReceiveBuffer* rb, const std::string& channel, M* m, long* errors) {
-  if (m->decode(rb->data, 0, rb->data_size) >= 0) return true;
+bool DecodeOrCount(const std::uint8_t* data, std::size_t size, std::string_view channel, M* m, long* errors) {
+  if (m->decode(data, 0, static_cast<int>(size)) >= 0) return true;
   static security::RateLimitedLog log(1, 10.0);
   ++*errors;
-  log.Print("svoc-fault: undecodable message on " + channel + " (" + std::to_string(rb->data_size) + " bytes, " +
+  log.Print("svoc-fault: undecodable message on " + std::string(channel) + " (" + std::to_string(size) + " bytes, " +
             std::to_string(*errors) + " so far): ignored");
   return false;
+}
+
+// A receiver on `url` (the project's bounded udpm path); on the control bus it has the kernel drop
+// the 20 kHz measurement/command exchange, which would otherwise flood its socket and lose acks.
+std::unique_ptr<io::UdpmReceiver> OpenReceiver(const std::string& url, bool control_bus) {
+  io::LcmUrl u;
+  std::string why;
+  if (!io::ParseLcmUrl(url, &u, &why) || !u.network()) {
+    throw TargetError("virtual: the LCM bus " + url + " must be udpm://" + (why.empty() ? "" : ": " + why));
+  }
+  auto rx = std::make_unique<io::UdpmReceiver>(u);
+  if (!rx->Open(&why) || (control_bus && !rx->DropInKernel({ch::kMeasurement, ch::kCommand}, &why))) {
+    throw TargetError("virtual: cannot receive on " + url + ": " + why);
+  }
+  return rx;
 }
 
 }  // namespace
@@ -101,21 +119,32 @@ struct VirtualTarget::Bus {
       ops = std::make_unique<lcm::LCM>(o.ops_url);
       if (!ops->good()) throw TargetError("virtual: cannot open the LCM ops bus " + o.ops_url);
     }
-    control.subscribe(ch::kGridEventAck, &Bus::OnAck<svoc_lcm::grid_event_ack_t, &Bus::grid_acks>, this);
-    Ops().subscribe(ch::kStatusPlant, &Bus::OnStatus, this);
-    Ops().subscribe(ch::kSetpointAck, &Bus::OnAck<svoc_lcm::setpoint_ack_t, &Bus::sp_acks>, this);
-    Ops().subscribe(ch::kResetAck, &Bus::OnAck<svoc_lcm::reset_ack_t, &Bus::reset_acks>, this);
-    Ops().subscribe(ch::kStatusRt, &Bus::OnStatusRt, this);
+    // Publishing goes through LCM (never subscribed: its receive thread never starts); receiving
+    // through the project's bounded path.
+    control_rx = OpenReceiver(o.control_url, true);
+    if (ops_own) ops_rx = OpenReceiver(o.ops_url, false);
+    io::UdpmReceiver& orx = ops_own ? *ops_rx : *control_rx;
+    control_rx->Subscribe(ch::kGridEventAck, [this](const std::uint8_t* d, std::size_t n, std::string_view c) {
+      OnAck<svoc_lcm::grid_event_ack_t, &Bus::grid_acks>(d, n, c);
+    });
+    orx.Subscribe(ch::kStatusPlant, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnStatus(d, n, c); });
+    orx.Subscribe(ch::kSetpointAck, [this](const std::uint8_t* d, std::size_t n, std::string_view c) {
+      OnAck<svoc_lcm::setpoint_ack_t, &Bus::sp_acks>(d, n, c);
+    });
+    orx.Subscribe(ch::kResetAck, [this](const std::uint8_t* d, std::size_t n, std::string_view c) {
+      OnAck<svoc_lcm::reset_ack_t, &Bus::reset_acks>(d, n, c);
+    });
+    orx.Subscribe(ch::kStatusRt, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnStatusRt(d, n, c); });
   }
   // An acknowledgement, kept by its seq.
   template <typename M, std::map<std::int64_t, M> Bus::*Into>
-  void OnAck(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+  void OnAck(const std::uint8_t* data, std::size_t size, std::string_view channel) {
     M m{};
-    if (DecodeOrCount(rb, channel, &m, &decode_errors)) (this->*Into)[m.seq] = m;
+    if (DecodeOrCount(data, size, channel, &m, &decode_errors)) (this->*Into)[m.seq] = m;
   }
-  void OnStatusRt(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+  void OnStatusRt(const std::uint8_t* data, std::size_t size, std::string_view channel) {
     svoc_lcm::status_t m{};
-    if (!DecodeOrCount(rb, channel, &m, &decode_errors)) return;
+    if (!DecodeOrCount(data, size, channel, &m, &decode_errors)) return;
     status_rt = m;
     have_status_rt = true;
   }
@@ -127,21 +156,19 @@ struct VirtualTarget::Bus {
     return bus.publish(channel, m);
   }
 
-  void OnStatus(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+  void OnStatus(const std::uint8_t* data, std::size_t size, std::string_view channel) {
     svoc_lcm::status_t m{};
-    if (!DecodeOrCount(rb, channel, &m, &decode_errors)) return;
+    if (!DecodeOrCount(data, size, channel, &m, &decode_errors)) return;
     status = m;
     have_status = true;
     ++status_count;
   }
-  // Handles messages for up to `ms` milliseconds.
+  // Handles messages for up to `ms` milliseconds (returns early once something was handled).
   void Pump(int ms) {
-    if (ops_own) {
-      control.handleTimeout(std::max(1, ms / 2));
-      ops->handleTimeout(std::max(1, ms / 2));
-    } else {
-      control.handleTimeout(ms);
-    }
+    pollfd fds[2] = {{control_rx->fd(), POLLIN, 0}, {ops_rx ? ops_rx->fd() : -1, POLLIN, 0}};
+    if (::poll(fds, 2, std::max(1, ms)) <= 0) return;
+    if (fds[0].revents & POLLIN) control_rx->Poll();
+    if (fds[1].revents & POLLIN) ops_rx->Poll();
   }
   // Waits for a fresh status_t (one received after the call).
   const svoc_lcm::status_t& FreshStatus(double timeout_s) {
@@ -161,6 +188,7 @@ struct VirtualTarget::Bus {
   lcm::LCM control;
   bool ops_own;
   std::unique_ptr<lcm::LCM> ops;
+  std::unique_ptr<io::UdpmReceiver> control_rx, ops_rx;
   std::map<std::int64_t, svoc_lcm::grid_event_ack_t> grid_acks;
   std::map<std::int64_t, svoc_lcm::setpoint_ack_t> sp_acks;
   std::map<std::int64_t, svoc_lcm::reset_ack_t> reset_acks;

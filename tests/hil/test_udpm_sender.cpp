@@ -88,5 +88,42 @@ TEST(UdpmSender, ANeverOpenedSenderSendsNothingAndSaysSo) {
   EXPECT_EQ(tx.sent(), 0u);
 }
 
+// The kernel filter of a tool that shares the control bus: SVOC_MEAS and SVOC_CMD never reach its
+// socket; everything else does, including names that share a prefix with them and messages too
+// short for the comparison.
+TEST(UdpmReceiverKernelFilter, DropsExactlyTheNamedChannelsBeforeTheyReachTheSocket) {
+  io::UdpmReceiver rx(Url());
+  std::string err;
+  ASSERT_TRUE(rx.Open(&err)) << err;
+  ASSERT_TRUE(rx.DropInKernel({"SVOC_MEAS", "SVOC_CMD"}, &err)) << err;
+  std::vector<std::string> got;
+  for (const char* c : {"SVOC_MEAS", "SVOC_CMD", "SVOC_CMDX", "SVOC_CM", "SVOC_MEAS_OLD", "SVOC_GRID_EVENT_ACK", "X"}) {
+    rx.Subscribe(c, [&got](const std::uint8_t*, std::size_t, std::string_view ch) { got.emplace_back(ch); });
+  }
+  io::UdpmSender tx(Url());
+  ASSERT_TRUE(tx.Open(&err)) << err;
+  const std::uint8_t payload[32] = {};
+  for (int i = 0; i < 100; ++i) {
+    ASSERT_TRUE(tx.Send("SVOC_MEAS", payload, sizeof payload));
+    ASSERT_TRUE(tx.Send("SVOC_CMD", payload, sizeof payload));
+  }
+  for (const char* c : {"SVOC_CMDX", "SVOC_CM", "SVOC_MEAS_OLD", "SVOC_GRID_EVENT_ACK"}) ASSERT_TRUE(tx.Send(c, payload, 4));
+  ASSERT_TRUE(tx.Send("X", payload, 0));  // 10 bytes: shorter than any name compared
+  while (rx.Wait(200) > 0) {
+  }
+  EXPECT_EQ(got, (std::vector<std::string>{"SVOC_CMDX", "SVOC_CM", "SVOC_MEAS_OLD", "SVOC_GRID_EVENT_ACK", "X"}));
+  EXPECT_EQ(rx.stats().messages, 5u) << "the 200 dropped messages must not reach user space";
+}
+
+TEST(UdpmReceiverKernelFilter, ChannelNamesLcmCannotCarryAreRefused) {
+  EXPECT_TRUE(io::UdpmReceiver::DropFilter({""}).empty());
+  EXPECT_TRUE(io::UdpmReceiver::DropFilter({std::string(64, 'C')}).empty());
+  EXPECT_FALSE(io::UdpmReceiver::DropFilter({std::string(63, 'C')}).empty());
+  io::UdpmReceiver never_opened(Url());
+  std::string err;
+  EXPECT_FALSE(never_opened.DropInKernel({"SVOC_MEAS"}, &err));
+  EXPECT_NE(err.find("after Open()"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace svoc::test
