@@ -74,6 +74,7 @@ control::ControllerParams LoadControllerParams(TableReader& t) {
   p.qtrack.k_q = qt.Number("k_q", 0.0, 100.0, "1/s");
   p.qtrack.band_pu = qt.Number("band_pu", 0.0, 0.5, "pu");
   p.qtrack.trim_max_pu = qt.Number("trim_max_pu", 0.0, 0.5, "pu");
+  p.qtrack.limit_hold_s = qt.Number("limit_hold_s", 0.0, 1.0, "s");
   qt.Finish();
 
   TableReader pr = t.Table("protection");

@@ -322,7 +322,7 @@ class SvocController final : public ControllerBase {
     const Abc dev{Mag(zi_[0] - i_set[0]), Mag(zi_[1] - i_set[1]), Mag(zi_[2] - i_set[2])};
     const std::array<bool, 3>& faulty = detector_.Step(amp, dev);
     tel_.faulty = faulty;
-    const Abc& trim = qtrack_.Step(amp, tel_.q_var, sp.q_var, faulty);
+    const Abc& trim = qtrack_.Step(amp, tel_.q_var, sp.q_var, faulty, tel_.limiting);
     AbcZ v_ref = ref_.v_ref();
     for (int x = 0; x < 3; ++x) v_ref[x] *= 1.0 + trim[x];
 

@@ -56,6 +56,7 @@ struct QTrackingParams {      // q_tracking.hpp
   double k_q = 0.0;          // integral gain of the reference-amplitude trim on (Q* - Q)/S_phase, 1/s
   double band_pu = 0.0;      // active only while | |V_pcc| - Vn | <= band_pu * Vn (held outside), pu
   double trim_max_pu = 0.0;  // |trim| <= trim_max_pu of the reference amplitude, pu
+  double limit_hold_s = 0.0; // held while the phase's current limiter acts and for this long after, s
 };
 
 struct ProtectionParams {

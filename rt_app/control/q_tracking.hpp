@@ -10,15 +10,21 @@
 // the phase's PCC amplitude is within +-band_pu of nominal: outside the band (a sag, a swell) the trim
 // HOLDS, and the droop's voltage support (the paper's Fig. 10) stays. A faulty phase takes the mean of
 // the healthy phases' trims, so that a Q* change during the fault leaves no mismatch at the clearing;
-// with every phase faulty all trims hold. The caller divides the setpoints it gives eq. (17) by
+// with every phase faulty all trims hold. The trim also HOLDS while the phase's current limiter acts
+// and for limit_hold_s after it releases: a current-limited phase is not voltage-controlled, its Q is
+// what the limiter leaves (a 2.5 Hz frequency step: -160 var for ~170 ms), so integrating it would wind
+// the trim up by what the limiter, not the steady state, asks for (+100 var left at the release,
+// unwound at the trim's own ~150 ms). The hold lets the power loop and the Q-V droop settle first.
+// The caller divides the setpoints it gives eq. (17) by
 // (1 + trim_x), so that i* still delivers P*, Q* at the trimmed reference.
-// Inputs per sample: PCC amplitudes (V peak), measured Q (var), Q* (var), faulty flags.
+// Inputs per sample: PCC amplitudes (V peak), measured Q (var), Q* (var), faulty flags, limiter flags.
 // Output: trim_x (pu). Starts at zero. Real-time safe: noexcept, allocation-free.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #include "control/params.hpp"
 #include "control/types.hpp"
@@ -32,15 +38,17 @@ class QTracking {
       : gain_(ts_s * p.k_q / s_phase_va),
         v_pk_(kSqrt2 * v_n_rms),
         band_v_(p.band_pu * kSqrt2 * v_n_rms),
-        max_(p.trim_max_pu) {}
+        max_(p.trim_max_pu),
+        n_hold_(static_cast<std::uint32_t>(std::lround(p.limit_hold_s / ts_s))) {}
 
   const Abc& Step(const Abc& amplitude_v, const Abc& q_var, const Abc& q_set_var,
-                  const std::array<bool, 3>& faulty) noexcept {
+                  const std::array<bool, 3>& faulty, const std::array<bool, 3>& limiting) noexcept {
     double sum = 0.0;
     int n = 0;
     for (int x = 0; x < 3; ++x) {
+      hold_[x] = limiting[x] ? n_hold_ + 1 : (hold_[x] > 0 ? hold_[x] - 1 : 0);
       if (faulty[x]) continue;
-      if (std::abs(amplitude_v[x] - v_pk_) <= band_v_) {
+      if (hold_[x] == 0 && std::abs(amplitude_v[x] - v_pk_) <= band_v_) {
         trim_[x] = std::clamp(trim_[x] + gain_ * (q_set_var[x] - q_var[x]), -max_, max_);
       }
       sum += trim_[x];
@@ -52,11 +60,16 @@ class QTracking {
     return trim_;
   }
 
-  void Reset() noexcept { trim_ = {0.0, 0.0, 0.0}; }
+  void Reset() noexcept {
+    trim_ = {0.0, 0.0, 0.0};
+    hold_ = {0, 0, 0};
+  }
   const Abc& trim() const noexcept { return trim_; }
 
  private:
   double gain_ = 0.0, v_pk_ = 0.0, band_v_ = 0.0, max_ = 0.0;
+  std::uint32_t n_hold_ = 0;
+  std::array<std::uint32_t, 3> hold_{0, 0, 0};  // samples left to hold (limiter active or recently)
   Abc trim_{0.0, 0.0, 0.0};
 };
 

@@ -70,6 +70,24 @@ TEST(ClosedLoop, QStarIsTrackedWithinTenVarAndZeroMeansZero) {
   EXPECT_GT(std::abs(off.tel().q_var[0]), 10.0);
 }
 
+// A 2.5 Hz step (to the band edge) drives every phase into its current limit for ~170 ms; Q* = 0 must
+// hold within 10 var from 300 ms after the step. Before the Q* trim held during current limiting it
+// read ~30 var there: the trim had integrated the limiter's Q (-160 var) and unwound at ~150 ms.
+TEST(ClosedLoop, AfterATwoAndAHalfHertzStepQIsBackAtQStarWithin300ms) {
+  Loop l;  // 200 W per phase, Q* = 0
+  l.Run(1.0);
+  l.plant.f_hz = 47.5;
+  bool limited = false;
+  l.Run(0.3, [&](const control::Telemetry& t) { limited |= t.limiting[0] || t.limiting[1] || t.limiting[2]; });
+  EXPECT_TRUE(limited) << "the step is meant to drive the current limiter";
+  double worst_q = 0.0;
+  l.Run(1.0, [&](const control::Telemetry& t) {
+    for (int x = 0; x < 3; ++x) worst_q = std::max(worst_q, std::abs(t.q_var[x]));
+  });
+  EXPECT_LE(worst_q, 10.0);
+  EXPECT_FALSE(l.tel().trip.tripped()) << control::Describe(l.tel().trip);
+}
+
 TEST(ClosedLoop, AShallowSagWithAPhaseJumpFlagsOnlyThatPhaseAndTheOthersHoldTheirPower) {
   // Phase a to 0.6 pu, +30 deg: above the amplitude threshold's reach once the loop supports it, but
   // current-limited; the current-deviation criterion flags it.
