@@ -14,8 +14,8 @@ target_compile_definitions(test_matrix PRIVATE ${_defs})
 
 # The programs as processes: svoc-envelope (runner, outputs, reproducers), and the exit codes of
 # svoc-sim, svoc-log-report and svoc-rt. Envelope.CiMatrixPassesForSvoc asserts the controller's
-# verdicts, not the runner's: label envelope-acceptance (not run by scripts/test.sh until the
-# controller passes its envelope; `ctest -L envelope-acceptance` runs it).
+# verdicts, not the runner's: labels integration (scripts/test.sh) and envelope-acceptance
+# (`ctest -L envelope-acceptance` runs it alone).
 add_executable(test_envelope test_envelope.cpp)
 target_include_directories(test_envelope PRIVATE ${PROJECT_SOURCE_DIR}/tests/hil)
 target_link_libraries(test_envelope PRIVATE svoc_lcm_types nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
@@ -37,7 +37,7 @@ foreach(case SvocSim.ExitCodesSayWhetherTheRunPassedFailedOrWasRefused
   set_tests_properties(${case} PROPERTIES LABELS integration TIMEOUT 300)
 endforeach()
 add_test(NAME Envelope.CiMatrixPassesForSvoc COMMAND test_envelope --gtest_filter=Envelope.CiMatrixPassesForSvoc)
-set_tests_properties(Envelope.CiMatrixPassesForSvoc PROPERTIES LABELS envelope-acceptance TIMEOUT 900)
+set_tests_properties(Envelope.CiMatrixPassesForSvoc PROPERTIES LABELS "integration;envelope-acceptance" TIMEOUT 600)
 
 # Result files written whole or not at all, on a full and a read-only tmpfs (private mount namespace).
 svoc_add_test(test_output_set LABELS unit SOURCES test_output_set.cpp LIBS svoc_output svoc_private_disks)

@@ -1,8 +1,8 @@
 // svoc-envelope, svoc-sim, svoc-log-report and svoc-rt as processes (label `integration`): exit codes,
 // outputs and reproducers, on cases whose verdicts are known whatever the controller does (a limit no
 // controller can meet, limits every run meets, a trip provoked through the parameter table, bad
-// matrix files). Envelope.CiMatrixPassesForSvoc (label envelope-acceptance, not in CI) asserts that
-// the svoc controller passes the reduced matrix.
+// matrix files). Envelope.CiMatrixPassesForSvoc (also label `integration`) asserts that the svoc
+// controller passes every case of the reduced matrix.
 #include <gtest/gtest.h>
 
 #include <lcm/eventlog.h>
@@ -242,7 +242,8 @@ TEST(Envelope, CiMatrixRunsEveryCaseAndWritesEveryOutput) {
   CheckCiRun(d, r, "svoc");
 }
 
-// Enabled in CI once the controller passes its envelope: run with `ctest -L envelope-acceptance`.
+// The controller's verdicts, not the runner's: every case of the CI matrix passes for svoc (its
+// summary.md, with the failing cases' reproducers, is printed if not).
 TEST(Envelope, CiMatrixPassesForSvoc) {
   const std::string d = TmpDir("env_ci_svoc");
   const Result r = Exec({SVOC_ENVELOPE_BIN, "-m", kSrc + "/scenarios/envelope/ci.toml", "-o", d + "/out",
