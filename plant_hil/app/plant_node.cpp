@@ -4,6 +4,7 @@
 #include <pthread.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,10 +25,12 @@
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
+#include "io_drivers/lcm/udpm_sender.hpp"
 #include "runtime/cyclic_runner.hpp"
+#include "runtime/histogram.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth.hpp"
-#include "sim/scenario_player.hpp"
+#include "plant_hil/playback/scenario_plant.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
@@ -85,6 +88,7 @@ class PlantNode {
   std::uint64_t n_ = 0;
   std::unique_ptr<lcm::LCM> bus_, ops_;  // publish only
   std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
+  std::unique_ptr<io::UdpmSender> meas_tx_;  // SVOC_MEAS: every step, without LCM's per-message allocation
   std::unique_ptr<security::Verifier> verifier_;  // null: require_auth = false
   std::unique_ptr<security::Signer> signer_;
   security::RateLimitedLog auth_log_;
@@ -102,6 +106,13 @@ class PlantNode {
   std::int64_t peer_sample_ = -1;
   std::string peer_why_;
   const std::atomic<int>* signal_ = nullptr;
+  // Command latency: the first publication time of the last kStamps measurements, by sample.
+  static constexpr std::size_t kStamps = 64;
+  struct Stamp {
+    std::int64_t sample = -1, ns = 0;
+  };
+  std::array<Stamp, kStamps> stamps_{};
+  std::unique_ptr<rt::LatencyHistogram> latency_ = std::make_unique<rt::LatencyHistogram>();
 };
 
 bool PlantNode::Open() {
@@ -113,7 +124,8 @@ bool PlantNode::Open() {
   }
   bus_ = std::make_unique<lcm::LCM>(control.text);
   bus_rx_ = std::make_unique<io::UdpmReceiver>(control);
-  if (!bus_->good() || !bus_rx_->Open(&why)) {
+  meas_tx_ = std::make_unique<io::UdpmSender>(control);
+  if (!bus_->good() || !bus_rx_->Open(&why) || !meas_tx_->Open(&why)) {
     sum_.error = "LCM: cannot open " + control.text + " (no multicast route? run under scripts/netns.sh) " + why;
     return false;
   }
@@ -159,6 +171,11 @@ void PlantNode::OnCommand(const std::uint8_t* data, std::size_t size) {
   }
   io::Command c;
   if (!guard_.Accept(m, &c)) return;  // counted: the last good command stays in force
+  Stamp& st = stamps_[static_cast<std::size_t>(m.sample) % kStamps];
+  if (st.sample == m.sample) {
+    latency_->Add(rt::MonotonicNs() - st.ns);
+    st.sample = -1;  // a duplicate answer does not count twice
+  }
   cmd_ = c;
   cmd_watchdog_.OnCommand(c.sample);
   if (c.sample == waiting_for_) {
@@ -214,7 +231,7 @@ void PlantNode::OnRtStatus(const std::uint8_t* data, std::size_t size, std::stri
     }
     return;
   }
-  if (p.Ended(1) && !peer_ended_) {
+  if (p.Ended(svoc_lcm::status_t::ROLE_RT) && !peer_ended_) {
     peer_ended_ = true;
     peer_sample_ = p.st.sample;
     peer_why_ = p.Describe("svoc-rt");
@@ -242,7 +259,9 @@ void PlantNode::PublishMeasurement() {
   meas_.board_status = (meas_.board_status & board::status::kTripCmdTimeout) | guard_.BoardStatus(pm.i_inv_a);
   svoc_lcm::measurement_t mm{};
   io::ToLcm(meas_, meas_seq_++, &mm);
-  bus_->publish(ch::kMeasurement, &mm);
+  Stamp& st = stamps_[static_cast<std::size_t>(pm.sample) % kStamps];
+  if (st.sample != static_cast<std::int64_t>(pm.sample)) st = {static_cast<std::int64_t>(pm.sample), rt::MonotonicNs()};
+  if (!meas_tx_->Publish(ch::kMeasurement, mm)) ++sum_.publish_errors;
 }
 
 void PlantNode::PublishStatus(std::int8_t state) {
@@ -250,10 +269,10 @@ void PlantNode::PublishStatus(std::int8_t state) {
   svoc_lcm::status_t st{};
   st.utime = io::UtimeNow();
   st.seq = status_seq_++;
-  st.role = 2;
+  st.role = svoc_lcm::status_t::ROLE_PLANT;
   st.state = state;
   st.degraded = static_cast<std::int32_t>(sum_.degraded);
-  st.clock = o_.lockstep ? 0 : 1;
+  st.clock = o_.lockstep ? svoc_lcm::status_t::CLOCK_LOCKSTEP : svoc_lcm::status_t::CLOCK_WALLCLOCK;
   st.sample = static_cast<std::int64_t>(plant_.sample());
   st.t_s = static_cast<double>(plant_.sample()) * ts_;
   st.cycles = static_cast<std::int64_t>(sum_.steps);
@@ -295,7 +314,10 @@ void PlantNode::End(app::StopCause cause, const std::string& why) {
   sum_.cmd_timeout_samples = cmd_watchdog_.timeout_samples();
   sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
-  for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? 3 : 4);  // end of run (repeated: udp)
+  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
+  sum_.latency = {latency_->count(), us(latency_->PercentileNs(0.5)), us(latency_->PercentileNs(0.99)),
+                  us(latency_->PercentileNs(0.999)), us(latency_->max_ns())};
+  for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? svoc_lcm::status_t::STATE_FINISHED : svoc_lcm::status_t::STATE_FAILED);  // end of run (repeated: udp)
 }
 
 void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
@@ -339,7 +361,7 @@ void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
     if ((sum_.steps & 255) == 0) {
       const std::int64_t now = rt::MonotonicNs();
       if (now >= next_status_ns) {
-        PublishStatus(1);
+        PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
         next_status_ns = now + 100'000'000;
       }
     }
@@ -369,7 +391,7 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
     PublishMeasurement();
     const std::int64_t now = rt::MonotonicNs();
     if (now >= next_status_ns) {
-      PublishStatus(1);
+      PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
       next_status_ns = now + 100'000'000;
     }
   }
@@ -379,7 +401,7 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
 void PlantNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* signal) {
   wall0_ = std::chrono::steady_clock::now();
   signal_ = signal;
-  PublishStatus(1);
+  PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
   if (o_.lockstep) {
     RunLockStep(stop);
   } else {
