@@ -339,7 +339,7 @@ class SvocController final : public ControllerBase {
     // reference (and back in after the reconnection), so that the island's amplitudes are the droops'
     // alone and the inverters do not circulate Q through different trims (section 12).
     fade_.Step(tel_.islanded);
-    const Abc trim = fade_.Trim(tel_.islanded ? qtrack_.trim() : qtrack_.Step(amp, tel_.q_var, sp.q_var, faulty));
+    const Abc trim = fade_.Trim(tel_.islanded ? qtrack_.trim() : qtrack_.Step(amp, tel_.q_var, sp.q_var, faulty, tel_.limiting));
     AbcZ v_ref = ref_.v_ref();
     for (int x = 0; x < 3; ++x) v_ref[x] *= 1.0 + trim[x];
     // Islanded: a virtual inductance in series with the reference, faded in with the trim's fade-out
