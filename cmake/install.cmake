@@ -58,8 +58,11 @@ install(TARGETS svoc_control svoc_board_codec EXPORT svoc-hil-targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/rt_app/control/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/control
         FILES_MATCHING PATTERN "*.hpp")
+# (the link sessions, svoc_board_session, are not part of the package: the host session needs the
+# controller's front-end interface)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/io_drivers/board/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/board
-        FILES_MATCHING PATTERN "*.hpp")
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "host_session.hpp" EXCLUDE PATTERN "board_session.hpp" EXCLUDE
+        PATTERN "board_logic.hpp" EXCLUDE)
 set(SVOC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/svoc-hil)
 install(EXPORT svoc-hil-targets NAMESPACE svoc-hil:: DESTINATION ${SVOC_CMAKE_DIR})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/svoc-hil-config.cmake.in

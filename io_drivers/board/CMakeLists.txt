@@ -10,3 +10,11 @@ svoc_target_options(svoc_board_codec)
 add_executable(svoc_bus_budget bus_budget_main.cpp)
 target_link_libraries(svoc_bus_budget PRIVATE svoc_board_codec CLI11::CLI11)
 svoc_target_options(svoc_bus_budget)
+
+# The two sides of the link's session, sans-IO (time comes in, frames go out): the controller's
+# (HostSession, used by the SocketCAN and serial front ends) and the board's (BoardSession with the
+# board's safety logic BoardLogic, used by the board emulator over either transport).
+add_library(svoc_board_session STATIC host_session.cpp board_session.cpp board_logic.cpp)
+target_include_directories(svoc_board_session PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(svoc_board_session PUBLIC svoc_board_codec)
+svoc_target_options(svoc_board_session)

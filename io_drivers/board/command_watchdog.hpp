@@ -1,5 +1,5 @@
 // The gate-driver board's missed-command watchdog (docs/BOARD_PROTOCOL.md section 5), one
-// implementation for the board emulator (plant_hil/board_emulator/board_logic.hpp) and for svoc-plant's
+// implementation for the board emulator (io_drivers/board/board_logic.hpp) and for svoc-plant's
 // wall-clock loop (plant_hil/app/command_guard.hpp): the command answering measurement k is due
 // before sample k is applied; after N_miss samples in a row that no command answered, the gates go
 // off. Its clock is the sample counter, so it runs the same on board time, simulated time or a

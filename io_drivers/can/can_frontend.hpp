@@ -1,7 +1,8 @@
 // The controller's front end to the gate-driver board over SocketCAN (classic or FD variant,
 // docs/BOARD_PROTOCOL.md section 3). Open() checks the bus budget of the configured physical bus
 // and refuses a configuration above the maximum load. Read()/Write()/WaitReadable() are real-time
-// safe: non-blocking system calls, no allocation.
+// safe: non-blocking system calls, no allocation. What the frames mean is the host session's
+// (io_drivers/board/host_session.hpp); this class is the socket, the codec and the error frames.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include "bus_budget.hpp"
 #include "can_codec.hpp"
 #include "can_socket.hpp"
+#include "host_session.hpp"
 #include "io_drivers/frontend.hpp"
 
 namespace svoc::io {
@@ -27,28 +29,26 @@ struct CanFrontEndConfig {
   int max_frames_per_read = 64;          // bound on the work of one Read()
 };
 
-struct CanLinkStats {
+// heartbeats_rx, faults_rx, last_board_heartbeat, last_fault: the host session's (board::HostLinkRx).
+struct CanLinkStats : board::HostLinkRx {
   board::CanDecodeStats rx;
   board::CanEncodeStats tx;
   std::uint64_t error_frames = 0, bus_off = 0, error_passive = 0, error_warning = 0, restarted = 0;
   std::uint64_t back_to_active = 0, controller_overflow = 0, bus_errors = 0;
-  std::uint64_t heartbeats_rx = 0, faults_rx = 0;
   bool bus_off_now = false;      // since the last bus-off, until a restart
   bool link_down = false;        // interface down (ENETDOWN), until traffic flows again
-  board::HeartbeatPayload last_board_heartbeat{};
-  board::FaultPayload last_fault{};
   CanErrorInfo last_error{};
 };
 
 class CanFrontEnd final : public FrontEnd {
  public:
-  explicit CanFrontEnd(CanFrontEndConfig cfg) : cfg_(std::move(cfg)) {}
+  explicit CanFrontEnd(CanFrontEndConfig cfg);
   bool Open(std::string* error) override;
   void Close() override;
   bool Read(Measurement* m) noexcept override;
   bool Write(const Command& c) noexcept override;
   bool WaitReadable(std::int64_t timeout_ns) noexcept override;
-  const FrontEndStats& stats() const noexcept override { return stats_; }
+  const FrontEndStats& stats() const noexcept override { return session_.stats(); }
   const char* name() const noexcept override { return "socketcan"; }
   const CanLinkStats& link_stats() const noexcept { return link_; }
   const CanSocketStats& socket_stats() const noexcept { return sock_.stats(); }
@@ -58,19 +58,14 @@ class CanFrontEnd final : public FrontEnd {
 
  private:
   void Drain() noexcept;
+  void OnErrorFrame(const CanErrorInfo& e) noexcept;
   CanFrontEndConfig cfg_;
   CanSocket sock_;
   board::CanEncoder enc_;
   board::CanDecoder dec_;
+  board::HostSession session_;
   board::BudgetReport budget_;
-  FrontEndStats stats_;
   CanLinkStats link_;
-  Measurement pending_{};
-  bool have_pending_ = false;
-  bool have_sample_ = false;
-  std::uint64_t last_sample_ = 0;
-  std::uint64_t next_hb_sample_ = 0, hb_samples_ = 200;
-  std::int64_t next_hb_ns_ = 0, start_ns_ = 0;
   std::uint64_t last_kernel_drops_ = 0;
 };
 

@@ -11,6 +11,9 @@
 
 namespace svoc::io {
 
+SerialFrontEnd::SerialFrontEnd(SerialFrontEndConfig cfg) : cfg_(std::move(cfg)),
+      session_(board::HostSessionConfig{cfg_.mode, cfg_.heartbeat_period_s, 0.0, cfg_.sample_period_s}) {}
+
 bool SerialFrontEnd::Open(std::string* error) {
   if (cfg_.enforce_budget) {
     board::BusConfig bus{board::LinkKind::kSerial, static_cast<double>(cfg_.baud), 0.0, cfg_.max_load, 10};
@@ -23,9 +26,7 @@ bool SerialFrontEnd::Open(std::string* error) {
   const bool ok = cfg_.adopt_fd >= 0 ? port_.Adopt(cfg_.adopt_fd, cfg_.baud, error)
                                      : port_.Open(cfg_.device, cfg_.baud, error);
   if (!ok) return false;
-  start_ns_ = rt::MonotonicNs();
-  next_hb_ns_ = start_ns_;
-  hb_samples_ = static_cast<std::uint64_t>(std::max(1.0, cfg_.heartbeat_period_s / cfg_.sample_period_s));
+  session_.Start(rt::MonotonicNs());
   link_state_ = 0;
   stop_helper_ = false;
   if (cfg_.reopen_period_s > 0 && !cfg_.device.empty() && cfg_.adopt_fd < 0) {
@@ -83,57 +84,25 @@ void SerialFrontEnd::Drain() noexcept {
       const board::DecodeResult r = dec_.Push(buf[static_cast<std::size_t>(i)], &d);
       if (r == board::DecodeResult::kPartial) continue;
       if (r != board::DecodeResult::kOk) {
-        ++stats_.decode_errors;
+        session_.OnRejected();
         continue;
       }
-      switch (d.kind) {
-        case board::MsgKind::kMeasurement: {
-          const std::uint64_t s = board::ExtendCounter(last_sample_, d.meas.sample, d.meas.sample_bits);
-          if (have_sample_ && s != last_sample_ + 1) ++stats_.counter_gaps;
-          if (have_pending_) ++stats_.rx_dropped;  // overwritten before the RT thread read it
-          have_sample_ = true;
-          last_sample_ = s;
-          Measurement& m = pending_;
-          m.sample = s;
-          m.t_s = static_cast<double>(s) * cfg_.sample_period_s;
-          m.i_inv_a = d.meas.i_inv_a;
-          m.v_pcc_v = d.meas.v_pcc_v;
-          m.v_grid_v = d.meas.v_grid_v;
-          m.v_dc_v = d.meas.v_dc_v;
-          m.board_status = d.meas.status;
-          m.rx_time_ns = now;
-          have_pending_ = true;
-          ++stats_.rx;
-          break;
-        }
-        case board::MsgKind::kBoardHeartbeat:
-          ++link_.heartbeats_rx;
-          link_.last_board_heartbeat = d.hb;
-          break;
-        case board::MsgKind::kFault:
-          ++link_.faults_rx;
-          link_.last_fault = d.fault;
-          break;
-        default:
-          break;  // commands / controller heartbeats are not for us
-      }
+      session_.OnFrame(d, now);
     }
     if (static_cast<std::size_t>(n) < buf.size()) break;
   }
   link_.rx = dec_.stats();
+  static_cast<board::HostLinkRx&>(link_) = session_.rx();
 }
 
 bool SerialFrontEnd::Read(Measurement* m) noexcept {
   Drain();
-  if (!have_pending_) return false;
-  *m = pending_;
-  have_pending_ = false;
-  return true;
+  return session_.TakeMeasurement(m);
 }
 
 bool SerialFrontEnd::WaitReadable(std::int64_t timeout_ns) noexcept {
   return rt::PollUntil(
-      timeout_ns, [this] { Drain(); }, [this] { return have_pending_; },
+      timeout_ns, [this] { Drain(); }, [this] { return session_.has_measurement(); },
       [this](std::int64_t left) {
         if (link_state_.load(std::memory_order_relaxed) == 0) {
           if (port_.WaitEvents(left) & (POLLHUP | POLLERR)) OnHangup();
@@ -156,28 +125,21 @@ void SerialFrontEnd::FlushPending() noexcept {
 }
 
 bool SerialFrontEnd::Send(const std::uint8_t* p, std::size_t n) noexcept {
-  if (!LinkUp()) {
-    ++stats_.tx_dropped;  // the cable is pulled
-    return false;
-  }
+  if (!LinkUp()) return false;  // the cable is pulled
   FlushPending();
-  if (!LinkUp()) {
-    ++stats_.tx_dropped;
-    return false;
-  }
+  if (!LinkUp()) return false;
   std::size_t done = 0;
   if (txq_n_ == 0) {
     const long w = port_.Write(p, n);
     if (w < 0) {
       OnHangup();
-      ++stats_.tx_dropped;
       return false;
     }
     if (w > 0) done = static_cast<std::size_t>(w);
     if (done == n) return true;
   }
   if (txq_n_ + (n - done) > txq_.size()) {
-    ++stats_.tx_dropped;  // output queue full: drop the whole frame (never send half a frame)
+    // Output queue full: drop the whole frame (never send half a frame).
     if (done > 0) {
       // Part of the frame went out: the receiver's CRC rejects it; resync on the next delimiter.
       const std::uint8_t delim = 0;
@@ -193,26 +155,10 @@ bool SerialFrontEnd::Send(const std::uint8_t* p, std::size_t n) noexcept {
 
 bool SerialFrontEnd::Write(const Command& c) noexcept {
   std::array<std::uint8_t, board::kSerialMaxWireBytes> w;
-  const std::int64_t now = rt::MonotonicNs();
-  // Heartbeat every heartbeat_period of wall-clock time, and at least every heartbeat_period of
-  // sample time (lock-step HIL on simulated time may run faster than real time).
-  if (now >= next_hb_ns_ || c.sample >= next_hb_sample_) {
-    board::HeartbeatPayload hb;
-    hb.state = c.gates_enabled ? board::NodeState::kRunning : board::NodeState::kStandby;
-    hb.uptime_ms = static_cast<std::uint32_t>((now - start_ns_) / 1000000);
-    const std::uint64_t rej = dec_.stats().rejected();
-    hb.rx_errors = static_cast<std::uint8_t>(rej > 255 ? 255 : rej);
-    Send(w.data(), enc_.EncodeHeartbeat(hb, false, w.data()));
-    next_hb_ns_ = now + static_cast<std::int64_t>(cfg_.heartbeat_period_s * 1e9);
-    next_hb_sample_ = c.sample + hb_samples_;
-  }
-  board::CommandPayload p;
-  p.sample = static_cast<std::uint32_t>(c.sample);
-  p.mode = cfg_.mode;
-  p.ref = cfg_.mode == board::RefMode::kModulation ? c.modulation : c.v_inv_ref_v;
-  p.gate_enable = c.gates_enabled;
-  const bool ok = Send(w.data(), enc_.EncodeCommand(p, w.data()));
-  if (ok) ++stats_.tx;
+  const board::HostTx tx = session_.OnCommand(c, rt::MonotonicNs(), dec_.stats().rejected());
+  if (tx.heartbeat) session_.OnHeartbeatSent(Send(w.data(), enc_.EncodeHeartbeat(tx.hb, false, w.data())));
+  const bool ok = Send(w.data(), enc_.EncodeCommand(tx.cmd, w.data()));
+  session_.OnCommandSent(ok);
   link_.tx = enc_.stats();
   return ok;
 }

@@ -1,6 +1,8 @@
 // The controller's front end to the gate-driver board over a serial link (docs/BOARD_PROTOCOL.md
 // section 4): COBS + CRC-16 frames on a raw, non-blocking tty. Read()/Write()/WaitReadable() are
-// real-time safe (no allocation, no blocking beyond the WaitReadable timeout).
+// real-time safe (no allocation, no blocking beyond the WaitReadable timeout). What the frames mean
+// is the host session's (io_drivers/board/host_session.hpp); this class is the tty, the codec and the
+// hang-up handling.
 #pragma once
 
 #include <array>
@@ -11,6 +13,7 @@
 
 #include "board_protocol.hpp"
 #include "bus_budget.hpp"
+#include "host_session.hpp"
 #include "io_drivers/frontend.hpp"
 #include "serial_codec.hpp"
 #include "serial_port.hpp"
@@ -34,13 +37,11 @@ struct SerialFrontEndConfig {
   double reopen_period_s = 0.020;
 };
 
-struct SerialLinkStats {
+// heartbeats_rx, faults_rx, last_board_heartbeat, last_fault: the host session's (board::HostLinkRx).
+struct SerialLinkStats : board::HostLinkRx {
   board::SerialDecodeStats rx;
   board::SerialEncodeStats tx;
-  std::uint64_t heartbeats_rx = 0, faults_rx = 0;
   std::uint64_t tx_partial = 0;  // writes the tty took only in part (the rest queued)
-  board::FaultPayload last_fault{};
-  board::HeartbeatPayload last_board_heartbeat{};
   std::uint64_t hangups = 0;     // EIO / hang-up on the tty: the link went down
   std::uint64_t reopens = 0;     // the device was opened again after a hang-up
   bool down = false;             // between a hang-up and the reopen
@@ -48,21 +49,21 @@ struct SerialLinkStats {
 
 class SerialFrontEnd final : public FrontEnd {
  public:
-  explicit SerialFrontEnd(SerialFrontEndConfig cfg) : cfg_(std::move(cfg)) {}
+  explicit SerialFrontEnd(SerialFrontEndConfig cfg);
   ~SerialFrontEnd() override { Close(); }
   bool Open(std::string* error) override;
   void Close() override;
   bool Read(Measurement* m) noexcept override;
   bool Write(const Command& c) noexcept override;
   bool WaitReadable(std::int64_t timeout_ns) noexcept override;
-  const FrontEndStats& stats() const noexcept override { return stats_; }
+  const FrontEndStats& stats() const noexcept override { return session_.stats(); }
   const char* name() const noexcept override { return "serial"; }
   const SerialLinkStats& link_stats() const noexcept { return link_; }
   const SerialPort& port() const noexcept { return port_; }
 
  private:
   void Drain() noexcept;     // read everything available through the decoder
-  bool Send(const std::uint8_t* p, std::size_t n) noexcept;
+  bool Send(const std::uint8_t* p, std::size_t n) noexcept;  // false: the frame was dropped
   void FlushPending() noexcept;
   void OnHangup() noexcept;       // RT: stop using the port, hand it to the reopen helper
   bool LinkUp() noexcept;         // RT: false while down; adopts a reopened port
@@ -72,15 +73,8 @@ class SerialFrontEnd final : public FrontEnd {
   SerialPort port_;
   board::SerialEncoder enc_;
   board::SerialDecoder dec_;
-  FrontEndStats stats_;
+  board::HostSession session_;
   SerialLinkStats link_;
-  Measurement pending_{};
-  bool have_pending_ = false;
-  bool have_sample_ = false;
-  std::uint64_t last_sample_ = 0;
-  std::uint64_t next_hb_sample_ = 0, hb_samples_ = 200;
-  std::int64_t next_hb_ns_ = 0;
-  std::int64_t start_ns_ = 0;
   std::array<std::uint8_t, 256> txq_{};  // bytes the tty did not take yet
   std::size_t txq_n_ = 0;
   // 0 up (RT owns port_), 1 down (the helper owns port_ and reopens it), 2 reopened (handed back).

@@ -1,5 +1,5 @@
 // The virtual plant's own gate-driver protections, the board's (docs/BOARD_PROTOCOL.md section 5,
-// plant_hil/board_emulator/board_logic.hpp) for the commands that reach svoc-plant over LCM, which
+// io_drivers/board/board_logic.hpp) for the commands that reach svoc-plant over LCM, which
 // anyone on the control bus can publish:
 //
 //   * a command with a non-finite reference or a negative sample is rejected and counted, never

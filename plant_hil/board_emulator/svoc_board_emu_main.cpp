@@ -23,10 +23,11 @@
 #include "sim/stop_signal.hpp"
 
 #include "app/param_table.hpp"
-#include "can_board_emulator.hpp"
+#include "board_emulator.hpp"
+#include "can_board_link.hpp"
 #include "config/config_reader.hpp"
 #include "model/plant_config.hpp"
-#include "serial_board_emulator.hpp"
+#include "serial_board_link.hpp"
 
 namespace {
 void PrintDecoder(const svoc::board::SerialDecodeStats& d) {
@@ -45,8 +46,7 @@ void PrintDecoder(const svoc::board::CanDecodeStats& d) {
 // One row of --record: the measurement sent, the board's status, the reference and gates applied,
 // and (cmd_*) the valid command the board accepted for this sample as decoded from the wire (cmd_ok
 // = 0: none, the last reference was held): what the link delivered.
-template <class Emulator>
-void RecordRow(svoc::out::AtomicFile& rec, long long k, const Emulator& emu) {
+void RecordRow(svoc::out::AtomicFile& rec, long long k, const svoc::board::BoardEmulator& emu) {
   const auto& m = emu.last_measurement();
   const auto& o = emu.last_output();
   const bool ok = emu.logic().has_command();
@@ -149,11 +149,16 @@ int main(int argc, char** argv) {
     }
   }
   sim::InstallStopSignals();
-  board::BoardLogicConfig lc;
-  lc.sample_period_s = pc.params.ts_s;
-  const auto wait_ns = static_cast<std::int64_t>(wait_ms * 1e6);
+  board::BoardEmulatorConfig ec;
+  ec.logic.sample_period_s = pc.params.ts_s;
+  ec.command_wait_ns = static_cast<std::int64_t>(wait_ms * 1e6);
+  if (splant) {
+    ec.before_sample = before;
+    ec.before_sample_ctx = &hook;
+  }
   std::string err;
-  auto run = [&](auto& emu) {
+  auto run = [&](board::BoardTransport& link, const auto& decode_stats) {
+    board::BoardEmulator emu(plant, link, ec);
     if (!emu.Open(&err)) {
       std::fprintf(stderr, "svoc-board-emu: %s\n", err.c_str());
       return 1;
@@ -181,32 +186,13 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(s.commands_late), static_cast<unsigned long long>(s.missed),
                 static_cast<unsigned long long>(s.frames_rejected), static_cast<unsigned long long>(s.trips),
                 emu.logic().latched() ? 1 : 0);
-    PrintDecoder(emu.decode_stats());
+    PrintDecoder(decode_stats);
     return rc;
   };
   if (!can_if.empty()) {
-    board::CanBoardEmulatorConfig c;
-    c.ifname = can_if;
-    c.variant = variant == "fd" ? board::Variant::kFd : board::Variant::kClassic;
-    c.command_wait_ns = wait_ns;
-    c.logic = lc;
-    if (splant) {
-      c.before_sample = before;
-      c.before_sample_ctx = &hook;
-    }
-    board::CanBoardEmulator emu(plant, c);
-    return run(emu);
+    board::CanBoardLink link({can_if, variant == "fd" ? board::Variant::kFd : board::Variant::kClassic});
+    return run(link, link.decode_stats());
   }
-  board::SerialBoardEmulatorConfig c;
-  c.device = serial_dev;
-  c.adopt_fd = serial_fd;
-  c.baud = baud;
-  if (splant) {
-    c.before_sample = before;
-    c.before_sample_ctx = &hook;
-  }
-  c.command_wait_ns = wait_ns;
-  c.logic = lc;
-  board::SerialBoardEmulator emu(plant, c);
-  return run(emu);
+  board::SerialBoardLink link({serial_dev, serial_fd, baud});
+  return run(link, link.decode_stats());
 }

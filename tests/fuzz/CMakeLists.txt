@@ -32,7 +32,7 @@ function(svoc_add_fuzzer name)
 endfunction()
 
 svoc_add_fuzzer(fuzz_can_codec LIBS svoc_board_codec)
-svoc_add_fuzzer(fuzz_can_error LIBS svoc_io_can)
+svoc_add_fuzzer(fuzz_can_error LIBS svoc_can_socket)
 svoc_add_fuzzer(fuzz_serial_codec LIBS svoc_board_codec)
 svoc_add_fuzzer(fuzz_lcm_measurement LIBS svoc_lcm_types)
 svoc_add_fuzzer(fuzz_lcm_command LIBS svoc_lcm_types)

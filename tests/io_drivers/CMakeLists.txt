@@ -21,7 +21,7 @@ svoc_add_test(test_can_vcan LABELS vcan
 
 # candump -l of a deterministic frame sequence decodes with cantools and the project's DBC.
 add_executable(svoc_can_demo_sender can_demo_sender.cpp)
-target_link_libraries(svoc_can_demo_sender PRIVATE svoc_io_can)
+target_link_libraries(svoc_can_demo_sender PRIVATE svoc_can_socket)
 svoc_target_options(svoc_can_demo_sender)
 set(SVOC_CANTOOLS_PYTHON "${CMAKE_BINARY_DIR}/venv/bin/python" CACHE FILEPATH
     "Python with cantools (scripts/test.sh creates the venv)")
@@ -35,17 +35,22 @@ set_tests_properties(candump_cantools_decode PROPERTIES LABELS vcan TIMEOUT 120)
 # The board's safety logic (missing / late commands, heartbeat timeout, overcurrent, re-arm).
 svoc_add_test(test_board_logic LABELS unit
   SOURCES test_board_logic.cpp
-  LIBS svoc_board_logic)
+  LIBS svoc_board_session)
+
+# The link's session, controller side and board side, on a fake clock (no transport).
+svoc_add_test(test_board_session LABELS unit
+  SOURCES test_board_session.cpp
+  LIBS svoc_board_session svoc_malloc_guard)
 
 # Controller front end <-> vcan0 <-> board emulator <-> plant, lock-step; gates off when silent.
 svoc_add_test(test_board_emulator_vcan LABELS vcan
   SOURCES test_board_emulator_vcan.cpp
-  LIBS svoc_board_emulator)
+  LIBS svoc_board_emulator svoc_io_can)
 
 # The same lock-step loop over a pty pair with the serial variant (runs on the host).
 svoc_add_test(test_board_emulator_serial LABELS unit
   SOURCES test_board_emulator_serial.cpp
-  LIBS svoc_board_emulator_serial)
+  LIBS svoc_board_emulator svoc_io_serial)
 
 # The full HIL loop as processes: svoc-rt --frontend can|serial <-> vcan0 / pty pair <-> svoc-board-emu
 # -s SCENARIO, compared with the in-process simulator (bit for bit with the link's quantisation inserted,

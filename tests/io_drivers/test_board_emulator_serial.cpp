@@ -10,7 +10,8 @@
 #include <thread>
 #include <vector>
 
-#include "serial_board_emulator.hpp"
+#include "board_emulator.hpp"
+#include "serial_board_link.hpp"
 #include "serial_frontend.hpp"
 
 namespace svoc::board {
@@ -39,9 +40,9 @@ TEST(BoardEmulatorSerial, LockStepLoopOverAPtyMatchesTheInProcessQuantisedRun) {
   constexpr int kSamples = 1500;
   Pty pty;
   plant::Plant plant(plant::PlantParams{});
-  SerialBoardEmulatorConfig ec;
-  ec.adopt_fd = pty.master;
-  SerialBoardEmulator emu(plant, ec);
+  SerialBoardLink link({"", pty.master, 5000000});
+  BoardEmulatorConfig ec;
+  BoardEmulator emu(plant, link, ec);
   std::string err;
   ASSERT_TRUE(emu.Open(&err)) << err;
   io::SerialFrontEndConfig fc;
@@ -64,7 +65,7 @@ TEST(BoardEmulatorSerial, LockStepLoopOverAPtyMatchesTheInProcessQuantisedRun) {
   EXPECT_EQ(emu.logic().stats().missed, 0u);
   EXPECT_FALSE(emu.logic().latched());
   EXPECT_EQ(fe.stats().decode_errors, 0u);
-  EXPECT_EQ(emu.decode_stats().rejected(), 0u);
+  EXPECT_EQ(link.decode_stats().rejected(), 0u);
 
   plant::Plant ref(plant::PlantParams{});
   BoardLogic logic(ec.logic);
@@ -113,10 +114,10 @@ TEST(BoardEmulatorSerial, LockStepLoopOverAPtyMatchesTheInProcessQuantisedRun) {
 TEST(BoardEmulatorSerial, GatesDisabledWhenTheControllerStopsSending) {
   Pty pty;
   plant::Plant plant(plant::PlantParams{});
-  SerialBoardEmulatorConfig ec;
-  ec.adopt_fd = pty.master;
+  SerialBoardLink link({"", pty.master, 5000000});
+  BoardEmulatorConfig ec;
   ec.command_wait_ns = 5000000;
-  SerialBoardEmulator emu(plant, ec);
+  BoardEmulator emu(plant, link, ec);
   std::string err;
   ASSERT_TRUE(emu.Open(&err)) << err;
   io::SerialFrontEndConfig fc;

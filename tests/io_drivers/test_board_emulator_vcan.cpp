@@ -9,7 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "can_board_emulator.hpp"
+#include "board_emulator.hpp"
+#include "can_board_link.hpp"
 #include "can_codec.hpp"
 #include "can_frontend.hpp"
 
@@ -52,9 +53,9 @@ TEST_P(BoardEmulatorVcan, LockStepLoopMatchesTheInProcessQuantisedRun) {
   const Variant v = GetParam();
   constexpr int kSamples = 1500;
   plant::Plant plant(Params());
-  CanBoardEmulatorConfig ec;
-  ec.variant = v;
-  CanBoardEmulator emu(plant, ec);
+  CanBoardLink link({"vcan0", v});
+  BoardEmulatorConfig ec;
+  BoardEmulator emu(plant, link, ec);
   std::string err;
   ASSERT_TRUE(emu.Open(&err)) << err;
   io::CanFrontEndConfig fc;
@@ -129,10 +130,10 @@ INSTANTIATE_TEST_SUITE_P(ClassicAndFd, BoardEmulatorVcan, ::testing::Values(Vari
 
 TEST(BoardEmulatorVcanSafety, GatesDisabledWhenTheControllerStopsSending) {
   plant::Plant plant(Params());
-  CanBoardEmulatorConfig ec;
-  ec.variant = Variant::kFd;
+  CanBoardLink link({"vcan0", Variant::kFd});
+  BoardEmulatorConfig ec;
   ec.command_wait_ns = 20000000;  // 20 ms per missing command (wall clock)
-  CanBoardEmulator emu(plant, ec);
+  BoardEmulator emu(plant, link, ec);
   std::string err;
   ASSERT_TRUE(emu.Open(&err)) << err;
   io::CanFrontEndConfig fc;

@@ -20,4 +20,4 @@ set_tests_properties(bench_plant PROPERTIES LABELS benchmark TIMEOUT 120)
 # The board's missed-command watchdog and svoc-plant's use of it, on a fake clock (the sample counter).
 svoc_add_test(test_command_watchdog LABELS unit
   SOURCES test_command_watchdog.cpp
-  LIBS svoc_plant_node svoc_board_logic)
+  LIBS svoc_plant_node svoc_board_session)

@@ -6,7 +6,7 @@ svoc_target_options(svoc_malloc_guard)
 find_package(Threads REQUIRED)
 add_library(svoc_faulty_link STATIC faulty_link.cpp)
 target_include_directories(svoc_faulty_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(svoc_faulty_link PUBLIC svoc_board_codec svoc_io_serial Threads::Threads)
+target_link_libraries(svoc_faulty_link PUBLIC svoc_board_codec svoc_serial_port Threads::Threads)
 svoc_target_options(svoc_faulty_link)
 
 # A small (ENOSPC) and a read-only tmpfs in a private user + mount namespace (data-integrity tests).

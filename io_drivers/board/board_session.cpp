@@ -1,0 +1,47 @@
+#include "board_session.hpp"
+
+namespace svoc::board {
+
+void BoardSession::OnFrame(const Decoded& d) noexcept {
+  if (d.kind == MsgKind::kCommand) {
+    logic_.OnCommand(d.cmd);
+  } else if (d.kind == MsgKind::kCtrlHeartbeat) {
+    ++stats_.heartbeats_rx;
+    logic_.OnControllerHeartbeat();
+  }
+}
+
+BoardTx BoardSession::BeginSample(const BoardSample& v) noexcept {
+  BoardTx tx;
+  tx.meas.sample = static_cast<std::uint32_t>(sample_);
+  tx.meas.i_inv_a = v.i_inv_a;
+  tx.meas.v_pcc_v = v.v_pcc_v;
+  tx.meas.v_grid_v = v.v_grid_v;
+  tx.meas.v_dc_v = v.v_dc_v;
+  tx.meas.status = logic_.BeginSample(sample_, v.i_inv_a, v.v_dc_v);
+  if (logic_.now_s() >= next_hb_s_) {
+    tx.heartbeat = true;
+    tx.hb = HeartbeatPayload{logic_.state(), kProtocolVersion, static_cast<std::uint32_t>(logic_.now_s() * 1000.0),
+                             logic_.rx_errors()};
+    ++stats_.heartbeats_tx;
+    next_hb_s_ = logic_.now_s() + cfg_.heartbeat_period_s;
+  }
+  if (logic_.TakeFaultReport(&tx.fault_report)) {
+    tx.fault = true;
+    ++stats_.faults_tx;
+  }
+  return tx;
+}
+
+BoardOutput BoardSession::EndSample() noexcept {
+  out_ = logic_.EndSample();
+  return out_;
+}
+
+void BoardSession::OnPlantStep(bool ok) noexcept {
+  if (!ok) ++stats_.plant_errors;
+  ++sample_;
+  ++stats_.samples;
+}
+
+}  // namespace svoc::board
