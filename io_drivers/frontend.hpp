@@ -13,16 +13,15 @@
 #include <cstdint>
 #include <string>
 
+#include "io_drivers/board/sample_values.hpp"
+
 namespace svoc::io {
 
-// Plant / board -> controller, one per sample.
-struct Measurement {
+// Plant / board -> controller, one per sample: the sample's values (i_inv_a, v_pcc_v, v_grid_v,
+// v_dc_v) and where they come from.
+struct Measurement : board::SampleValues {
   std::uint64_t sample = 0;          // the plant's / board's sample counter
   double t_s = 0.0;                  // its sample time, s
-  std::array<double, 3> i_inv_a{};   // inverter (bridge-side inductor) current, A
-  std::array<double, 3> v_pcc_v{};   // PCC / capacitor voltage, V
-  std::array<double, 3> v_grid_v{};  // grid-emulator voltage, V
-  double v_dc_v = 0.0;               // total dc-link voltage, V
   std::uint32_t board_status = 0;    // board status / trip flags (0 from the virtual plant)
   std::int64_t rx_time_ns = 0;       // CLOCK_MONOTONIC receive time (software or hardware stamp)
 };

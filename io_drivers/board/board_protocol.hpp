@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 
+#include "sample_values.hpp"
+
 namespace svoc::board {
 
 inline constexpr std::uint8_t kProtocolVersion = 1;
@@ -82,13 +84,9 @@ enum class RefMode : std::uint8_t { kVoltage = 0, kModulation = 1 };
 enum class Variant : std::uint8_t { kClassic = 0, kFd = 1 };
 
 // Board -> controller, one per exchange.
-struct MeasPayload {
+struct MeasPayload : SampleValues {  // i_inv_a, v_pcc_v, v_grid_v, v_dc_v
   std::uint32_t sample = 0;      // board sample counter, low `sample_bits` bits valid
   std::uint8_t sample_bits = 32; // 32 (FD), 24 (classic), 16 (serial)
-  std::array<double, 3> i_inv_a{};
-  std::array<double, 3> v_pcc_v{};
-  std::array<double, 3> v_grid_v{};
-  double v_dc_v = 0.0;
   std::uint16_t status = 0;
 };
 

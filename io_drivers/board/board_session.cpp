@@ -11,13 +11,10 @@ void BoardSession::OnFrame(const Decoded& d) noexcept {
   }
 }
 
-BoardTx BoardSession::BeginSample(const BoardSample& v) noexcept {
+BoardTx BoardSession::BeginSample(const SampleValues& v) noexcept {
   BoardTx tx;
   tx.meas.sample = static_cast<std::uint32_t>(sample_);
-  tx.meas.i_inv_a = v.i_inv_a;
-  tx.meas.v_pcc_v = v.v_pcc_v;
-  tx.meas.v_grid_v = v.v_grid_v;
-  tx.meas.v_dc_v = v.v_dc_v;
+  tx.meas.values() = v;
   tx.meas.status = logic_.BeginSample(sample_, v.i_inv_a, v.v_dc_v);
   if (logic_.now_s() >= next_hb_s_) {
     tx.heartbeat = true;

@@ -25,14 +25,6 @@ struct BoardSessionConfig {
   BoardLogicConfig logic{};  // logic.sample_period_s is the board's T_x
 };
 
-// The ADC values of one sample.
-struct BoardSample {
-  std::array<double, 3> i_inv_a{};
-  std::array<double, 3> v_pcc_v{};
-  std::array<double, 3> v_grid_v{};
-  double v_dc_v = 0.0;
-};
-
 // The frames of one sample: the measurement, a heartbeat when due, a fault report when one is pending.
 struct BoardTx {
   MeasPayload meas{};
@@ -58,7 +50,8 @@ class BoardSession {
   // A frame the decoder rejected (counted; CMD_REJECTED in the next status).
   void OnRejected() noexcept { logic_.OnRejectedFrame(); }
 
-  BoardTx BeginSample(const BoardSample& values) noexcept;
+  // The ADC values of sample n.
+  BoardTx BeginSample(const SampleValues& values) noexcept;
   // The lock-step wait is over: a valid command answered the present sample.
   bool has_command() const noexcept { return logic_.has_command(); }
   BoardOutput EndSample() noexcept;

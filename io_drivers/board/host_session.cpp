@@ -27,10 +27,7 @@ void HostSession::OnFrame(const Decoded& d, std::int64_t rx_ns) noexcept {
       m.sample = s;
       m.t_s = cfg_.exchange_rate_hz > 0.0 ? static_cast<double>(s) / cfg_.exchange_rate_hz
                                           : static_cast<double>(s) * cfg_.sample_period_s;
-      m.i_inv_a = d.meas.i_inv_a;
-      m.v_pcc_v = d.meas.v_pcc_v;
-      m.v_grid_v = d.meas.v_grid_v;
-      m.v_dc_v = d.meas.v_dc_v;
+      m.values() = d.meas.values();
       m.board_status = d.meas.status;
       m.rx_time_ns = rx_ns;
       have_pending_ = true;

@@ -20,10 +20,7 @@ bool LoopbackFrontEnd::Read(Measurement* m) noexcept {
   const plant::PlantMeasurements pm = plant_->Measure();
   m->sample = k_;
   m->t_s = static_cast<double>(k_) * ts_s_;
-  m->i_inv_a = pm.i_inv_a;
-  m->v_pcc_v = pm.v_pcc_v;
-  m->v_grid_v = pm.v_grid_v;
-  m->v_dc_v = pm.v_dc_v;
+  m->values() = pm.values();
   m->board_status = 0;
   m->rx_time_ns = rt::MonotonicNs();
   ++stats_.rx;

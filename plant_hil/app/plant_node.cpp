@@ -234,10 +234,7 @@ void PlantNode::PublishMeasurement() {
   const plant::PlantMeasurements pm = plant_.Measure();
   meas_.sample = pm.sample;
   meas_.t_s = pm.t_s;
-  meas_.i_inv_a = pm.i_inv_a;
-  meas_.v_pcc_v = pm.v_pcc_v;
-  meas_.v_grid_v = pm.v_grid_v;
-  meas_.v_dc_v = pm.v_dc_v;
+  meas_.values() = pm.values();
   // The board's protections on this sample's currents (a latched overcurrent trip shows here).
   meas_.board_status = (meas_.board_status & board::status::kTripCmdTimeout) | guard_.BoardStatus(pm.i_inv_a);
   svoc_lcm::measurement_t mm{};

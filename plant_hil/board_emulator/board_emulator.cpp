@@ -8,7 +8,7 @@ plant::StepStatus BoardEmulator::RunSample() noexcept {
   if (cfg_.before_sample) cfg_.before_sample(cfg_.before_sample_ctx, session_.sample());
   meas_ = plant_.Measure();
   link_.Poll(session_);  // heartbeats (and stale commands) that arrived since the last sample
-  link_.Send(session_.BeginSample(BoardSample{meas_.i_inv_a, meas_.v_pcc_v, meas_.v_grid_v, meas_.v_dc_v}));
+  link_.Send(session_.BeginSample(meas_.values()));
   // Lock-step: wait for the command answering this sample.
   rt::PollUntil(
       cfg_.command_wait_ns, [this] { link_.Poll(session_); }, [this] { return session_.has_command(); },

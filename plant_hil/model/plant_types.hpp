@@ -34,6 +34,8 @@
 
 #include <Eigen/Core>
 
+#include "io_drivers/board/sample_values.hpp"
+
 namespace svoc::plant {
 
 inline constexpr int kPhases = 3;
@@ -102,14 +104,12 @@ struct LegDrive {
   std::array<bool, kPhases> clamped{};      // gates on and |u_cmd| > vdc_half
 };
 
-// What the real board would send (sampled at t_s = sample * Ts), plus "truth" signals for logs.
-struct PlantMeasurements {
+// What the real board would send (sampled at t_s = sample * Ts: i_inv_a = i_f, v_pcc_v, v_grid_v = the
+// grid-emulator source e_x at t_s, v_dc_v = 2 x vdc_half), plus "truth" signals for logs.
+static_assert(kPhases == 3, "board::SampleValues carries three phases");
+struct PlantMeasurements : board::SampleValues {
   std::uint64_t sample = 0;                  // macro-step counter since Reset
   double t_s = 0.0;                          // sample instant (plant time)
-  std::array<double, kPhases> i_inv_a{};     // = i_f
-  std::array<double, kPhases> v_pcc_v{};
-  std::array<double, kPhases> v_grid_v{};    // grid-emulator source e_x at t_s
-  double v_dc_v = 0.0;                       // total dc-link voltage (2 x vdc_half)
   // Truth (not measured on the real board):
   std::array<double, kPhases> i_grid_a{};    // i_g
   std::array<double, kPhases> i_load_a{};

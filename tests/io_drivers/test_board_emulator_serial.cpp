@@ -77,10 +77,7 @@ TEST(BoardEmulatorSerial, LockStepLoopOverAPtyMatchesTheInProcessQuantisedRun) {
     const plant::PlantMeasurements pm = ref.Measure();
     MeasPayload mp;
     mp.sample = static_cast<std::uint32_t>(k);
-    mp.i_inv_a = pm.i_inv_a;
-    mp.v_pcc_v = pm.v_pcc_v;
-    mp.v_grid_v = pm.v_grid_v;
-    mp.v_dc_v = pm.v_dc_v;
+    mp.values() = pm.values();
     Decoded d;
     const std::size_t n = enc.EncodeMeasurement(mp, w.data());
     for (std::size_t i = 0; i < n; ++i) dec.Push(w[i], &d);

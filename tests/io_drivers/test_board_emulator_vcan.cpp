@@ -93,10 +93,7 @@ TEST_P(BoardEmulatorVcan, LockStepLoopMatchesTheInProcessQuantisedRun) {
     const plant::PlantMeasurements pm = ref.Measure();
     MeasPayload mp;
     mp.sample = static_cast<std::uint32_t>(k);
-    mp.i_inv_a = pm.i_inv_a;
-    mp.v_pcc_v = pm.v_pcc_v;
-    mp.v_grid_v = pm.v_grid_v;
-    mp.v_dc_v = pm.v_dc_v;
+    mp.values() = pm.values();
     const MeasPayload got = q.Meas(mp, v);
     logic.BeginSample(static_cast<std::uint64_t>(k), pm.i_inv_a, pm.v_dc_v);
     logic.OnControllerHeartbeat();

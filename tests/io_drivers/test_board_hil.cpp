@@ -245,10 +245,7 @@ void CheckLoop(Link link, const char* default_scenario) {
     const plant::PlantMeasurements m = plant.Measure();
     board::MeasPayload mp;
     mp.sample = static_cast<std::uint32_t>(k);
-    mp.i_inv_a = m.i_inv_a;
-    mp.v_pcc_v = m.v_pcc_v;
-    mp.v_grid_v = m.v_grid_v;
-    mp.v_dc_v = m.v_dc_v;
+    mp.values() = m.values();
     const board::MeasPayload mq = q.Meas(mp);
     // The front ends' time base: CAN t = sample / exchange rate, serial t = sample * period.
     const double t = link == Link::kSerial ? static_cast<double>(k) * p.cp.ts_s

@@ -195,7 +195,7 @@ TEST(HostSession, FramesAndCommandsDoNotAllocate) {
 // The board side, one sample at a time; `cmd`: a valid command for the sample arrives.
 struct Board {
   BoardSession s;
-  BoardSample v{{0.0, 0.0, 0.0}, {}, {}, 200.0};
+  SampleValues v{{0.0, 0.0, 0.0}, {}, {}, 200.0};
   explicit Board(const BoardSessionConfig& c = {}) : s(c) {}
   BoardTx Step(bool cmd, bool hb = true, bool plant_ok = true, int rejected = 0) {
     if (hb) {
