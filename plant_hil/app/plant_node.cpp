@@ -25,11 +25,12 @@
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
+#include "io_drivers/lcm/udpm_sender.hpp"
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/histogram.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth.hpp"
-#include "sim/scenario_player.hpp"
+#include "plant_hil/playback/scenario_plant.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
@@ -87,6 +88,7 @@ class PlantNode {
   std::uint64_t n_ = 0;
   std::unique_ptr<lcm::LCM> bus_, ops_;  // publish only
   std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
+  std::unique_ptr<io::UdpmSender> meas_tx_;  // SVOC_MEAS: every step, without LCM's per-message allocation
   std::unique_ptr<security::Verifier> verifier_;  // null: require_auth = false
   std::unique_ptr<security::Signer> signer_;
   security::RateLimitedLog auth_log_;
@@ -122,7 +124,8 @@ bool PlantNode::Open() {
   }
   bus_ = std::make_unique<lcm::LCM>(control.text);
   bus_rx_ = std::make_unique<io::UdpmReceiver>(control);
-  if (!bus_->good() || !bus_rx_->Open(&why)) {
+  meas_tx_ = std::make_unique<io::UdpmSender>(control);
+  if (!bus_->good() || !bus_rx_->Open(&why) || !meas_tx_->Open(&why)) {
     sum_.error = "LCM: cannot open " + control.text + " (no multicast route? run under scripts/netns.sh) " + why;
     return false;
   }
@@ -228,7 +231,7 @@ void PlantNode::OnRtStatus(const std::uint8_t* data, std::size_t size, std::stri
     }
     return;
   }
-  if (p.Ended(1) && !peer_ended_) {
+  if (p.Ended(svoc_lcm::status_t::ROLE_RT) && !peer_ended_) {
     peer_ended_ = true;
     peer_sample_ = p.st.sample;
     peer_why_ = p.Describe("svoc-rt");
@@ -255,7 +258,7 @@ void PlantNode::PublishMeasurement() {
   io::ToLcm(meas_, meas_seq_++, &mm);
   Stamp& st = stamps_[static_cast<std::size_t>(pm.sample) % kStamps];
   if (st.sample != static_cast<std::int64_t>(pm.sample)) st = {static_cast<std::int64_t>(pm.sample), rt::MonotonicNs()};
-  bus_->publish(ch::kMeasurement, &mm);
+  if (!meas_tx_->Publish(ch::kMeasurement, mm)) ++sum_.publish_errors;
 }
 
 void PlantNode::PublishStatus(std::int8_t state) {
@@ -263,10 +266,10 @@ void PlantNode::PublishStatus(std::int8_t state) {
   svoc_lcm::status_t st{};
   st.utime = io::UtimeNow();
   st.seq = status_seq_++;
-  st.role = 2;
+  st.role = svoc_lcm::status_t::ROLE_PLANT;
   st.state = state;
   st.degraded = static_cast<std::int32_t>(sum_.degraded);
-  st.clock = o_.lockstep ? 0 : 1;
+  st.clock = o_.lockstep ? svoc_lcm::status_t::CLOCK_LOCKSTEP : svoc_lcm::status_t::CLOCK_WALLCLOCK;
   st.sample = static_cast<std::int64_t>(plant_.sample());
   st.t_s = static_cast<double>(plant_.sample()) * ts_;
   st.cycles = static_cast<std::int64_t>(sum_.steps);
@@ -311,7 +314,7 @@ void PlantNode::End(app::StopCause cause, const std::string& why) {
   const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
   sum_.latency = {latency_->count(), us(latency_->PercentileNs(0.5)), us(latency_->PercentileNs(0.99)),
                   us(latency_->PercentileNs(0.999)), us(latency_->max_ns())};
-  for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? 3 : 4);  // end of run (repeated: udp)
+  for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? svoc_lcm::status_t::STATE_FINISHED : svoc_lcm::status_t::STATE_FAILED);  // end of run (repeated: udp)
 }
 
 void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
@@ -355,7 +358,7 @@ void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
     if ((sum_.steps & 255) == 0) {
       const std::int64_t now = rt::MonotonicNs();
       if (now >= next_status_ns) {
-        PublishStatus(1);
+        PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
         next_status_ns = now + 100'000'000;
       }
     }
@@ -385,7 +388,7 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
     PublishMeasurement();
     const std::int64_t now = rt::MonotonicNs();
     if (now >= next_status_ns) {
-      PublishStatus(1);
+      PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
       next_status_ns = now + 100'000'000;
     }
   }
@@ -395,7 +398,7 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
 void PlantNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* signal) {
   wall0_ = std::chrono::steady_clock::now();
   signal_ = signal;
-  PublishStatus(1);
+  PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
   if (o_.lockstep) {
     RunLockStep(stop);
   } else {
