@@ -21,7 +21,7 @@ svoc_target_options(svoc_output)
 
 # The scenario model (files, events, windows, acceptance criteria): a leaf, no controller and no plant,
 # so the plant, the board emulator and svoc-fault load scenarios without either.
-add_library(svoc_scenario STATIC sim/scenario.cpp sim/acceptance.cpp)
+add_library(svoc_scenario STATIC sim/scenario.cpp sim/acceptance.cpp sim/microgrid_scenario.cpp)
 target_link_libraries(svoc_scenario PUBLIC svoc_config svoc_output)
 svoc_target_options(svoc_scenario)
 # The scenario checks against the controller's rating (LoadScenario(path, cp)): the controller's
@@ -32,7 +32,8 @@ svoc_target_options(svoc_scenario_fit)
 
 # The in-process lock-step runner, setpoint playback and metrics (offline simulator; not real-time).
 add_library(svoc_sim STATIC sim/setpoint_player.cpp sim/metrics.cpp sim/runner.cpp
-                             sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp)
+                             sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp
+                             sim/sync_check.cpp sim/microgrid_player.cpp sim/microgrid_runner.cpp)
 target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
                       svoc_plant_solver svoc_output PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)

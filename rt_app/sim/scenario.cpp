@@ -174,6 +174,7 @@ Scenario ParseScenario(const std::string& text, const std::string& name) {
     t.Finish();
     sc.windows.push_back(w);
   }
+  ParseMicrogrid(r, &sc);
   if (r.Has("acceptance")) {
     TableReader acc = r.Table("acceptance");
     sc.acceptance = ParseAcceptance(acc);
@@ -201,6 +202,12 @@ Scenario LoadScenario(const std::string& path) {
     if (failed) throw config::ConfigError(path + ": cannot read scenario file");
   }
   return ParseScenario(text, path);
+}
+
+void RefuseMicrogrid(const Scenario& sc, const std::string& program) {
+  if (!sc.microgrid.present) return;
+  throw config::ConfigError(sc.file + ": [microgrid]: a microgrid scenario (" + std::to_string(sc.microgrid.inverters.size()) +
+                            " inverters, a grid breaker) runs in svoc-sim; " + program + " drives one inverter");
 }
 
 }  // namespace svoc::sim
