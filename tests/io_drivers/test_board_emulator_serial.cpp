@@ -10,7 +10,8 @@
 #include <thread>
 #include <vector>
 
-#include "serial_board_emulator.hpp"
+#include "board_emulator.hpp"
+#include "serial_board_link.hpp"
 #include "serial_frontend.hpp"
 
 namespace svoc::board {
@@ -39,9 +40,9 @@ TEST(BoardEmulatorSerial, LockStepLoopOverAPtyMatchesTheInProcessQuantisedRun) {
   constexpr int kSamples = 1500;
   Pty pty;
   plant::Plant plant(plant::PlantParams{});
-  SerialBoardEmulatorConfig ec;
-  ec.adopt_fd = pty.master;
-  SerialBoardEmulator emu(plant, ec);
+  SerialBoardLink link({"", pty.master, 5000000});
+  BoardEmulatorConfig ec;
+  BoardEmulator emu(plant, link, ec);
   std::string err;
   ASSERT_TRUE(emu.Open(&err)) << err;
   io::SerialFrontEndConfig fc;
@@ -64,7 +65,7 @@ TEST(BoardEmulatorSerial, LockStepLoopOverAPtyMatchesTheInProcessQuantisedRun) {
   EXPECT_EQ(emu.logic().stats().missed, 0u);
   EXPECT_FALSE(emu.logic().latched());
   EXPECT_EQ(fe.stats().decode_errors, 0u);
-  EXPECT_EQ(emu.decode_stats().rejected(), 0u);
+  EXPECT_EQ(link.decode_stats().rejected(), 0u);
 
   plant::Plant ref(plant::PlantParams{});
   BoardLogic logic(ec.logic);
@@ -76,10 +77,7 @@ TEST(BoardEmulatorSerial, LockStepLoopOverAPtyMatchesTheInProcessQuantisedRun) {
     const plant::PlantMeasurements pm = ref.Measure();
     MeasPayload mp;
     mp.sample = static_cast<std::uint32_t>(k);
-    mp.i_inv_a = pm.i_inv_a;
-    mp.v_pcc_v = pm.v_pcc_v;
-    mp.v_grid_v = pm.v_grid_v;
-    mp.v_dc_v = pm.v_dc_v;
+    mp.values() = pm.values();
     Decoded d;
     const std::size_t n = enc.EncodeMeasurement(mp, w.data());
     for (std::size_t i = 0; i < n; ++i) dec.Push(w[i], &d);
@@ -113,10 +111,10 @@ TEST(BoardEmulatorSerial, LockStepLoopOverAPtyMatchesTheInProcessQuantisedRun) {
 TEST(BoardEmulatorSerial, GatesDisabledWhenTheControllerStopsSending) {
   Pty pty;
   plant::Plant plant(plant::PlantParams{});
-  SerialBoardEmulatorConfig ec;
-  ec.adopt_fd = pty.master;
+  SerialBoardLink link({"", pty.master, 5000000});
+  BoardEmulatorConfig ec;
   ec.command_wait_ns = 5000000;
-  SerialBoardEmulator emu(plant, ec);
+  BoardEmulator emu(plant, link, ec);
   std::string err;
   ASSERT_TRUE(emu.Open(&err)) << err;
   io::SerialFrontEndConfig fc;
