@@ -12,6 +12,7 @@
 #include "config/config_reader.hpp"
 #include "control/oscillator.hpp"
 #include "sim/output_set.hpp"
+#include "sim/run_loop.hpp"
 #include "sim/setpoint_player.hpp"
 #include "sim/stop_signal.hpp"
 
@@ -348,16 +349,9 @@ MicrogridRunResult RunMicrogrid(const Scenario& sc, const control::ControllerPar
       if (t >= kStartupS && (lim[0] || lim[1] || lim[2])) ++res.limiting_samples[b];
     }
     if (csv) csv->Add(k, t, bus.vrms_.back(), bus.f_.back(), m.breaker_closed, meters, tels, cmd);
-    const plant::StepStatus st = plant.Step(cmd);
-    if (st != plant::StepStatus::kOk) {
-      res.completed = false;
-      res.messages.push_back("t=" + std::to_string(t) + " s: plant step failed: " + plant::ToString(st));
-      break;
-    }
-    ++res.steps;
+    if (!StepPlantOrStop(plant, cmd, t, &res)) break;
   }
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  res.realtime_factor = res.wall_s > 0 ? static_cast<double>(res.steps) * cp.ts_s / res.wall_s : 0.0;
+  RecordWallTime(wall0, cp.ts_s, &res);
   Finish(sc, pc, opt, plant, inv, acc, bus, &res);
   if (csv) out::WriteWholeFile(opt.timeseries_csv, csv->text());
   return res;

@@ -9,6 +9,7 @@
 
 #include "config/config_reader.hpp"
 #include "sim/output_set.hpp"
+#include "sim/run_loop.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
 #include "sim/setpoint_player.hpp"
 #include "sim/stop_signal.hpp"
@@ -72,16 +73,9 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
       }
       csv->Write(row);
     }
-    const plant::StepStatus st = plant.Step({out.v_inv_ref_v, out.gates_enabled});
-    if (st != plant::StepStatus::kOk) {
-      res.completed = false;
-      res.messages.push_back("t=" + std::to_string(t) + " s: plant step failed: " + plant::ToString(st));
-      break;
-    }
-    ++res.steps;
+    if (!StepPlantOrStop(plant, plant::PlantInputs{out.v_inv_ref_v, out.gates_enabled}, t, &res)) break;
   }
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  res.realtime_factor = res.wall_s > 0 ? static_cast<double>(res.steps) * pp.ts_s / res.wall_s : 0.0;
+  RecordWallTime(wall0, pp.ts_s, &res);
   if (csv) csv->Close();
   res.rejected_setpoints = ctrl->telemetry().rejected_setpoints;
   res.metrics = acc.Finish();
