@@ -135,6 +135,7 @@ void ControlCycle::Step(const io::Measurement& m, rt::CycleContext& ctx) noexcep
   c.v_inv_ref_v = out_.v_inv_ref_v;
   c.modulation = out_.modulation;
   c.gates_enabled = out_.gates_enabled;
+  if (end_hook_ && cfg_.stop_after != 0 && samples_ + 1 >= cfg_.stop_after) end_hook_(end_arg_);
   Send(c);
   sup_.OnStepped(m.sample);
   sh_->last_sample.store(static_cast<std::int64_t>(m.sample), std::memory_order_relaxed);

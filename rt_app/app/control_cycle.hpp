@@ -44,6 +44,14 @@ class ControlCycle {
   void OnCycle(rt::CycleContext& ctx) noexcept;
   // Lock-step: a wait for a measurement timed out.
   void OnTimeout() noexcept;
+  // Called on the RT thread just before the stop_after-th sample's command is sent: the end of the run
+  // is decided before the peer can answer that command (the plant then ends its run and says so; with
+  // inline I/O its announcement can arrive before this cycle returns). Must be RT-safe.
+  using EndHook = void (*)(void* arg) noexcept;
+  void SetEndHook(EndHook hook, void* arg) noexcept {
+    end_hook_ = hook;
+    end_arg_ = arg;
+  }
 
   std::uint64_t samples() const noexcept { return samples_; }
   const StreamSupervisor& supervisor() const noexcept { return sup_; }
@@ -73,6 +81,8 @@ class ControlCycle {
   TelemetrySample ts_sample_;
   std::int64_t full_seq_ = 0, live_seq_ = 0;
   std::uint64_t samples_ = 0;
+  EndHook end_hook_ = nullptr;
+  void* end_arg_ = nullptr;
 };
 
 }  // namespace svoc::app

@@ -93,6 +93,7 @@ bool RtNode::Start(std::string* error) {
   cc.stop_after = opt_.stop_after_samples;
   impl_->cycle = std::make_unique<ControlCycle>(cc, SupervisorConfig(opt_.rt, cc.lockstep), *impl_->ctrl,
                                                 impl_->setpoints.get(), *fe_, *runner_, *clock_, impl_->shared);
+  impl_->cycle->SetEndHook([](void* node) noexcept { static_cast<RtNode*>(node)->RequestStop(StopCause::kEnd); }, this);
   return true;
 }
 
