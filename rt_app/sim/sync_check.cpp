@@ -7,7 +7,7 @@
 namespace svoc::sim {
 
 SyncCheck::SyncCheck(const SyncCheckSpec& spec, double ts_s, double f_n_hz, double v_n_rms)
-    : spec_(spec), ts_(ts_s), f_n_(f_n_hz), v_n_(v_n_rms), bus_(ts_s, f_n_hz), grid_(ts_s, f_n_hz),
+    : spec_(spec), ts_(ts_s), v_n_(v_n_rms), bus_(ts_s, f_n_hz), grid_(ts_s, f_n_hz),
       ring_(bus_.samples_per_cycle(), 0.0) {}
 
 void SyncCheck::Add(const control::Abc& v_bus, const control::Abc& v_grid) {

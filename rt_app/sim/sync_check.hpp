@@ -34,7 +34,7 @@ class SyncCheck {
 
  private:
   SyncCheckSpec spec_;
-  double ts_, f_n_, v_n_;
+  double ts_, v_n_;
   CycleMeter bus_, grid_;
   std::vector<double> ring_;  // unwrapped dphi (rad) of the last cycle
   std::size_t k_ = 0;
