@@ -88,6 +88,9 @@ control::ControllerParams LoadControllerParams(TableReader& t) {
     p.island.sync_feedback = is.BoolOr("sync_feedback", p.island.sync_feedback);
     p.island.q_trim_fade_s = is.NumberOr("q_trim_fade_s", p.island.q_trim_fade_s, 0.0, 100.0, "s");
     p.island.virtual_l_h = is.NumberOr("virtual_l_h", p.island.virtual_l_h, 0.0, 0.1, "H");
+    p.island.ldc_r_ohm = is.NumberOr("ldc_r_ohm", p.island.ldc_r_ohm, 0.0, 10.0, "ohm");
+    p.island.ldc_l_h = is.NumberOr("ldc_l_h", p.island.ldc_l_h, 0.0, 0.1, "H");
+    p.island.ldc_tau_s = is.NumberOr("ldc_tau_s", p.island.ldc_tau_s, 0.001, 10.0, "s");
     is.Finish();
   }
 

@@ -297,7 +297,9 @@ class SvocController final : public ControllerBase {
                 p.ramp_w_per_s, p.ts_s),
         fade_(p.island.q_trim_fade_s, p.ts_s),
         y_grid_(p.freq.x_grid_ohm > 0.0 ? Complex{0.0, -1.0 / p.freq.x_grid_ohm} : Complex{}),
-        v_min_pk_(p.freq.v_min_pu * kSqrt2 * p.v_n_rms) {
+        v_min_pk_(p.freq.v_min_pu * kSqrt2 * p.v_n_rms),
+        ldc_on_(p.island.ldc_r_ohm > 0.0 || p.island.ldc_l_h > 0.0),
+        ldc_lp_(p.ts_s / p.island.ldc_tau_s) {
     for (auto& r : reg_) r = VoltageRegulator(p.loop, p.ts_s);
     Reset();
   }
@@ -343,10 +345,13 @@ class SvocController final : public ControllerBase {
     AbcZ v_ref = ref_.v_ref();
     for (int x = 0; x < 3; ++x) v_ref[x] *= 1.0 + trim[x];
     // Islanded: a virtual inductance in series with the reference, faded in with the trim's fade-out
-    // (section 12): it decouples paralleled inverters on short lines.
-    const double w_v = (1.0 - fade_.weight()) * p_.island.virtual_l_h;
-    if (w_v > 0.0)
-      for (int x = 0; x < 3; ++x) v_ref[x] -= Complex{0.0, w_v * ref_.omega()} * zi_[x];
+    // (section 12): it decouples paralleled inverters on short lines. And the line-drop compensation
+    // (section 12.x): the reference is raised by the drop of the feeder (ldc_r_ohm + j w ldc_l_h) at
+    // the branch's output current (i_inv less its filter capacitor's j w C v_pcc), so that the droops
+    // act at the bus every inverter shares, whatever its feeder: Q shared by rating.
+    const double w_isl = 1.0 - fade_.weight();
+    if (w_isl > 0.0) IslandImpedances(w_isl, &v_ref);
+    else ldc_drop_ = {0.0, 0.0, 0.0};
 
     // Feedback into the S-VOC: synchronising feedback while the PCC is strong enough to sync to, then
     // the estimator (eqs. 28-32) for the faulty phases.
@@ -383,6 +388,25 @@ class SvocController final : public ControllerBase {
       r.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
     }
     loops_islanded_ = false;
+    ldc_drop_ = {0.0, 0.0, 0.0};
+  }
+
+  // The island's impedances, weighted by its fade-in w (island.hpp TrimFade): v_ref -= w j w L_v i_inv
+  // (virtual inductance), and v_ref is scaled by 1 + w d_x / (sqrt2 Vn) with d_x the low-passed
+  // (ldc_tau_s) amplitude drop of the feeder, |v_pcc| - |v_pcc - Z_ldc i_out| (line-drop compensation,
+  // amplitude only: the feeder's angle is the P-f droop's, shared through the common frequency).
+  void IslandImpedances(double w, AbcZ* v_ref) noexcept {
+    const double om = ref_.omega();
+    const Complex z_v{0.0, w * om * p_.island.virtual_l_h};
+    for (int x = 0; x < 3; ++x) (*v_ref)[x] -= z_v * zi_[x];
+    if (!ldc_on_) return;
+    const Complex z_ldc{p_.island.ldc_r_ohm, om * p_.island.ldc_l_h};
+    const Complex y_c{0.0, om * p_.loop.c_ff_f};
+    for (int x = 0; x < 3; ++x) {
+      const double d = Mag(zv_[x]) - Mag(zv_[x] - z_ldc * (zi_[x] - y_c * zv_[x]));
+      ldc_drop_[x] += ldc_lp_ * (d - ldc_drop_[x]);
+      (*v_ref)[x] *= 1.0 + w * ldc_drop_[x] / (kSqrt2 * p_.v_n_rms);
+    }
   }
 
   // The applied setpoint plus the island's resynchronisation offset (island.hpp); on a change of the
@@ -438,6 +462,9 @@ class SvocController final : public ControllerBase {
   bool loops_islanded_ = false;  // the voltage loops run the island's integral action
   Complex y_grid_;
   double v_min_pk_;
+  bool ldc_on_ = false;          // line-drop compensation configured
+  double ldc_lp_ = 0.0;          // its low-pass, Ts / ldc_tau_s
+  Abc ldc_drop_{};               // its low-passed in-phase feeder drop per phase, V peak
   std::array<VoltageRegulator, 3> reg_{};
 };
 

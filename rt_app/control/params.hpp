@@ -68,6 +68,10 @@ struct IslandParams {          // island.hpp
   bool sync_feedback = false;   // islanded: keep the synchronising feedback (its grid reactance model)
   double q_trim_fade_s = 0.5;   // the Q* trim fades out of the reference over this after islanding, s
   double virtual_l_h = 2e-3;    // islanded: virtual inductance in series with the reference (faded in), H
+                                // (per unit of the rating: ControllerForRating scales it by S_rated / rating)
+  double ldc_r_ohm = 0.0;       // islanded: line-drop compensation, resistance of the feeder to the bus, ohm
+  double ldc_l_h = 0.0;         // islanded: line-drop compensation, inductance of the feeder to the bus, H
+  double ldc_tau_s = 0.1;       // islanded: low-pass time constant of the compensated drop, s
 };
 
 struct ProtectionParams {

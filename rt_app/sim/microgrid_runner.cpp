@@ -29,6 +29,7 @@ control::ControllerParams ControllerForRating(const control::ControllerParams& c
   p.loop.i_max_rms_a = cp.loop.i_max_rms_a * r;
   p.protection.oc_trip_a = cp.protection.oc_trip_a * r;
   p.ramp_w_per_s = cp.ramp_w_per_s * r;
+  p.island.virtual_l_h = cp.island.virtual_l_h / r;  // the same virtual reactance in per unit of its rating
   return p;
 }
 
@@ -218,6 +219,8 @@ std::vector<InverterSlot> MakeInverters(const Scenario& sc, const control::Contr
   for (std::size_t k = 0; k < v.size(); ++k) {
     const MicrogridInverter& inv = sc.microgrid.inverters[k];
     v[k].cp = ControllerForRating(cp, inv.rating_va);
+    if (inv.ldc_r_ohm) v[k].cp.island.ldc_r_ohm = *inv.ldc_r_ohm;
+    if (inv.ldc_l_h) v[k].cp.island.ldc_l_h = *inv.ldc_l_h;
     v[k].ctrl = control::MakeController(opt.controller, v[k].cp);
     v[k].setpoints = std::make_unique<SetpointPlayer>(sc);
     v[k].start_k = static_cast<std::uint64_t>(std::llround(inv.start_s / cp.ts_s));

@@ -47,6 +47,8 @@ MicrogridInverter ReadInverter(TableReader& t, double duration) {
   if (inv.line_r_ohm > 0.0 && inv.line_l_h <= 0.0) {
     t.Fail("line_l_h", "must be > 0 when line_r_ohm > 0 (a purely resistive line is not modelled)");
   }
+  if (t.Has("ldc_r_ohm")) inv.ldc_r_ohm = t.Number("ldc_r_ohm", 0.0, 10.0, "ohm");
+  if (t.Has("ldc_l_h")) inv.ldc_l_h = t.Number("ldc_l_h", 0.0, 0.1, "H");
   inv.start_s = t.NumberOr("start_s", 0.0, 0.0, duration, "s (0 .. duration_s)");
   if (t.Has("p_total_w") || t.Has("q_total_var") || t.Has("p_w") || t.Has("q_var")) inv.initial = ReadSetpoint(t);
   t.Finish();

@@ -73,6 +73,9 @@ using BankLoad = std::array<PhaseLoad, 3>;
 struct MicrogridInverter {
   double rating_va = 1000.0;          // its controller's S_rated (and the base of sharing ratios)
   double line_r_ohm = 0.0, line_l_h = 0.0;  // line from its Cf to the bus (0, 0: none)
+  // Its controller's line-drop compensation ([controller.island] ldc_r_ohm, ldc_l_h): the feeder
+  // impedance as commissioned, absent: the parameter table's value.
+  std::optional<double> ldc_r_ohm, ldc_l_h;
   std::optional<PowerSetpoint> initial;  // its setpoint at t = 0 (default: [initial])
   double start_s = 0.0;               // its controller starts (synchronises, then gates on) here
   std::string where;
