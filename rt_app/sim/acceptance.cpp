@@ -27,6 +27,9 @@ constexpr CheckInfo kChecks[] = {
     {CheckKind::kPChange, "p_change"},     {CheckKind::kQMean, "q_mean"},
     {CheckKind::kPDeviation, "p_deviation"}, {CheckKind::kPLoss, "p_loss"},
     {CheckKind::kOvershoot, "overshoot"},  {CheckKind::kTrip, "trip"},
+    {CheckKind::kBusVBand, "bus_v_band"},  {CheckKind::kBusFBand, "bus_f_band"},
+    {CheckKind::kBusVRecovery, "bus_v_recovery"}, {CheckKind::kPShare, "p_share"},
+    {CheckKind::kQShare, "q_share"},       {CheckKind::kBreaker, "breaker"},
 };
 
 struct AnchorInfo {
@@ -35,7 +38,8 @@ struct AnchorInfo {
 };
 constexpr AnchorInfo kAnchors[] = {{Anchor::kRun, "run"},         {Anchor::kPre, "pre"},
                                    {Anchor::kFault, "fault"},     {Anchor::kClear, "clear"},
-                                   {Anchor::kSetpoint, "setpoint"}, {Anchor::kFrequency, "frequency"}};
+                                   {Anchor::kSetpoint, "setpoint"}, {Anchor::kFrequency, "frequency"},
+                                   {Anchor::kLoadStep, "load_step"}};
 
 bool ValidName(const std::string& s) {
   if (s.empty() || s.size() > 48) return false;
@@ -96,6 +100,19 @@ void ReadLimit(TableReader& t, Criterion& c) {
     case CheckKind::kPDeviation: c.limit = t.Number("min_pct", 1e-6, 1000.0, "% of |P*|"); break;
     case CheckKind::kPLoss: c.limit = t.Number("min_pct", 1e-6, 100.0, "% of the phases' P*"); break;
     case CheckKind::kOvershoot: c.limit = t.Number("max_pct", 0.0, 1000.0, "% of the step"); break;
+    case CheckKind::kBusVBand: c.limit = t.Number("max_dev_pct", 1e-6, 100.0, "% of Vn"); break;
+    case CheckKind::kBusFBand:
+      c.limit_min = t.Number("min_hz", 1.0, 1000.0, "Hz");
+      c.limit = t.Number("max_hz", 1.0, 1000.0, "Hz");
+      if (c.limit <= c.limit_min) t.Fail("max_hz", "must be > min_hz");
+      break;
+    case CheckKind::kBusVRecovery:
+      c.limit = t.Number("max_s", 1e-6, 3600.0, "s");
+      c.band_pct = t.NumberOr("band_pct", 5.0, 1e-6, 100.0, "% of Vn");
+      break;
+    case CheckKind::kPShare:
+    case CheckKind::kQShare: c.limit = t.Number("max_err_pct", 1e-6, 1000.0, "% of the rating share"); break;
+    case CheckKind::kBreaker: c.expect = t.String("expect", {"closed", "open"}); break;
     case CheckKind::kTrip: {
       const std::string e = t.StringOr("expect", "none");
       const std::vector<std::string> names = TripCauseNames();
@@ -122,12 +139,12 @@ void ReadWhere(TableReader& t, Criterion& c) {
   if (!t.Has("during")) {
     if (c.check != CheckKind::kTrip) {
       t.Fail("during", "missing (expected window = \"NAME\" or during = \"run\" | \"pre\" | \"fault\" | \"clear\" | "
-                       "\"setpoint\" | \"frequency\")");
+                       "\"setpoint\" | \"frequency\" | \"load_step\")");
     }
     c.anchor = Anchor::kRun;
     return;
   }
-  const std::string d = t.String("during", {"run", "pre", "fault", "clear", "setpoint", "frequency"});
+  const std::string d = t.String("during", {"run", "pre", "fault", "clear", "setpoint", "frequency", "load_step"});
   for (const auto& a : kAnchors)
     if (d == a.name) c.anchor = a.anchor;
   c.from_s = t.NumberOr("from_s", 0.0, -60.0, 3600.0, "s after the anchor");
@@ -218,6 +235,8 @@ std::vector<double> EventTimes(const Scenario& sc) {
   std::vector<double> t;
   for (const auto& s : sc.setpoints) t.push_back(s.t_s);
   for (const auto& g : sc.grid) t.push_back(g.t_s);
+  for (const auto& b : sc.microgrid.breaker) t.push_back(b.t_s);
+  for (const auto& l : sc.microgrid.load_steps) t.push_back(l.t_s);
   std::sort(t.begin(), t.end());
   return t;
 }
@@ -243,6 +262,11 @@ const char* CheckName(CheckKind k) {
   for (const auto& c : kChecks)
     if (c.kind == k) return c.name;
   return "?";
+}
+
+bool IsBusCheck(CheckKind k) {
+  return k == CheckKind::kBusVBand || k == CheckKind::kBusFBand || k == CheckKind::kBusVRecovery ||
+         k == CheckKind::kPShare || k == CheckKind::kQShare || k == CheckKind::kBreaker;
 }
 
 const char* AnchorName(Anchor a) {
@@ -328,6 +352,11 @@ std::vector<WindowInstance> ResolveWindows(const Criterion& c, const Scenario& s
         add("setpoint#" + std::to_string(++n), s.t_s, s.t_s + c.from_s, NextEvent(times, s.t_s, end) + c.to_s, nullptr);
       }
       break;
+    case Anchor::kLoadStep:
+      for (const LoadStepEvent& l : sc.microgrid.load_steps) {
+        add("load_step#" + std::to_string(++n), l.t_s, l.t_s + c.from_s, NextEvent(times, l.t_s, end) + c.to_s, nullptr);
+      }
+      break;
   }
   return out;
 }
@@ -347,6 +376,10 @@ void ValidateAcceptance(const Scenario& sc, const std::vector<Criterion>& criter
       fail(c, "reference \"" + c.reference + "\" is not a [[window]] of " + sc.file);
     }
     if (c.check == CheckKind::kTrip) continue;
+    if (IsBusCheck(c.check) && !sc.microgrid.present) {
+      fail(c, std::string("check \"") + CheckName(c.check) + "\" is a bus-level check: only in a microgrid scenario "
+              "(one with [microgrid])");
+    }
     Criterion any = c;  // the windows regardless of the jump conditions: does the anchor exist at all?
     any.jump_below_deg.reset();
     any.jump_at_least_deg.reset();

@@ -2,7 +2,7 @@
 // in scenarios/README.md, "Acceptance"). Each criterion is named (its key in [acceptance]), says what
 // is checked (check = "p_band", "i_rms_max", ...), where (a named [[window]] or a window anchored on
 // the scenario's events: every fault, every clearing, every setpoint change, every frequency event,
-// the pre-event window or the whole run), on which phases (a set, or the phases faulty / healthy at
+// every load step of a microgrid, the pre-event window or the whole run), on which phases (a set, or the phases faulty / healthy at
 // the window's start) and the limit. verdicts.hpp judges them against a run.
 //
 // Criteria are parsed and checked completely at load (ParseAcceptance, ValidateAcceptance): unknown
@@ -45,10 +45,19 @@ enum class CheckKind {
   kPLoss,       // comparisons: the phases together deliver less than (100 - min_pct) % of their P*
   kOvershoot,   // after a setpoint step: (peak - P1) / (P1 - P0) <= max_pct %
   kTrip,        // expect = "none" (default rule for every run), "any" or a trip cause
+  // Bus-level checks of a microgrid scenario (judged once for the bus, not per inverter):
+  kBusVBand,     // one-cycle bus rms per phase within +-max_dev_pct of Vn
+  kBusFBand,     // one-cycle bus frequency within [min_hz, max_hz]
+  kBusVRecovery, // every selected phase's one-cycle bus rms back within +-band_pct of Vn within max_s
+  kPShare,       // max over the inverters of |mean P share / rating share - 1| <= max_err_pct
+  kQShare,       // the same for Q
+  kBreaker,      // the grid breaker in the expected state ("closed" | "open") throughout the window
 };
 const char* CheckName(CheckKind k);
+// The bus-level checks (microgrid scenarios only).
+bool IsBusCheck(CheckKind k);
 
-enum class Anchor { kWindow, kRun, kPre, kFault, kClear, kSetpoint, kFrequency };
+enum class Anchor { kWindow, kRun, kPre, kFault, kClear, kSetpoint, kFrequency, kLoadStep };
 const char* AnchorName(Anchor a);
 enum class PhaseSelect { kSet, kFaulty, kHealthy };
 enum class Statistic { kEachCycle, kMean };
@@ -81,7 +90,8 @@ struct Criterion {
   std::optional<double> v_within_pct;     // q_band: judge only while the PCC voltage is in this band
   std::string reference;                  // q_change / p_change: the reference window
   bool at_least = false;                  // q_change: min_var (else max_abs_var)
-  std::string expect = "none";            // trip: "none", "any" or a trip cause name
+  std::string expect = "none";            // trip: "none", "any" or a trip cause name; breaker: "closed" | "open"
+  double limit_min = 0.0;                 // bus_f_band: the lower bound (limit is the upper)
 };
 
 // One window instance of a criterion in one scenario.

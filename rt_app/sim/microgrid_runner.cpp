@@ -126,6 +126,144 @@ BusWindowMetrics BusWindow(const std::string& name, double t0, double t1, const 
   return w;
 }
 
+// ---- bus-level acceptance (acceptance.hpp IsBusCheck): one verdict per criterion x window (x phase) --
+struct BusJudge {
+  const BusSeries& bus;
+  const std::vector<MetricsAccumulator>& acc;
+  const std::vector<double>& rating;
+  double v_n, ts;
+
+  static Verdict Base(const Criterion& c, const WindowInstance& w, const std::string& phase, const char* op,
+                      double limit, const char* unit) {
+    Verdict v;
+    v.criterion = c.name;
+    v.label = c.label;
+    v.check = CheckName(c.check);
+    v.window = w.label;
+    v.phase = phase;
+    v.t0_s = w.t0_s;
+    v.t1_s = w.t1_s;
+    v.judged = !c.report_only;
+    v.op = op;
+    v.limit = limit;
+    v.unit = unit;
+    return v;
+  }
+  static void Decide(Verdict* v, double value, std::size_t n, std::optional<double> t_worst) {
+    v->n = n;
+    if (n == 0) {
+      v->ok = false;
+      v->detail = "nothing to judge in the window";
+      return;
+    }
+    v->value = value;
+    if (t_worst) v->t_worst_s = *t_worst;
+    v->ok = v->op == "<=" ? value <= v->limit : value >= v->limit;
+  }
+
+  void VBand(const Criterion& c, const WindowInstance& w, std::size_t a, std::size_t b, std::vector<Verdict>* out) const {
+    for (int x = 0; x < 3; ++x) {
+      if (!w.phases[x]) continue;
+      Verdict v = Base(c, w, std::string(1, char('a' + x)), "<=", c.limit, "%");
+      double worst = -1.0;
+      std::size_t at = a;
+      for (std::size_t i = a; i < b; ++i) {
+        const double d = 100.0 * std::abs(bus.vrms_[i][x] / v_n - 1.0);
+        if (d > worst) {
+          worst = d;
+          at = i;
+        }
+      }
+      Decide(&v, worst, b - a, bus.t_.empty() || b == a ? std::nullopt : std::optional<double>(bus.t_[at]));
+      out->push_back(v);
+    }
+  }
+  void FBand(const Criterion& c, const WindowInstance& w, std::size_t a, std::size_t b, std::vector<Verdict>* out) const {
+    std::size_t lo = a, hi = a;
+    for (std::size_t i = a; i < b; ++i) {
+      if (bus.f_[i] < bus.f_[lo]) lo = i;
+      if (bus.f_[i] > bus.f_[hi]) hi = i;
+    }
+    Verdict vl = Base(c, w, "", ">=", c.limit_min, "Hz"), vh = Base(c, w, "", "<=", c.limit, "Hz");
+    vl.detail = "lowest bus frequency";
+    vh.detail = "highest bus frequency";
+    Decide(&vl, b > a ? bus.f_[lo] : 0.0, b - a, b > a ? std::optional<double>(bus.t_[lo]) : std::nullopt);
+    Decide(&vh, b > a ? bus.f_[hi] : 0.0, b - a, b > a ? std::optional<double>(bus.t_[hi]) : std::nullopt);
+    out->push_back(vl);
+    out->push_back(vh);
+  }
+  // From the window's start: the time after which every selected phase stays within +-band_pct of Vn.
+  void VRecovery(const Criterion& c, const WindowInstance& w, std::size_t a, std::size_t b, std::vector<Verdict>* out) const {
+    Verdict v = Base(c, w, "", "<=", c.limit, "s");
+    std::optional<std::size_t> last_out;
+    for (std::size_t i = a; i < b; ++i)
+      for (int x = 0; x < 3; ++x)
+        if (w.phases[x] && std::abs(bus.vrms_[i][x] / v_n - 1.0) > c.band_pct / 100.0) last_out = i;
+    const auto cycle = static_cast<std::size_t>(std::lround(1.0 / (50.0 * ts)));
+    if (b > a && last_out && *last_out + cycle >= b) {
+      v.n = b - a;
+      v.ok = false;
+      v.detail = "never recovered: outside +-" + std::to_string(c.band_pct) + " % of Vn within the window's last cycle";
+    } else {
+      Decide(&v, last_out ? bus.t_[*last_out + 1] - w.t0_s : 0.0, b - a, std::nullopt);
+    }
+    out->push_back(v);
+  }
+  void Share(const Criterion& c, const WindowInstance& w, std::vector<Verdict>* out) const {
+    const BusWindowMetrics m = BusWindow(w.label, w.t0_s, w.t1_s, bus, acc, rating);
+    const std::vector<double>& err = c.check == CheckKind::kPShare ? m.p_share_err_pct : m.q_share_err_pct;
+    const std::vector<double>& share = c.check == CheckKind::kPShare ? m.p_share : m.q_share;
+    Verdict v = Base(c, w, "", "<=", c.limit, "%");
+    std::size_t k_worst = 0;
+    for (std::size_t k = 0; k < err.size(); ++k)
+      if (std::abs(err[k]) > std::abs(err[k_worst])) k_worst = k;
+    const std::size_t a = bus.Index(w.t0_s), b = std::max(bus.Index(w.t1_s), a);
+    Decide(&v, err.empty() ? 0.0 : std::abs(err[k_worst]), err.empty() ? 0 : b - a, std::nullopt);
+    if (!err.empty()) {
+      char d[160];
+      std::snprintf(d, sizeof d, "inverter %zu: share %.4f of the window mean, its rating share %.4f", k_worst + 1,
+                    share[k_worst], m.rating_share[k_worst]);
+      v.detail = d;
+    }
+    out->push_back(v);
+  }
+  void Breaker(const Criterion& c, const WindowInstance& w, std::size_t a, std::size_t b, std::vector<Verdict>* out) const {
+    Verdict v = Base(c, w, "", "<=", 0.0, "%");
+    const bool want_closed = c.expect == "closed";
+    std::size_t other = 0;
+    for (std::size_t i = a; i < b; ++i) other += bus.closed_[i] != want_closed ? 1 : 0;
+    Decide(&v, b > a ? 100.0 * static_cast<double>(other) / static_cast<double>(b - a) : 0.0, b - a, std::nullopt);
+    v.detail = "expect " + c.expect + " throughout; the value is the % of the window in the other state";
+    out->push_back(v);
+  }
+
+  void Run(const Criterion& c, const Scenario& sc, std::vector<Verdict>* out) const {
+    for (const WindowInstance& w : ResolveWindows(c, sc)) {
+      const std::size_t a = bus.Index(w.t0_s), b = std::max(std::min(bus.Index(w.t1_s), bus.t_.size()), a);
+      switch (c.check) {
+        case CheckKind::kBusVBand: VBand(c, w, a, b, out); break;
+        case CheckKind::kBusFBand: FBand(c, w, a, b, out); break;
+        case CheckKind::kBusVRecovery: VRecovery(c, w, a, b, out); break;
+        case CheckKind::kPShare:
+        case CheckKind::kQShare: Share(c, w, out); break;
+        case CheckKind::kBreaker: Breaker(c, w, a, b, out); break;
+        default: break;
+      }
+    }
+  }
+};
+
+std::vector<Verdict> JudgeBus(const Scenario& sc, const std::string& controller, const BusJudge& j) {
+  std::vector<Verdict> out;
+  for (const Criterion& c : sc.acceptance) {
+    if (!IsBusCheck(c.check)) continue;
+    if (!c.controllers.empty() && std::find(c.controllers.begin(), c.controllers.end(), controller) == c.controllers.end())
+      continue;
+    j.Run(c, sc, &out);
+  }
+  return out;
+}
+
 // The time of the next breaker / load-step event after t (or the end).
 double NextEventAfter(const Scenario& sc, double t) {
   double next = sc.duration_s;
@@ -272,6 +410,12 @@ void Finish(const Scenario& sc, const plant::PlantConfig& pc, const RunOptions& 
   std::vector<Window> ws = sc.windows;
   ws.insert(ws.begin(), Window{"run", kStartupS, sc.duration_s});
   for (const Window& w : ws) res->windows.push_back(BusWindow(w.name, w.t0_s, w.t1_s, bus, acc, res->rating_va));
+  res->bus_verdicts = JudgeBus(sc, control::ControllerKindName(opt.controller),
+                              BusJudge{bus, acc, res->rating_va, pc.params.grid_v_rms, ts});
+  for (const Verdict& v : res->bus_verdicts) {
+    if (v.judged && !v.ok) res->failures.push_back("bus: " + FailureLine(v));
+  }
+  res->ok = res->ok && RunOk(true, res->bus_verdicts);
   for (const BreakerRecord& b : plant.records()) {
     BreakerMetrics bm;
     bm.record = b;
@@ -364,6 +508,7 @@ namespace {
 
 nlohmann::json Abc(const control::Abc& v) { return {{"a", v[0]}, {"b", v[1]}, {"c", v[2]}}; }
 nlohmann::json Opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+std::optional<double> NumOrNull(double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; }
 
 nlohmann::json BusJson(const MicrogridRunResult& r) {
   using nlohmann::json;
@@ -391,7 +536,14 @@ nlohmann::json BusJson(const MicrogridRunResult& r) {
                   {"detail", l.record.detail}, {"v_recovery_s", Opt(l.v_recovery_s)}, {"v_min_pu", l.v_min_pu},
                   {"v_max_pu", l.v_max_pu}});
   }
-  return {{"windows", ws}, {"breaker", br}, {"load_steps", ls}};
+  json vs = json::array();
+  for (const Verdict& v : r.bus_verdicts) {
+    vs.push_back({{"criterion", v.criterion}, {"label", v.label}, {"check", v.check}, {"window", v.window},
+                  {"t0_s", v.t0_s}, {"t1_s", v.t1_s}, {"phase", v.phase}, {"value", Opt(NumOrNull(v.value))},
+                  {"op", v.op}, {"limit", Opt(NumOrNull(v.limit))}, {"unit", v.unit}, {"ok", v.ok},
+                  {"judged", v.judged}, {"n", v.n}, {"t_worst_s", Opt(NumOrNull(v.t_worst_s))}, {"detail", v.detail}});
+  }
+  return {{"windows", ws}, {"breaker", br}, {"load_steps", ls}, {"verdicts", vs}};
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 // per 50 us plant step. Per inverter: the single-inverter metrics and verdicts (RunResult, judged
 // against the scenario's [acceptance] with that inverter's rating and current limit); for the bus:
 // per window the one-cycle rms voltage per phase, the frequency, the breaker state and the sharing
-// ratios; per breaker and load-step event its outcome, the voltage recovery and the peak currents.
+// ratios; per breaker and load-step event its outcome, the voltage recovery and the peak currents;
+// the verdicts of the scenario's bus-level criteria (bus_v_band, bus_f_band, bus_v_recovery, p_share,
+// q_share, breaker: scenarios/README.md), whose failures fail the run like an inverter's.
 // NOT real-time safe (the offline simulator).
 #pragma once
 
@@ -54,6 +56,7 @@ struct MicrogridRunResult {
   std::vector<RunResult> inverters;  // per inverter: metrics, trips, verdicts
   std::vector<double> rating_va;
   std::vector<BusWindowMetrics> windows;  // one per [[window]], and "run" (after the start-up)
+  std::vector<Verdict> bus_verdicts;      // the bus-level criteria of [acceptance] (acceptance.hpp IsBusCheck)
   std::vector<BreakerMetrics> breaker;
   std::vector<LoadStepMetrics> load_steps;
   std::vector<std::uint64_t> limiting_samples;  // per inverter: samples with its current limiter active (t >= 0.3 s)

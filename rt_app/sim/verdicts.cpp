@@ -362,7 +362,7 @@ std::vector<Verdict> Judge(const MetricsAccumulator& acc, const JudgeContext& ct
   const Scenario& sc = acc.scenario();
   bool trip_rule = false;
   for (const Criterion& c : sc.acceptance) {
-    if (!Applies(c, ctx.controller)) continue;
+    if (!Applies(c, ctx.controller) || IsBusCheck(c.check)) continue;  // bus checks: JudgeBus (microgrid runs)
     if (c.check == CheckKind::kTrip) {
       trip_rule = true;
       out.push_back(TripVerdict(&c, ctx, sc.duration_s));
