@@ -298,8 +298,7 @@ class SvocController final : public ControllerBase {
         fade_(p.island.q_trim_fade_s, p.ts_s),
         y_grid_(p.freq.x_grid_ohm > 0.0 ? Complex{0.0, -1.0 / p.freq.x_grid_ohm} : Complex{}),
         v_min_pk_(p.freq.v_min_pu * kSqrt2 * p.v_n_rms),
-        ldc_on_(p.island.ldc_r_ohm > 0.0 || p.island.ldc_l_h > 0.0),
-        ldc_lp_(p.ts_s / p.island.ldc_tau_s) {
+        ldc_(p.island, p.loop.c_ff_f, p.v_n_rms, p.ts_s) {
     for (auto& r : reg_) r = VoltageRegulator(p.loop, p.ts_s);
     Reset();
   }
@@ -346,12 +345,12 @@ class SvocController final : public ControllerBase {
     for (int x = 0; x < 3; ++x) v_ref[x] *= 1.0 + trim[x];
     // Islanded: a virtual inductance in series with the reference, faded in with the trim's fade-out
     // (section 12): it decouples paralleled inverters on short lines. And the line-drop compensation
-    // (section 12.x): the reference is raised by the drop of the feeder (ldc_r_ohm + j w ldc_l_h) at
+    // (section 12): the reference is raised by the drop of the feeder (ldc_r_ohm + j w ldc_l_h) at
     // the branch's output current (i_inv less its filter capacitor's j w C v_pcc), so that the droops
     // act at the bus every inverter shares, whatever its feeder: Q shared by rating.
     const double w_isl = 1.0 - fade_.weight();
     if (w_isl > 0.0) IslandImpedances(w_isl, &v_ref);
-    else ldc_drop_ = {0.0, 0.0, 0.0};
+    else ldc_.Reset();
 
     // Feedback into the S-VOC: synchronising feedback while the PCC is strong enough to sync to, then
     // the estimator (eqs. 28-32) for the faulty phases.
@@ -388,25 +387,17 @@ class SvocController final : public ControllerBase {
       r.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
     }
     loops_islanded_ = false;
-    ldc_drop_ = {0.0, 0.0, 0.0};
+    ldc_.Reset();
   }
 
   // The island's impedances, weighted by its fade-in w (island.hpp TrimFade): v_ref -= w j w L_v i_inv
-  // (virtual inductance), and v_ref is scaled by 1 + w d_x / (sqrt2 Vn) with d_x the low-passed
-  // (ldc_tau_s) amplitude drop of the feeder, |v_pcc| - |v_pcc - Z_ldc i_out| (line-drop compensation,
-  // amplitude only: the feeder's angle is the P-f droop's, shared through the common frequency).
+  // (virtual inductance), and v_ref scaled by the line-drop compensation (island.hpp), per phase.
   void IslandImpedances(double w, AbcZ* v_ref) noexcept {
     const double om = ref_.omega();
     const Complex z_v{0.0, w * om * p_.island.virtual_l_h};
     for (int x = 0; x < 3; ++x) (*v_ref)[x] -= z_v * zi_[x];
-    if (!ldc_on_) return;
-    const Complex z_ldc{p_.island.ldc_r_ohm, om * p_.island.ldc_l_h};
-    const Complex y_c{0.0, om * p_.loop.c_ff_f};
-    for (int x = 0; x < 3; ++x) {
-      const double d = Mag(zv_[x]) - Mag(zv_[x] - z_ldc * (zi_[x] - y_c * zv_[x]));
-      ldc_drop_[x] += ldc_lp_ * (d - ldc_drop_[x]);
-      (*v_ref)[x] *= 1.0 + w * ldc_drop_[x] / (kSqrt2 * p_.v_n_rms);
-    }
+    if (!ldc_.on()) return;
+    for (int x = 0; x < 3; ++x) (*v_ref)[x] *= ldc_.Step(x, w, om, zv_[x], zi_[x]);
   }
 
   // The applied setpoint plus the island's resynchronisation offset (island.hpp); on a change of the
@@ -462,9 +453,7 @@ class SvocController final : public ControllerBase {
   bool loops_islanded_ = false;  // the voltage loops run the island's integral action
   Complex y_grid_;
   double v_min_pk_;
-  bool ldc_on_ = false;          // line-drop compensation configured
-  double ldc_lp_ = 0.0;          // its low-pass, Ts / ldc_tau_s
-  Abc ldc_drop_{};               // its low-passed in-phase feeder drop per phase, V peak
+  LineDropCompensation ldc_;
   std::array<VoltageRegulator, 3> reg_{};
 };
 
@@ -478,12 +467,18 @@ class BaselineController final : public ControllerBase {
  public:
   explicit BaselineController(const ControllerParams& p)
       : ControllerBase(p), osc_(p.osc, p.v_n_rms, 2.0 * kPi * p.f_n_hz, p.ts_s), reg_(p.loop, p.ts_s),
-        i_max_rms_(p.loop.i_max_rms_a) {
+        i_max_rms_(p.loop.i_max_rms_a),
+        // Its only P-f droop is the oscillator's own (sync_droop_pct): the resynchronisation acts through it.
+        island_(p.island, p.osc.sync_droop_pct / 100.0 * 2.0 * kPi * p.f_n_hz / (p.s_rated_va / 3.0),
+                p.s_rated_va / 3.0, p.ramp_w_per_s, p.ts_s),
+        fade_(p.island.q_trim_fade_s, p.ts_s),
+        ldc_(p.island, p.loop.c_ff_f, p.v_n_rms, p.ts_s) {
     const auto n = static_cast<std::size_t>(std::lround(1.0 / (p.f_n_hz * p.ts_s)));
     for (auto& r : rms_) r = MovingRms(n);
     Reset();
   }
   ControllerKind kind() const noexcept override { return ControllerKind::kBaseline; }
+  void SetResync(bool on) noexcept override { resync_ = on; }
 
  protected:
   double Omega() const noexcept override { return osc_.omega(); }
@@ -492,22 +487,30 @@ class BaselineController final : public ControllerBase {
     osc_.Reset(w_pos);
     reg_.Reset();
     for (auto& r : rms_) r.Reset();
+    ResetIsland();
   }
   void ResetControl() noexcept override {
     osc_.Reset(Complex{kSqrt2 * p_.v_n_rms, 0.0});
     reg_.Reset();
+    ResetIsland();
   }
 
   void Control(const ControllerInputs& in, Abc* i_ref) noexcept override {
-    const Complex w = osc_.state();
+    const Complex w_osc = osc_.state();
     const PowerSetpoint& sp = ramp_.applied();
     double p_tot = 0.0, q_tot = 0.0;
     for (int x = 0; x < 3; ++x) {
       p_tot += sp.p_w[x];
       q_tot += sp.q_var[x];
     }
+    // The island blocks of the S-VOC (section 12), on the one positive-sequence oscillator: the island's
+    // integral action, the resynchronisation offset on P*, the virtual inductance and the line-drop
+    // compensation on the reference (w below), all inactive while grid-connected (w == w_osc).
+    const double off = IslandStep();
+    if (off != 0.0) p_tot += 3.0 * off;
+    const Complex w = IslandReference(w_osc);
     // i*_alpha-beta = 2/3 (P - jQ) v / |v|^2 for the three-phase setpoint.
-    const Complex i_ref_ab = (2.0 / 3.0) * Complex{p_tot, -q_tot} * w / std::max(Norm2(w), 1e-6);
+    const Complex i_ref_ab = (2.0 / 3.0) * Complex{p_tot, -q_tot} * w_osc / std::max(Norm2(w_osc), 1e-6);
     const Complex i_ab = Clarke(in.i_inv_a);
     osc_.Step(i_ab - i_ref_ab);
 
@@ -548,10 +551,58 @@ class BaselineController final : public ControllerBase {
   }
 
  private:
+  void ResetIsland() noexcept {
+    island_.Reset();
+    fade_.Reset();
+    ldc_.Reset();
+    if (loops_islanded_) reg_.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
+    loops_islanded_ = false;
+  }
+
+  // The island's weight, integral action and resynchronisation offset (W per phase), as the S-VOC's.
+  double IslandStep() noexcept {
+    fade_.Step(tel_.islanded);
+    const bool island_loops = tel_.islanded || fade_.weight() < 1.0;
+    if (island_loops != loops_islanded_) {
+      loops_islanded_ = island_loops;
+      if (loops_islanded_) reg_.SetIntegral(p_.island.ki_v, p_.island.ki_v_rotation_deg);
+      else reg_.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
+    }
+    const Complex g = SymmetricalComponents(zg_).pos, v = SymmetricalComponents(zv_).pos;
+    const bool active = tel_.islanded && resync_ && grid_present_ && Norm2(v) > 0.0;
+    const double d_phi = active ? std::arg(g * std::conj(v)) : 0.0;
+    const double d_omega = active ? 2.0 * kPi * f_grid_hz_ - Omega() : 0.0;
+    const double off = island_.Step(tel_.islanded, active, d_omega, d_phi);
+    tel_.resync_active = active;
+    tel_.resync_offset_w = off;
+    return off;
+  }
+
+  // The reference the voltage loop regulates: the oscillator's, less the virtual inductance's drop at
+  // the positive-sequence current, scaled by the line-drop compensation; the oscillator's own while
+  // connected.
+  Complex IslandReference(Complex w_osc) noexcept {
+    const double wi = 1.0 - fade_.weight();
+    if (wi <= 0.0) {
+      ldc_.Reset();
+      return w_osc;
+    }
+    const double om = osc_.omega();
+    const Complex i_pos = SymmetricalComponents(zi_).pos;
+    Complex w = w_osc - Complex{0.0, wi * om * p_.island.virtual_l_h} * i_pos;
+    if (ldc_.on()) w *= ldc_.Step(0, wi, om, SymmetricalComponents(zv_).pos, i_pos);
+    return w;
+  }
+
   HopfOscillator osc_;
   VoltageRegulator reg_;
   std::array<MovingRms, 3> rms_{};
   double i_max_rms_ = 0.0;
+  IslandResync island_;
+  TrimFade fade_;  // the island's weight (the baseline has no Q* trim to fade)
+  LineDropCompensation ldc_;
+  bool resync_ = false;
+  bool loops_islanded_ = false;
 };
 
 }  // namespace

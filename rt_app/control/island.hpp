@@ -20,6 +20,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "control/params.hpp"
@@ -76,6 +77,45 @@ class TrimFade {
  private:
   double rate_ = 1.0;
   double w_ = 1.0;
+};
+
+// Line-drop compensation of an islanded inverter's feeder (docs/CONTROL_DESIGN.md section 12): the
+// Q-V droop acts at the inverter's own filter capacitor, but paralleled inverters meet at the bus,
+// behind feeders whose drops differ (and carry each filter capacitor's Q): their droops then share Q
+// by the feeders, not by the ratings. So the reference amplitude is raised by the feeder's amplitude
+// drop at the branch's output current, |v| - |v - Z (i_inv - j w C_f v)|, Z = ldc_r_ohm + j w ldc_l_h
+// (the feeder as commissioned), low-passed with ldc_tau_s (a steady-state correction, out of the fast
+// dynamics) and weighted by the island's fade-in. Per channel (the S-VOC's phases, the baseline's
+// positive sequence). Off (scale exactly 1, nothing computed) when both ldc values are 0.
+// Real-time safe: noexcept, allocation-free.
+class LineDropCompensation {
+ public:
+  LineDropCompensation() = default;
+  LineDropCompensation(const IslandParams& p, double c_f, double v_n_rms, double ts_s) noexcept
+      : r_(p.ldc_r_ohm),
+        l_(p.ldc_l_h),
+        c_(c_f),
+        v_pk_(kSqrt2 * v_n_rms),
+        lp_(ts_s / p.ldc_tau_s),
+        on_(p.ldc_r_ohm > 0.0 || p.ldc_l_h > 0.0) {}
+
+  bool on() const noexcept { return on_; }
+  // One sample of channel ch: the island weight w, the frequency (rad/s), the capacitor voltage v and
+  // the inverter current i (analytic, V / A peak). Returns the reference's scale 1 + w d / (sqrt2 Vn).
+  double Step(int ch, double w, double omega, Complex v, Complex i) noexcept {
+    const Complex z{r_, omega * l_};
+    const Complex i_out = i - Complex{0.0, omega * c_} * v;
+    const double d = Mag(v) - Mag(v - z * i_out);
+    drop_[ch] += lp_ * (d - drop_[ch]);
+    return 1.0 + w * drop_[ch] / v_pk_;
+  }
+  void Reset() noexcept { drop_ = {0.0, 0.0, 0.0}; }
+  double drop_v(int ch) const noexcept { return drop_[ch]; }  // low-passed drop, V peak
+
+ private:
+  double r_ = 0.0, l_ = 0.0, c_ = 0.0, v_pk_ = 1.0, lp_ = 0.0;
+  bool on_ = false;
+  std::array<double, 3> drop_{0.0, 0.0, 0.0};
 };
 
 }  // namespace svoc::control
