@@ -63,8 +63,16 @@ Visited RunSteps(control::Controller& c, int n_steps, std::size_t* mallocs) {
   return seen;
 }
 
+// The island blocks with the line-drop compensation on (a 0.1 ohm + 1 mH feeder).
+control::ControllerParams WithLineDrop() {
+  control::ControllerParams p = ShippedParams();
+  p.island.ldc_r_ohm = 0.1;
+  p.island.ldc_l_h = 1e-3;
+  return p;
+}
+
 TEST(ZeroAllocation, SvocStepsThroughEveryModeWithoutHeapCalls) {
-  auto c = control::MakeController(control::ControllerKind::kSvoc, ShippedParams());
+  auto c = control::MakeController(control::ControllerKind::kSvoc, WithLineDrop());
   std::size_t mallocs = 1;
   const Visited v = RunSteps(*c, 100000, &mallocs);
   EXPECT_EQ(mallocs, 0u);
@@ -82,11 +90,13 @@ TEST(ZeroAllocation, SvocStepsThroughEveryModeWithoutHeapCalls) {
 
 TEST(ZeroAllocation, BaselineAndNoEstimatorVariantsToo) {
   for (auto kind : {control::ControllerKind::kBaseline, control::ControllerKind::kSvocNoEstimator}) {
-    auto c = control::MakeController(kind, ShippedParams());
+    auto c = control::MakeController(kind, WithLineDrop());
     std::size_t mallocs = 1;
     const Visited v = RunSteps(*c, 100000, &mallocs);
     EXPECT_EQ(mallocs, 0u) << control::ControllerKindName(kind);
     EXPECT_TRUE(v.limiting) << control::ControllerKindName(kind);
+    EXPECT_TRUE(v.islanded) << control::ControllerKindName(kind);
+    EXPECT_TRUE(v.resync) << control::ControllerKindName(kind);
   }
 }
 

@@ -31,6 +31,7 @@ foreach(case KnownVerdictsGiveExitOneAndEveryFailingCaseHasAReproducerThatAgrees
   set_tests_properties(Envelope.${case} PROPERTIES LABELS integration TIMEOUT 600)
 endforeach()
 foreach(case SvocSim.ExitCodesSayWhetherTheRunPassedFailedOrWasRefused
+             SvocSim.AMicrogridRunExitsThreeNamingTheBusCriterionItMissesAndTwoForAnUnknownOne
              SvocLogReport.ExitCodesSayWhetherTheLoggedRunPassedFailedTrippedOrIsIncomplete
              SvocRt.ExitsThreeWhenTheRunEndsWithALatchedTrip)
   add_test(NAME ${case} COMMAND test_envelope --gtest_filter=${case})
@@ -58,13 +59,12 @@ svoc_add_test(test_microgrid_scenario LABELS unit SOURCES test_microgrid_scenari
   LIBS svoc_sim svoc_controller_config svoc_plant_config)
 target_compile_definitions(test_microgrid_scenario PRIVATE ${_defs})
 
-# The microgrid acceptance (islanded operation, sharing, unbalanced loads, grid loss, resynchronised
-# reconnection) as runs of scenarios/microgrid/ in the simulator. The criteria the controller does not
-# meet yet (README "Microgrid": Q sharing) carry the label microgrid-acceptance (not run by
-# scripts/test.sh; `ctest -L microgrid-acceptance` runs them).
+# The microgrid acceptance (islanded operation, P and Q sharing, unbalanced loads, grid loss,
+# resynchronised reconnection, the scenarios' bus-level criteria) as runs of scenarios/microgrid/ in
+# the simulator (label integration: scripts/test.sh runs them).
 svoc_add_test(test_microgrid_acceptance LABELS integration TIMEOUT 900 SOURCES test_microgrid_acceptance.cpp
   LIBS svoc_sim svoc_controller_config svoc_plant_config)
 target_compile_definitions(test_microgrid_acceptance PRIVATE ${_defs})
-svoc_add_test(test_microgrid_q_sharing LABELS microgrid-acceptance TIMEOUT 900 SOURCES test_microgrid_q_sharing.cpp
+svoc_add_test(test_microgrid_q_sharing LABELS integration TIMEOUT 900 SOURCES test_microgrid_q_sharing.cpp
   LIBS svoc_sim svoc_controller_config svoc_plant_config)
 target_compile_definitions(test_microgrid_q_sharing PRIVATE ${_defs})

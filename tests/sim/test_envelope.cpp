@@ -11,6 +11,7 @@
 #include <cstring>
 #include <set>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <svoc_lcm/status_t.hpp>
@@ -293,6 +294,44 @@ TEST(SvocSim, ExitCodesSayWhetherTheRunPassedFailedOrWasRefused) {
   ASSERT_EQ(m["trips"].size(), 1u);
   EXPECT_EQ(m["trips"][0]["cause"], "dc-link undervoltage");
   EXPECT_DOUBLE_EQ(m["trips"][0]["limit"].get<double>(), 210.0);
+}
+
+// A microgrid scenario's bus-level criteria give svoc-sim's verdict: exit 0 when they pass, 3 with one
+// "bus: FAIL" line per missed criterion (its name, check, window, value and limit), 2 for an unknown
+// check (naming the allowed ones).
+TEST(SvocSim, AMicrogridRunExitsThreeNamingTheBusCriterionItMissesAndTwoForAnUnknownOne) {
+  const std::string d = TmpDir("sim_bus");
+  std::ifstream f(std::string(SVOC_SOURCE_DIR) + "/scenarios/microgrid/island_two_equal.toml");
+  const std::string mg((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  Write(d + "/pass.toml", mg);
+  Write(d + "/fail.toml", mg + "\n[acceptance.grid_on]\ncheck = \"breaker\"\nwindow = \"island\"\nexpect = \"closed\"\n");
+  Write(d + "/unknown.toml", mg + "\n[acceptance.x]\ncheck = \"bus_q\"\nwindow = \"island\"\n");
+  auto run = [&](const std::string& file) {
+    return Exec({SVOC_SIM_BIN, "--solver", "exact", "--no-timeseries", "-q", "-s", d + "/" + file, "-o", d + "/o_" + file}, d,
+                file);
+  };
+  EXPECT_EQ(run("pass.toml").rc, 0);
+  const Result fail = run("fail.toml");
+  EXPECT_EQ(fail.rc, 3);
+  EXPECT_NE(fail.out.find("island_two_equal: bus: FAIL grid_on (breaker) island [1.5, 2.5) s: 100 % > 0 %"),
+            std::string::npos) << fail.out;
+  const json m = ReadJson(d + "/o_fail.toml/metrics.json");
+  EXPECT_FALSE(m["ok"].get<bool>());
+  bool found = false;
+  for (const auto& v : m["bus"]["verdicts"]) {
+    if (v["criterion"] == "grid_on") {
+      found = true;
+      EXPECT_FALSE(v["ok"].get<bool>());
+      EXPECT_DOUBLE_EQ(v["value"].get<double>(), 100.0);
+    } else {
+      EXPECT_TRUE(v["ok"].get<bool>()) << v.dump();
+    }
+  }
+  EXPECT_TRUE(found);
+  const Result unknown = run("unknown.toml");
+  EXPECT_EQ(unknown.rc, 2);
+  EXPECT_NE(unknown.out.find("acceptance.x.check: \"bus_q\" is not a check"), std::string::npos) << unknown.out;
+  EXPECT_NE(unknown.out.find("q_share breaker"), std::string::npos) << unknown.out;
 }
 
 // ---- svoc-log-report's exit codes, on logs written here ---------------------------------------------

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "microgrid_test_util.hpp"
 #include "sim/runner.hpp"
@@ -137,6 +139,74 @@ TEST(MicrogridAcceptance, ResynchronisedReconnectionClosesInsideTheAnsi25Windows
   EXPECT_LE(b.i_peak_after_a[0], std::sqrt(2.0) * Imax(c.r, 0));
   EXPECT_TRUE(BusWindow(c.r, "run").breaker_closed_end);
   EXPECT_TRUE(c.r.ok) << (c.r.failures.empty() ? "" : c.r.failures[0]);
+}
+
+// The bus-level criteria of every shipped microgrid scenario ([acceptance]: bus voltage per phase,
+// frequency band, sharing, breaker state, load-step recovery) pass, and each scenario has some.
+TEST(MicrogridAcceptance, EveryShippedMicrogridScenarioPassesItsBusLevelCriteria) {
+  for (const char* name : {"island_load_step", "island_two_equal", "island_two_ratings_2to1", "island_second_start",
+                           "island_unbalanced_211", "island_single_phase", "grid_loss_reconnect"}) {
+    SCOPED_TRACE(name);
+    const auto& c = RunShipped(name);
+    EXPECT_FALSE(c.r.bus_verdicts.empty());
+    for (const sim::Verdict& v : c.r.bus_verdicts) EXPECT_TRUE(v.ok) << sim::FailureLine(v);
+    EXPECT_TRUE(c.r.ok) << (c.r.failures.empty() ? "" : c.r.failures[0]);
+  }
+}
+
+// A bus criterion the run misses on purpose (Q shared within 0.001 %, the breaker closed while islanded)
+// fails the run with one line per failure naming the criterion, its window, the value and the limit.
+TEST(MicrogridAcceptance, ABusCriterionTheRunMissesFailsItNamingTheCriterionTheValueAndTheLimit) {
+  const auto& cfg = ShippedConfig();
+  const std::string path = std::string(SVOC_SOURCE_DIR) + "/scenarios/microgrid/island_two_equal.toml";
+  std::ifstream f(path);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  sim::Scenario sc = sim::ParseScenario(text + R"(
+[acceptance.q_exact]
+check = "q_share"
+window = "island"
+max_err_pct = 0.001
+[acceptance.grid_on]
+check = "breaker"
+window = "island"
+expect = "closed"
+)", "strict.toml");
+  sim::RunOptions opt;
+  opt.solver = plant::PlantSolverKind::kExact;
+  const sim::MicrogridRunResult r = sim::RunMicrogrid(sc, cfg.cp, cfg.pc, opt);
+  EXPECT_FALSE(r.ok);
+  ASSERT_EQ(r.failures.size(), 2u);
+  EXPECT_EQ(r.failures[0].rfind("bus: FAIL q_exact (q_share) island [1.5, 2.5) s: ", 0), 0u) << r.failures[0];
+  EXPECT_NE(r.failures[0].find(" % > 0.001 %"), std::string::npos) << r.failures[0];
+  EXPECT_EQ(r.failures[1], "bus: FAIL grid_on (breaker) island [1.5, 2.5) s: 100 % > 0 %");
+}
+
+// The baseline "existing VOC" with the same island blocks (one positive-sequence oscillator): it shares a
+// balanced island and resynchronises, but cannot hold the phases of a single-phase island load
+// within +-5 % (no per-phase reference: the S-VOC's per-phase decoupling is what does it).
+TEST(MicrogridAcceptance, TheBaselineWithIslandBlocksSharesABalancedIslandButNotTheVoltagesOfAnUnbalancedOne) {
+  const auto& cfg = ShippedConfig();
+  sim::RunOptions opt;
+  opt.solver = plant::PlantSolverKind::kExact;
+  opt.controller = control::ControllerKind::kBaseline;
+  auto run = [&](const char* name) {
+    const sim::Scenario sc =
+        sim::LoadScenario(std::string(SVOC_SOURCE_DIR) + "/scenarios/microgrid/" + name + ".toml", cfg.cp);
+    return sim::RunMicrogrid(sc, cfg.cp, cfg.pc, opt);
+  };
+  const sim::MicrogridRunResult two = run("island_two_equal");
+  ExpectNoTrip(two);
+  const sim::BusWindowMetrics& w = BusWindow(two, "island");
+  ExpectBusWithin5Pct(w);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_LE(std::abs(w.p_share_err_pct[k]), 5.0);
+    EXPECT_LE(std::abs(w.q_share_err_pct[k]), 5.0);
+  }
+  const sim::MicrogridRunResult one = run("island_single_phase");
+  ExpectNoTrip(one);
+  EXPECT_FALSE(one.ok);
+  const sim::BusWindowMetrics& u = BusWindow(one, "island");
+  EXPECT_GT(std::max(u.v_rms_max_v[0], 2.0 * kVn - u.v_rms_min_v[0]), 1.05 * kVn) << "phase a stayed within +-5 %";
 }
 
 // One inverter, breaker closed, no extra load: the microgrid run of a paper case is the single-inverter

@@ -216,6 +216,81 @@ TEST(ControllerForRating, ScalesRatingDroopGainsLimitAndTripWithTheRatingOnly) {
   EXPECT_EQ(same.osc.xi, cp.osc.xi);
 }
 
+TEST(ControllerForRating, GivesTheIslandsVirtualInductanceInPerUnitOfTheRating) {
+  const control::ControllerParams& cp = test::ShippedConfig().cp;
+  // The same 0.19 pu reactance for every inverter: twice the inductance at half the rating.
+  EXPECT_DOUBLE_EQ(sim::ControllerForRating(cp, 500.0).island.virtual_l_h, 2.0 * cp.island.virtual_l_h);
+  EXPECT_EQ(sim::ControllerForRating(cp, cp.s_rated_va).island.virtual_l_h, cp.island.virtual_l_h);
+}
+
+TEST(MicrogridScenario, ReadsEachInvertersLineDropCompensationAndChecksItsRange) {
+  const sim::Scenario sc = sim::ParseScenario(With(R"(
+[microgrid]
+bus_c_f = 1e-6
+[[microgrid.inverter]]
+rating_va = 1000.0
+line_r_ohm = 0.1
+line_l_h = 1e-3
+ldc_r_ohm = 0.09
+ldc_l_h = 1.1e-3
+[[microgrid.inverter]]
+rating_va = 1000.0
+)"), "s.toml");
+  ASSERT_EQ(sc.microgrid.inverters.size(), 2u);
+  EXPECT_EQ(*sc.microgrid.inverters[0].ldc_r_ohm, 0.09);
+  EXPECT_EQ(*sc.microgrid.inverters[0].ldc_l_h, 1.1e-3);
+  EXPECT_FALSE(sc.microgrid.inverters[1].ldc_r_ohm.has_value());
+  const std::string err = test::ScenarioError(With("[microgrid]\n[[microgrid.inverter]]\nrating_va = 1e3\nldc_l_h = 0.5\n"));
+  EXPECT_NE(err.find("ldc_l_h"), std::string::npos) << err;
+  EXPECT_NE(err.find("0.5"), std::string::npos) << err;
+}
+
+TEST(MicrogridScenario, BusLevelCriteriaParseAndAreRefusedOutsideAMicrogridOrWithBadKeys) {
+  const std::string mg = "[microgrid]\n[[microgrid.inverter]]\nrating_va = 1e3\n[[window]]\nname = \"w\"\nt0_s = 1.0\nt1_s = 2.0\n";
+  const sim::Scenario sc = sim::ParseScenario(With(mg + R"(
+[acceptance.v]
+check = "bus_v_band"
+window = "w"
+max_dev_pct = 5.0
+[acceptance.f]
+check = "bus_f_band"
+during = "run"
+min_hz = 47.5
+max_hz = 50.0
+[acceptance.q]
+check = "q_share"
+window = "w"
+max_err_pct = 5.0
+[acceptance.b]
+check = "breaker"
+window = "w"
+expect = "open"
+)"), "s.toml");
+  ASSERT_EQ(sc.acceptance.size(), 4u);
+  EXPECT_EQ(sc.acceptance[0].check, sim::CheckKind::kBusVBand);
+  EXPECT_EQ(sc.acceptance[1].limit_min, 47.5);
+  EXPECT_EQ(sc.acceptance[1].limit, 50.0);
+  EXPECT_EQ(sc.acceptance[2].check, sim::CheckKind::kQShare);
+  EXPECT_EQ(sc.acceptance[3].expect, "open");
+  for (const auto& c : sc.acceptance) EXPECT_TRUE(sim::IsBusCheck(c.check)) << c.name;
+  auto err = [&](const std::string& text) { return test::ScenarioError(With(text)); };
+  // Not a microgrid: refused, naming the criterion and why.
+  const std::string single = err("[acceptance.q]\ncheck = \"q_share\"\nduring = \"run\"\nmax_err_pct = 5.0\n");
+  EXPECT_NE(single.find("acceptance.q: check \"q_share\" is a bus-level check: only in a microgrid scenario"),
+            std::string::npos) << single;
+  // An unknown check, an unknown key, an inverted band, a breaker state that does not exist.
+  EXPECT_NE(err(mg + "[acceptance.x]\ncheck = \"bus_q\"\nwindow = \"w\"\n").find("\"bus_q\" is not a check"), std::string::npos);
+  EXPECT_NE(err(mg + "[acceptance.x]\ncheck = \"q_share\"\nwindow = \"w\"\nmax_err_pct = 5.0\nmax_pct = 1.0\n").find("max_pct"),
+            std::string::npos);
+  EXPECT_NE(err(mg + "[acceptance.x]\ncheck = \"bus_f_band\"\nwindow = \"w\"\nmin_hz = 50.0\nmax_hz = 49.0\n").find("must be > min_hz"),
+            std::string::npos);
+  EXPECT_NE(err(mg + "[acceptance.x]\ncheck = \"breaker\"\nwindow = \"w\"\nexpect = \"ajar\"\n").find("expect"),
+            std::string::npos);
+  // during = "load_step" needs a load step.
+  EXPECT_NE(err(mg + "[acceptance.x]\ncheck = \"bus_v_recovery\"\nduring = \"load_step\"\nmax_s = 0.1\n").find("no load_step event"),
+            std::string::npos);
+}
+
 TEST(MicrogridScenarioPlant, AppliesLoadStepsAndBreakerEventsAtTheirSamplesAndRecordsThem) {
   const sim::Scenario sc = sim::ParseScenario(With(R"(
 [microgrid]
