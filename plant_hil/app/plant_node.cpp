@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include <lcm/lcm-cpp.hpp>
@@ -48,6 +49,11 @@ std::string PlantSummary::DescribeStop() const {
 }
 
 namespace {
+
+CommandLatency Percentiles(const rt::LatencyHistogram& h) {
+  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
+  return {h.count(), us(h.PercentileNs(0.5)), us(h.PercentileNs(0.99)), us(h.PercentileNs(0.999)), us(h.max_ns())};
+}
 
 // The plant as an LCM process: the buses, the handlers, the status, one run.
 class PlantNode {
@@ -311,9 +317,7 @@ void PlantNode::End(app::StopCause cause, const std::string& why) {
   sum_.cmd_timeout_samples = cmd_watchdog_.timeout_samples();
   sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
-  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
-  sum_.latency = {latency_->count(), us(latency_->PercentileNs(0.5)), us(latency_->PercentileNs(0.99)),
-                  us(latency_->PercentileNs(0.999)), us(latency_->max_ns())};
+  sum_.latency = Percentiles(*latency_);
   for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? svoc_lcm::status_t::STATE_FINISHED : svoc_lcm::status_t::STATE_FAILED);  // end of run (repeated: udp)
 }
 
@@ -366,15 +370,26 @@ void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
   End(app::StopCause::kEnd, "");
 }
 
+// On rt::CyclicRunner's absolute-deadline clock (the one svoc-rt runs on): one step per period with
+// the newest command. A step that ends after the next deadline is an overrun: the missed periods are
+// skipped (simulated time then lags the wall clock; no catch-up burst), counted and reported with the
+// wake-up latency. The plant has no safe state of its own to trip to, so it never latches on overruns.
 void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
-  std::int64_t deadline = rt::MonotonicNs(), next_status_ns = deadline;
+  rt::WallClock wall(o_.period_ns, stop);
+  rt::RunnerOptions ro;
+  ro.max_consecutive_overruns = std::numeric_limits<int>::max();
+  rt::CycleClock& clock = o_.clock ? *o_.clock : wall;
+  rt::CyclicRunner runner(clock, ro);
+  std::int64_t next_status_ns = clock.NowNs();
+  app::StopCause cause = app::StopCause::kSignal;
   PublishMeasurement();
-  while (plant_.sample() < n_) {
-    if (stop && stop->load()) return End(app::StopCause::kSignal, "");
-    if (peer_ended_) return End(app::StopCause::kPeer, peer_why_ + " before the scenario's end");
-    deadline += o_.period_ns;
-    timespec tsd{static_cast<time_t>(deadline / 1'000'000'000), static_cast<long>(deadline % 1'000'000'000)};
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &tsd, nullptr);
+  if (plant_.sample() >= n_) cause = app::StopCause::kEnd;
+  const auto cycle = [&](rt::CycleContext& ctx) noexcept {
+    if (peer_ended_) {
+      cause = app::StopCause::kPeer;
+      ctx.stop = true;
+      return;
+    }
     next_free_sample_ = plant_.sample() + 1;
     bus_rx_->Poll();
     if (ops_rx_) ops_rx_->Poll();
@@ -383,16 +398,32 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
     const bool fresh = cmd_watchdog_.Judge(plant_.sample());
     meas_.board_status = cmd_watchdog_.board_status();
     const plant::PlantInputs in = fresh ? Inputs(cmd_, true) : plant::PlantInputs{{0.0, 0.0, 0.0}, false};
-    if (plant_.Step(in) != plant::StepStatus::kOk) return End(app::StopCause::kFailed, "plant step failed");
+    if (plant_.Step(in) != plant::StepStatus::kOk) {
+      cause = app::StopCause::kFailed;
+      ctx.stop = true;
+      return;
+    }
     ++sum_.steps;
     PublishMeasurement();
-    const std::int64_t now = rt::MonotonicNs();
-    if (now >= next_status_ns) {
-      PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
-      next_status_ns = now + 100'000'000;
+    if (plant_.sample() >= n_) {
+      cause = app::StopCause::kEnd;
+      ctx.stop = true;
     }
+    if (ctx.wake_ns >= next_status_ns) {
+      PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
+      next_status_ns = ctx.wake_ns + 100'000'000;
+    }
+  };
+  if (cause != app::StopCause::kEnd) runner.Run(cycle);
+  const rt::RunnerStats& rs = runner.stats();
+  sum_.overruns = rs.overruns.load();
+  sum_.missed_deadlines = rs.missed_deadlines.load();
+  sum_.wake_latency = Percentiles(runner.latency());
+  switch (cause) {
+    case app::StopCause::kPeer: return End(cause, peer_why_ + " before the scenario's end");
+    case app::StopCause::kFailed: return End(cause, "plant step failed");
+    default: return End(cause, "");
   }
-  End(app::StopCause::kEnd, "");
 }
 
 void PlantNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* signal) {

@@ -4,7 +4,8 @@
 // Lock-step: publish measurement k on SVOC_MEAS; wait for the command answering k on SVOC_CMD;
 // take one 50 us step with it; k += 1. If no answer comes within retransmit_ms, measurement k is
 // published again (svoc-rt answers a repeat without stepping); after give_up_s it fails.
-// Wall clock: every period_ns, one step with the newest command (held), then publish.
+// Wall clock: every period_ns (rt::CyclicRunner), one step with the newest command (held), then
+// publish; overruns skip the missed periods and are counted.
 // Grid events also arrive over LCM (SVOC_GRID_EVENT, HMAC-checked, answered on SVOC_GRID_EVENT_ACK), applied at
 // the first sample >= their at_sample (before the scenario's own events of that sample).
 // Ends after `steps` samples with status_t state = finished on SVOC_STATUS_PLANT (ops bus); ends
@@ -28,12 +29,19 @@
 #include "security/auth_config.hpp"
 #include "sim/scenario.hpp"
 
+namespace svoc::rt {
+class CycleClock;
+}
+
 namespace svoc::plant_app {
 
 struct PlantNodeOptions {
   std::string control_url, ops_url;     // ops_url empty: no status messages
   bool lockstep = true;
   std::int64_t period_ns = 50000;
+  // Wall clock: the cycle clock (not owned; must outlive the run). Null: rt::WallClock at period_ns.
+  // A test gives a fake one to run the loop's deadline and overrun accounting on fake time.
+  rt::CycleClock* clock = nullptr;
   plant::PlantSolverKind solver = plant::PlantSolverKind::kArkode;
   std::uint64_t steps = 0;              // samples to run (0: the scenario's duration)
   std::int64_t retransmit_ms = 100;
@@ -70,6 +78,10 @@ struct PlantSummary {
   std::uint64_t publish_errors = 0;     // measurements sendto() refused (the peer sees a gap)
   double wall_s = 0.0;
   CommandLatency latency;
+  // Wall clock only (rt::CyclicRunner): steps that ended after the next deadline, the periods they
+  // skipped, and the wake-up latency (wake time - deadline, cyclictest's measure).
+  std::uint64_t overruns = 0, missed_deadlines = 0;
+  CommandLatency wake_latency;
   std::uint32_t degraded = 0;
   bool ok = false;
   std::string error;

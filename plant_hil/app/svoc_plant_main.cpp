@@ -119,6 +119,13 @@ int Main(int argc, char** argv) {
                 "p99=%.0f p999=%.0f max=%.1f us\n",
                 (unsigned long long)s.latency.count, s.latency.p50_us, s.latency.p99_us, s.latency.p999_us,
                 s.latency.max_us);
+    if (!o.lockstep) {
+      std::printf("svoc-plant: wall clock: overruns=%llu missed_deadlines=%llu wake-up latency n=%llu p50=%.0f "
+                  "p99=%.0f p999=%.0f max=%.1f us\n",
+                  (unsigned long long)s.overruns, (unsigned long long)s.missed_deadlines,
+                  (unsigned long long)s.wake_latency.count, s.wake_latency.p50_us, s.wake_latency.p99_us,
+                  s.wake_latency.p999_us, s.wake_latency.max_us);
+    }
     return s.ok ? 0 : 1;
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-plant: " << e.what() << "\n";

@@ -98,9 +98,15 @@ target_link_libraries(test_plant_watchdog PRIVATE svoc_plant_node svoc_plant_con
 target_compile_definitions(test_plant_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(test_plant_watchdog)
 add_test(NAME PlantWatchdog.SmokeOnTheWallClockASilentControllerTurnsTheGatesOffAndAnAnswerTurnsThemOn
-         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_plant_watchdog>)
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_plant_watchdog>
+                 --gtest_filter=PlantWatchdog.*)
 set_tests_properties(PlantWatchdog.SmokeOnTheWallClockASilentControllerTurnsTheGatesOffAndAnAnswerTurnsThemOn
                      PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
+add_test(NAME PlantWallClock.OnAFakeClockLateCyclesAreOverrunsWhosePeriodsAreSkippedAndEverySampleIsStepped
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_plant_watchdog>
+                 --gtest_filter=PlantWallClock.*)
+set_tests_properties(PlantWallClock.OnAFakeClockLateCyclesAreOverrunsWhosePeriodsAreSkippedAndEverySampleIsStepped
+                     PROPERTIES LABELS integration TIMEOUT 60)
 
 # Command authentication at start-up (docs/HIL.md "Security"): no key / an unprotected or short key /
 # ttl > 0 without [hil] allow_lan: svoc-rt and svoc-plant refuse to start (exit 2, message names the fix).

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 #include <svoc_lcm/command_t.hpp>
@@ -20,6 +21,7 @@
 #include "io_drivers/board/board_protocol.hpp"
 #include "model/plant_config.hpp"
 #include "plant_node.hpp"
+#include "runtime/cyclic_runner.hpp"
 
 namespace svoc::test {
 namespace {
@@ -87,6 +89,61 @@ TEST(PlantWatchdog, SmokeOnTheWallClockASilentControllerTurnsTheGatesOffAndAnAns
   EXPECT_GE(ps.cmd_timeouts, 1u);
   EXPECT_GE(ps.cmd_timeout_samples, 1u);
   EXPECT_LT(ps.cmd_timeout_samples, 1500u);
+}
+
+
+// svoc-plant's wall-clock loop runs on rt::CyclicRunner: on a fake clock (no sleeping; a scripted
+// wake-up latency per cycle) its deadline and overrun accounting is exact. A cycle that wakes
+// 120 us (2.4 periods of 50 us) late ends after the next deadline: one overrun, and the periods it
+// overlapped, (120 - 50) / 50 + 1 = 2, are skipped, not caught up. Every sample is still stepped.
+class ScriptedClock final : public rt::PeriodicClock {
+ public:
+  explicit ScriptedClock(std::int64_t period_ns) : PeriodicClock(period_ns, nullptr) {}
+  std::int64_t NowNs() const noexcept override { return now_; }
+  std::vector<std::int64_t> late_ns;  // wake-up latency per cycle (0 when exhausted)
+
+ protected:
+  void SleepUntil(std::int64_t deadline_ns) noexcept override {
+    const std::int64_t lat = n_ < late_ns.size() ? late_ns[n_] : 0;
+    ++n_;
+    if (now_ < deadline_ns + lat) now_ = deadline_ns + lat;
+  }
+
+ private:
+  std::int64_t now_ = 1'000'000'000;
+  std::size_t n_ = 0;
+};
+
+TEST(PlantWallClock, OnAFakeClockLateCyclesAreOverrunsWhosePeriodsAreSkippedAndEverySampleIsStepped) {
+  const std::string root = SVOC_SOURCE_DIR;
+  const toml::table t = config::ParseFile(root + "/config/svoc.toml");
+  config::TableReader r(t, root + "/config/svoc.toml");
+  config::TableReader pt = r.Table("plant");
+  const plant::PlantConfig pc = plant::LoadPlantConfig(pt);
+  const sim::Scenario sc = sim::LoadScenario(root + "/scenarios/paper/fig09_power_step.toml");
+  constexpr std::int64_t kPeriod = 50'000;
+  ScriptedClock clock(kPeriod);
+  clock.late_ns.assign(100, 0);
+  for (const std::size_t k : {10u, 20u, 30u}) clock.late_ns[k] = 120'000;
+  clock.late_ns[40] = 49'000;  // late, but it ends before the next deadline: no overrun
+
+  plant_app::PlantNodeOptions po;
+  po.control_url = "udpm://239.255.76.67:7667?ttl=0";
+  po.lockstep = false;
+  po.period_ns = kPeriod;
+  po.clock = &clock;
+  po.solver = plant::PlantSolverKind::kExact;
+  po.steps = 100;
+  po.quiet = true;
+  po.auth.require_auth = false;
+  const plant_app::PlantSummary ps = plant_app::RunPlantNode(sc, pc.params, po);
+  ASSERT_TRUE(ps.ok) << ps.error;
+  EXPECT_EQ(ps.steps, 100u);
+  EXPECT_EQ(ps.overruns, 3u);
+  EXPECT_EQ(ps.missed_deadlines, 6u);
+  EXPECT_EQ(ps.wake_latency.count, 100u);
+  EXPECT_DOUBLE_EQ(ps.wake_latency.max_us, 120.0);
+  EXPECT_EQ(ps.cmd_timeouts, 0u);  // nothing answered: gates off before the first command, not a timeout
 }
 
 }  // namespace
