@@ -92,6 +92,7 @@ pingpong_run() {  # path (lcm | raw) -> round trips/s
   sed -E 's/.*round_trips_per_s=([0-9]+).*/\1/' <<<"$out"
 }
 median() { printf "%s\n" "$@" | sort -n | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN {if (b > 0) printf "%.2f", a / b; else print "n/a"}'; }  # a / b, 2 decimals
 
 # Columns: the HIL's steps/s (runs, median, x real time); the ping-pongs' round trips/s (medians):
 # LCM's own receive path ("lcm pp", the reference) and the project's ("raw pp", the transport's
@@ -116,7 +117,6 @@ for pl in $PLACEMENTS; do
     lmed=$(median "${lpp[@]}")
     rmed=$(median "${rpp[@]}")
     rtf=$(awk -v m="$med" 'BEGIN {printf "%.2f", m * 50e-6}')
-    ratio() { awk -v a="$1" -v b="$2" 'BEGIN {if (b > 0) printf "%.2f", a / b; else print "n/a"}'; }
     printf "%-10s %-6s %-6s %-20s %7s %5sx | %7s %7s | %7s %7s\n" "$pl" "$s" "$io" "${vals[*]}" "$med" "$rtf" "$lmed" \
       "$rmed" "$(ratio "$med" "$lmed")" "$(ratio "$med" "$rmed")"
    done

@@ -141,32 +141,24 @@ bool LcmFrontEnd::Write(const Command& c) noexcept {
   return true;
 }
 
-bool LcmFrontEnd::WaitInline(std::int64_t timeout_ns) noexcept {
-  if (!receiver_) return false;
+// One wait loop for both modes. Inline: this (the RT) thread reads the socket itself, so it waits on
+// the socket and polls it after every wake-up. Threaded: the LCM thread fills rx_q_ and signals the
+// eventfd, which is drained after a wake-up. A failing ppoll (not EINTR) ends the wait.
+bool LcmFrontEnd::WaitReadable(std::int64_t timeout_ns) noexcept {
+  if (!rx_q_.empty()) return true;
+  const bool inline_io = opt_.inline_io;
+  if (inline_io && !receiver_) return false;
   const std::int64_t deadline = rt::MonotonicNs() + timeout_ns;
-  pollfd fd{receiver_->fd(), POLLIN, 0};
+  pollfd fd{inline_io ? receiver_->fd() : rx_efd_, POLLIN, 0};
   for (;;) {
-    receiver_->Poll();
+    if (inline_io) receiver_->Poll();
     if (!rx_q_.empty()) return true;
     const std::int64_t left = deadline - rt::MonotonicNs();
     if (left <= 0) return false;
     timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
-    if (::ppoll(&fd, 1, &ts, nullptr) < 0 && errno != EINTR) return false;
-  }
-}
-
-bool LcmFrontEnd::WaitReadable(std::int64_t timeout_ns) noexcept {
-  if (!rx_q_.empty()) return true;
-  if (opt_.inline_io) return WaitInline(timeout_ns);
-  const std::int64_t deadline = rt::MonotonicNs() + timeout_ns;
-  pollfd fd{rx_efd_, POLLIN, 0};
-  for (;;) {
-    const std::int64_t left = deadline - rt::MonotonicNs();
-    if (left <= 0) return !rx_q_.empty();
-    timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
     const int n = ::ppoll(&fd, 1, &ts, nullptr);
-    if (n > 0) Drain(rx_efd_);
-    if (!rx_q_.empty()) return true;
+    if (n < 0 && errno != EINTR) return false;
+    if (n > 0 && !inline_io) Drain(rx_efd_);
   }
 }
 

@@ -68,7 +68,6 @@ class LcmFrontEnd final : public FrontEnd {
   void OnMeasurement(const std::uint8_t* data, std::size_t size);
   void PublishQueued();
   bool Send(const Command& c) noexcept;
-  bool WaitInline(std::int64_t timeout_ns) noexcept;
 
   LcmFrontEndOptions opt_;
   std::unique_ptr<UdpmSender> sender_;      // SVOC_CMD

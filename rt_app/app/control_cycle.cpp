@@ -135,7 +135,8 @@ void ControlCycle::Step(const io::Measurement& m, rt::CycleContext& ctx) noexcep
   c.v_inv_ref_v = out_.v_inv_ref_v;
   c.modulation = out_.modulation;
   c.gates_enabled = out_.gates_enabled;
-  if (end_hook_ && cfg_.stop_after != 0 && samples_ + 1 >= cfg_.stop_after) end_hook_(end_arg_);
+  const bool last = cfg_.stop_after != 0 && samples_ + 1 >= cfg_.stop_after;  // this sample ends the run
+  if (last && end_hook_) end_hook_(end_arg_);
   Send(c);
   sup_.OnStepped(m.sample);
   sh_->last_sample.store(static_cast<std::int64_t>(m.sample), std::memory_order_relaxed);
@@ -143,7 +144,7 @@ void ControlCycle::Step(const io::Measurement& m, rt::CycleContext& ctx) noexcep
   ++samples_;
   PushTelemetry(m, ctx);
   sh_->fe.Store(fe_->stats());
-  ctx.stop = cfg_.stop_after != 0 && samples_ >= cfg_.stop_after;
+  ctx.stop = last;
 }
 
 void ControlCycle::PushTelemetry(const io::Measurement& m, const rt::CycleContext& ctx) noexcept {

@@ -105,7 +105,6 @@ class Receiver:
         except OSError:
             s.close()
             raise
-        self._ins = ins  # the kernel copied the program; kept for clarity of ownership
         self.sock = s
         self.malformed = 0
 
