@@ -2,7 +2,7 @@
 # Lock-step HIL throughput over LCM udpm: svoc-plant and svoc-rt as two processes in a private
 # network namespace, a 10 s scenario, median of N runs; prints steps/s and the real-time factor
 # (>= 1.0x = >= 20000 steps/s at Ts = 50 us), and beside it, alternating run for run on the same
-# cores, a plain LCM ping-pong (tests/hil/bench_lcm_pingpong.cpp) and the ratio HIL / ping-pong.
+# cores, a plain LCM ping-pong (tests/system/bench_lcm_pingpong.cpp) and the ratio HIL / ping-pong.
 #   scripts/hil_throughput.sh                          # default placement (config/svoc.toml), both solvers
 #   scripts/hil_throughput.sh --placement all          # compare process placements
 #   scripts/hil_throughput.sh --solver exact --runs 5 --build build
@@ -44,7 +44,7 @@ done
 [[ "$PLACEMENTS" == all ]] && PLACEMENTS="same-fifo same-other split-fifo loop-alone free-fifo free-other"
 PP_COUNT=50000
 RT=$BUILD/rt_app/app/svoc-rt
-PINGPONG=$BUILD/tests/hil/bench_lcm_pingpong
+PINGPONG=$BUILD/tests/system/bench_lcm_pingpong
 PLANT=$BUILD/plant_hil/app/svoc-plant
 [[ -x $RT && -x $PLANT && -x $PINGPONG ]] || { echo "build first: cmake --build $BUILD (missing $RT / $PLANT / $PINGPONG)" >&2; exit 2; }
 # Command authentication (docs/HIL.md "Security"): a throw-away key for this run.
@@ -77,7 +77,7 @@ one_run() {  # solver lcm_io -> prints "steps_per_s realtime_factor"
 }
 
 # The transport's own speed on the same cores, alternating with the HIL runs (A B A B): a plain LCM
-# udpm ping-pong between two processes with the HIL's messages (tests/hil/bench_lcm_pingpong.cpp).
+# udpm ping-pong between two processes with the HIL's messages (tests/system/bench_lcm_pingpong.cpp).
 pingpong_args() {  # placement -> PP_ARGS (both ends where svoc-rt's loop and svoc-plant sit)
   case "$1" in
     default|same-fifo|same-other) PP_ARGS="--cpu 0" ;;

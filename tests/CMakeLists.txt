@@ -6,22 +6,25 @@ function(svoc_add_test name)
     set(T_TIMEOUT 300)
   endif()
   add_executable(${name} ${T_SOURCES})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   svoc_target_options(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The Python of the project's venv (scripts/pyvenv.sh: PyPI lcm, aiohttp, selenium), for the console's tests.
+set(SVOC_VENV_PYTHON ${PROJECT_SOURCE_DIR}/build/venv/bin/python CACHE FILEPATH "Python of the project's venv")
+
+# The tree mirrors the sources (tests/README.md): tests/<folder>/<subfolder>/ tests <folder>/<subfolder>/,
+# tests/system/ runs the programs as processes, tests/support/ holds the helpers every folder shares.
+# fuzz/, install/ and lint/ are tool folders.
 add_subdirectory(support)
 add_subdirectory(rt_app)
 add_subdirectory(plant_hil)
-add_subdirectory(sim)
 add_subdirectory(io_drivers)
-add_subdirectory(runtime)  # RT machinery
-add_subdirectory(hil)      # LCM HIL (two processes in a network namespace)
-add_subdirectory(fault)    # svoc-fault
+add_subdirectory(scripts/console)  # svoc-console: unit tests of its parts
+add_subdirectory(system)   # the programs as processes: LCM HIL in a network namespace, board HIL, CLIs
 add_subdirectory(fuzz)     # libFuzzer harnesses (and their corpus replay as unit tests)
-add_subdirectory(security) # command authentication
-add_subdirectory(console)  # svoc-console: unit tests of its parts, headless chromium against the HIL
 add_subdirectory(install)  # cmake --install and find_package(svoc-hil)
-add_subdirectory(lint)     # repository hygiene (label lint)
+add_subdirectory(lint)     # repository hygiene (references, layering)

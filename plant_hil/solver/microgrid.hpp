@@ -9,11 +9,11 @@
 // State  : the stepper's network state (network_types.hpp layout), topology, plant time, energy.
 // Before the first Step() the measurements report the Reset state (zero by default) at t0.
 // With NetworkFromPlant(p) (one branch, no line, one load, breaker closed) MeasureBranch(0) equals
-// Plant(p).Measure() bit for bit, with either solver (tests/plant_hil/test_network_equality.cpp).
+// Plant(p).Measure() bit for bit, with either solver (tests/plant_hil/model/test_network_equality.cpp).
 //
 // Real-time safety: everything but the constructor is noexcept and allocation-free (the exact
 // solver recomputes a phase's discretisation once per topology change: ~tens of us, see
-// tests/plant_hil/bench_plant.cpp); the constructor throws on bad parameters or SUNDIALS failure.
+// tests/plant_hil/solver/bench_plant.cpp); the constructor throws on bad parameters or SUNDIALS failure.
 #pragma once
 
 #include <memory>

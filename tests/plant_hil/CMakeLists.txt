@@ -1,23 +1,45 @@
+# Tests of plant_hil/: model/, solver/, app/ (svoc-plant's node), board_emulator/.
+
 # Virtual plant tests (label unit) and the plant step benchmark (label benchmark).
 svoc_add_test(test_plant_hil LABELS unit
-  SOURCES test_plant_steady_state.cpp test_plant_solvers.cpp test_grid_emulator.cpp
-          test_plant_limits.cpp test_plant_config.cpp
-          test_network_equality.cpp test_network_steady_state.cpp test_network_solvers.cpp
-          test_network_breaker.cpp
+  SOURCES model/test_plant_steady_state.cpp solver/test_plant_solvers.cpp model/test_grid_emulator.cpp
+          model/test_plant_limits.cpp model/test_plant_config.cpp
+          model/test_network_equality.cpp model/test_network_steady_state.cpp solver/test_network_solvers.cpp
+          model/test_network_breaker.cpp
   LIBS svoc_plant_solver svoc_plant_config)
 target_compile_definitions(test_plant_hil PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 svoc_add_test(test_plant_alloc LABELS unit
-  SOURCES test_plant_alloc.cpp
+  SOURCES solver/test_plant_alloc.cpp
   LIBS svoc_plant_solver svoc_malloc_guard)
 
-add_executable(bench_plant bench_plant.cpp)
+add_executable(bench_plant solver/bench_plant.cpp)
 target_link_libraries(bench_plant PRIVATE svoc_plant_solver benchmark::benchmark)
 svoc_target_options(bench_plant)
 add_test(NAME bench_plant COMMAND bench_plant --benchmark_min_time=0.01)
 set_tests_properties(bench_plant PROPERTIES LABELS benchmark TIMEOUT 120)
 
+# The virtual plant's command watchdog on the wall clock (in-process plant node, real LCM, netns).
+add_executable(test_plant_watchdog app/test_plant_watchdog.cpp)
+target_link_libraries(test_plant_watchdog PRIVATE svoc_plant_node svoc_plant_config GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_plant_watchdog PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+svoc_target_options(test_plant_watchdog)
+add_test(NAME PlantWatchdog.SmokeOnTheWallClockASilentControllerTurnsTheGatesOffAndAnAnswerTurnsThemOn
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_plant_watchdog>)
+set_tests_properties(PlantWatchdog.SmokeOnTheWallClockASilentControllerTurnsTheGatesOffAndAnAnswerTurnsThemOn
+                     PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
+
 # The board's missed-command watchdog and svoc-plant's use of it, on a fake clock (the sample counter).
 svoc_add_test(test_command_watchdog LABELS unit
-  SOURCES test_command_watchdog.cpp
+  SOURCES app/test_command_watchdog.cpp
   LIBS svoc_plant_node svoc_board_session)
+
+# Controller front end <-> vcan0 <-> board emulator <-> plant, lock-step; gates off when silent.
+svoc_add_test(test_board_emulator_vcan LABELS vcan
+  SOURCES board_emulator/test_board_emulator_vcan.cpp
+  LIBS svoc_board_emulator svoc_io_can)
+
+# The same lock-step loop over a pty pair with the serial variant (runs on the host).
+svoc_add_test(test_board_emulator_serial LABELS unit
+  SOURCES board_emulator/test_board_emulator_serial.cpp
+  LIBS svoc_board_emulator svoc_io_serial)

@@ -1,4 +1,4 @@
-#include "faulty_link.hpp"
+#include "tests/support/faulty_link.hpp"
 
 #include <fcntl.h>
 #include <linux/can.h>

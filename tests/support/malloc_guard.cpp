@@ -1,4 +1,4 @@
-#include "malloc_guard.hpp"
+#include "tests/support/malloc_guard.hpp"
 
 #include <atomic>
 #include <cstdlib>

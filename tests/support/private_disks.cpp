@@ -1,4 +1,4 @@
-#include "private_disks.hpp"
+#include "tests/support/private_disks.hpp"
 
 #include <fcntl.h>
 #include <sched.h>

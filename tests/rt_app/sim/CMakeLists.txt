@@ -1,0 +1,32 @@
+set(_defs SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+svoc_add_test(test_scenario LABELS unit SOURCES test_scenario.cpp LIBS svoc_sim svoc_controller_config)
+target_compile_definitions(test_scenario PRIVATE ${_defs})
+
+svoc_add_test(test_paper_cases LABELS integration TIMEOUT 600 SOURCES test_paper_cases.cpp
+  LIBS svoc_sim svoc_controller_config svoc_plant_config)
+target_compile_definitions(test_paper_cases PRIVATE ${_defs})
+
+# Acceptance criteria and verdicts on synthetic signals; test matrices.
+svoc_add_test(test_acceptance LABELS unit SOURCES test_acceptance.cpp LIBS svoc_sim)
+svoc_add_test(test_matrix LABELS unit SOURCES test_matrix.cpp LIBS svoc_sim svoc_controller_config)
+target_compile_definitions(test_matrix PRIVATE ${_defs})
+
+# Result files written whole or not at all, on a full and a read-only tmpfs (private mount namespace).
+svoc_add_test(test_output_set LABELS unit SOURCES test_output_set.cpp LIBS svoc_output svoc_private_disks)
+
+# Microgrid scenarios: format, synchronism check, per-rating controllers, the N-branch scenario plant.
+svoc_add_test(test_microgrid_scenario LABELS unit SOURCES test_microgrid_scenario.cpp
+  LIBS svoc_sim svoc_controller_config svoc_plant_config)
+target_compile_definitions(test_microgrid_scenario PRIVATE ${_defs})
+
+# The microgrid acceptance (islanded operation, sharing, unbalanced loads, grid loss, resynchronised
+# reconnection) as runs of scenarios/microgrid/ in the simulator. The criteria the controller does not
+# meet yet (README "Microgrid": Q sharing) carry the label microgrid-acceptance (not run by
+# scripts/test.sh; `ctest -L microgrid-acceptance` runs them).
+svoc_add_test(test_microgrid_acceptance LABELS integration TIMEOUT 900 SOURCES test_microgrid_acceptance.cpp
+  LIBS svoc_sim svoc_controller_config svoc_plant_config)
+target_compile_definitions(test_microgrid_acceptance PRIVATE ${_defs})
+svoc_add_test(test_microgrid_q_sharing LABELS microgrid-acceptance TIMEOUT 900 SOURCES test_microgrid_q_sharing.cpp
+  LIBS svoc_sim svoc_controller_config svoc_plant_config)
+target_compile_definitions(test_microgrid_q_sharing PRIVATE ${_defs})
