@@ -55,6 +55,11 @@ function(svoc_target_options target)
                          -Wno-sign-conversion $<$<BOOL:${SVOC_WERROR}>:-Werror>)
 endfunction()
 
+# One include root for every target: the repository root. Every project header is included by its full
+# path from here (#include "rt_app/control/params.hpp"); the only other root is lcm-gen's output
+# (svoc_lcm_types, SYSTEM). tests/lint/check_layering.sh refuses a spelling that does not resolve from it.
+include_directories(${PROJECT_SOURCE_DIR})
+
 enable_testing()
 include(GoogleTest)
 

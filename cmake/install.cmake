@@ -7,7 +7,8 @@
 #                                 svoc_board.dbc, lcm_types/*.lcm; the programs find it beside bin/
 #                                 (rt_app/app/data_dir.hpp)
 #   lib/systemd/system/           svoc-rt.service, ExecStart pointing at this prefix's bin/svoc-rt
-#   include/svoc-hil/             control/*.hpp, common/*.hpp, board/*.hpp
+#   include/svoc-hil/             rt_app/control/*.hpp, rt_app/common/*.hpp, io_drivers/board/*.hpp (the
+#                                 repository's paths: the headers include each other by them)
 #   lib/ (CMAKE_INSTALL_LIBDIR)   libsvoc_control.a, libsvoc_board_codec.a, cmake/svoc-hil/
 include(CMakePackageConfigHelpers)
 
@@ -56,14 +57,14 @@ set_target_properties(svoc_control PROPERTIES EXPORT_NAME control)
 set_target_properties(svoc_board_codec PROPERTIES EXPORT_NAME board_codec)
 install(TARGETS svoc_control svoc_board_codec EXPORT svoc-hil-targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/rt_app/control/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/control
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/rt_app/control/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/rt_app/control
         FILES_MATCHING PATTERN "*.hpp")
 # The vocabulary the controller core shares with the scenario model (header-only: names, setpoints).
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/rt_app/common/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/common
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/rt_app/common/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/rt_app/common
         FILES_MATCHING PATTERN "*.hpp")
 # (the link sessions, svoc_board_session, are not part of the package: the host session needs the
 # controller's front-end interface)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/io_drivers/board/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/board
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/io_drivers/board/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/io_drivers/board
         FILES_MATCHING PATTERN "*.hpp" PATTERN "host_session.hpp" EXCLUDE PATTERN "board_session.hpp" EXCLUDE
         PATTERN "board_logic.hpp" EXCLUDE)
 set(SVOC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/svoc-hil)

@@ -1,6 +1,5 @@
 # Start-up configuration helpers (non-RT).
 add_library(svoc_config STATIC config/config_reader.cpp)
-target_include_directories(svoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(svoc_config PUBLIC tomlplusplus::tomlplusplus)
 svoc_target_options(svoc_config)
 
@@ -16,7 +15,6 @@ svoc_target_options(svoc_controller_config)
 
 # Result files written whole or not at all (checked writes, temporary name + rename, output sets).
 add_library(svoc_output STATIC sim/output_set.cpp sim/stop_signal.cpp)
-target_include_directories(svoc_output PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 svoc_target_options(svoc_output)
 
 # The scenario model (files, events, windows, acceptance criteria): a leaf, no controller and no plant,

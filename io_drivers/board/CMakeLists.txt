@@ -1,8 +1,7 @@
 # The board protocol (docs/BOARD_PROTOCOL.md): pure codecs shared by the front ends and the board
 # emulator, and the bus budget.
 add_library(svoc_board_codec STATIC can_codec.cpp serial_codec.cpp bus_budget.cpp)
-target_include_directories(svoc_board_codec PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-                                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil>)
+target_include_directories(svoc_board_codec INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil>)
 target_compile_features(svoc_board_codec PUBLIC cxx_std_20)
 svoc_target_options(svoc_board_codec)
 
@@ -15,6 +14,5 @@ svoc_target_options(svoc_bus_budget)
 # (HostSession, used by the SocketCAN and serial front ends) and the board's (BoardSession with the
 # board's safety logic BoardLogic, used by the board emulator over either transport).
 add_library(svoc_board_session STATIC host_session.cpp board_session.cpp board_logic.cpp)
-target_include_directories(svoc_board_session PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(svoc_board_session PUBLIC svoc_board_codec)
 svoc_target_options(svoc_board_session)

@@ -1,4 +1,4 @@
-#include "board_logic.hpp"
+#include "io_drivers/board/board_logic.hpp"
 
 #include <cmath>
 

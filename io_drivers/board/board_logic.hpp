@@ -12,8 +12,8 @@
 #include <array>
 #include <cstdint>
 
-#include "board_protocol.hpp"
-#include "command_watchdog.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/command_watchdog.hpp"
 
 namespace svoc::board {
 

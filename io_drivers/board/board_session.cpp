@@ -1,4 +1,4 @@
-#include "board_session.hpp"
+#include "io_drivers/board/board_session.hpp"
 
 namespace svoc::board {
 

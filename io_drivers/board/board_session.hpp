@@ -15,8 +15,8 @@
 #include <array>
 #include <cstdint>
 
-#include "board_logic.hpp"
-#include "board_protocol.hpp"
+#include "io_drivers/board/board_logic.hpp"
+#include "io_drivers/board/board_protocol.hpp"
 
 namespace svoc::board {
 

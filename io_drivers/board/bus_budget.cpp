@@ -1,11 +1,11 @@
-#include "bus_budget.hpp"
+#include "io_drivers/board/bus_budget.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-#include "board_protocol.hpp"
-#include "serial_codec.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/serial_codec.hpp"
 
 namespace svoc::board {
 

@@ -6,7 +6,7 @@
 #include <map>
 #include <string>
 
-#include "bus_budget.hpp"
+#include "io_drivers/board/bus_budget.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Bus budget of the svoc gate-driver board link"};

@@ -1,8 +1,8 @@
-#include "can_codec.hpp"
+#include "io_drivers/board/can_codec.hpp"
 
 #include <cmath>
 
-#include "wire.hpp"
+#include "io_drivers/board/wire.hpp"
 
 namespace svoc::board {
 

@@ -7,7 +7,7 @@
 #include <array>
 #include <cstdint>
 
-#include "board_protocol.hpp"
+#include "io_drivers/board/board_protocol.hpp"
 
 namespace svoc::board {
 

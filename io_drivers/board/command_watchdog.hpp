@@ -8,7 +8,7 @@
 
 #include <cstdint>
 
-#include "board_protocol.hpp"
+#include "io_drivers/board/board_protocol.hpp"
 
 namespace svoc::board {
 

@@ -1,4 +1,4 @@
-#include "host_session.hpp"
+#include "io_drivers/board/host_session.hpp"
 
 #include <algorithm>
 

@@ -11,7 +11,7 @@
 
 #include <cstdint>
 
-#include "board_protocol.hpp"
+#include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/frontend.hpp"
 
 namespace svoc::board {

@@ -1,6 +1,6 @@
-#include "serial_codec.hpp"
+#include "io_drivers/board/serial_codec.hpp"
 
-#include "wire.hpp"
+#include "io_drivers/board/wire.hpp"
 
 namespace svoc::board {
 

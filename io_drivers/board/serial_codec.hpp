@@ -8,8 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "board_protocol.hpp"
-#include "can_codec.hpp"  // DecodeResult
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/can_codec.hpp"  // DecodeResult
 
 namespace svoc::board {
 

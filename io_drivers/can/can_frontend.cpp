@@ -1,4 +1,4 @@
-#include "can_frontend.hpp"
+#include "io_drivers/can/can_frontend.hpp"
 
 #include "rt_app/runtime/monotonic.hpp"
 

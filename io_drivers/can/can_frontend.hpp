@@ -8,11 +8,11 @@
 #include <cstdint>
 #include <string>
 
-#include "board_protocol.hpp"
-#include "bus_budget.hpp"
-#include "can_codec.hpp"
-#include "can_socket.hpp"
-#include "host_session.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/bus_budget.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/board/host_session.hpp"
+#include "io_drivers/can/can_socket.hpp"
 #include "io_drivers/frontend.hpp"
 
 namespace svoc::io {

@@ -1,4 +1,4 @@
-#include "can_socket.hpp"
+#include "io_drivers/can/can_socket.hpp"
 
 #include <linux/can.h>
 #include <linux/can/error.h>

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "can_codec.hpp"
-#include "can_errors.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/can/can_errors.hpp"
 
 namespace svoc::io {
 

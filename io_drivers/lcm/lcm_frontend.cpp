@@ -11,8 +11,8 @@
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "io_drivers/lcm/udpm_sender.hpp"
-#include "runtime/cyclic_runner.hpp"
-#include "runtime/process_setup.hpp"
+#include "rt_app/runtime/cyclic_runner.hpp"
+#include "rt_app/runtime/process_setup.hpp"
 
 namespace svoc::io {
 namespace {

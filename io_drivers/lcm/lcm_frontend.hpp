@@ -30,7 +30,7 @@
 
 #include "io_drivers/frontend.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
-#include "runtime/spsc_queue.hpp"
+#include "rt_app/runtime/spsc_queue.hpp"
 
 namespace svoc::io {
 

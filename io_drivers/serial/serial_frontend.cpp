@@ -1,4 +1,4 @@
-#include "serial_frontend.hpp"
+#include "io_drivers/serial/serial_frontend.hpp"
 
 #include "rt_app/runtime/monotonic.hpp"
 

@@ -11,12 +11,12 @@
 #include <string>
 #include <thread>
 
-#include "board_protocol.hpp"
-#include "bus_budget.hpp"
-#include "host_session.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/bus_budget.hpp"
+#include "io_drivers/board/host_session.hpp"
+#include "io_drivers/board/serial_codec.hpp"
 #include "io_drivers/frontend.hpp"
-#include "serial_codec.hpp"
-#include "serial_port.hpp"
+#include "io_drivers/serial/serial_port.hpp"
 
 namespace svoc::io {
 

@@ -1,6 +1,6 @@
 // termios2 lives in <asm/termbits.h>, which cannot be combined with glibc's <termios.h>: this file
 // uses only the kernel interface.
-#include "serial_port.hpp"
+#include "io_drivers/serial/serial_port.hpp"
 
 #include <asm/termbits.h>
 #include <fcntl.h>

@@ -1,4 +1,4 @@
-#include "command_guard.hpp"
+#include "plant_hil/app/command_guard.hpp"
 
 #include <cmath>
 

@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <string>
 
-#include "plant_node.hpp"
-#include "sim/scenario.hpp"
+#include "plant_hil/app/plant_node.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::plant_app {
 

@@ -1,4 +1,4 @@
-#include "plant_node.hpp"
+#include "plant_hil/app/plant_node.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -17,20 +17,20 @@
 #include <svoc_lcm/measurement_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
-#include "command_guard.hpp"
-#include "app/verified_message.hpp"
-#include "grid_event_msg.hpp"
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "io_drivers/lcm/udpm_sender.hpp"
-#include "runtime/cyclic_runner.hpp"
-#include "runtime/histogram.hpp"
-#include "runtime/process_setup.hpp"
-#include "security/auth.hpp"
+#include "plant_hil/app/command_guard.hpp"
+#include "plant_hil/app/grid_event_msg.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
+#include "rt_app/app/verified_message.hpp"
+#include "rt_app/runtime/cyclic_runner.hpp"
+#include "rt_app/runtime/histogram.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/security/auth.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;

@@ -23,10 +23,10 @@
 #include <string>
 #include <vector>
 
-#include "app/run_end.hpp"
-#include "model/plant_types.hpp"
-#include "security/auth_config.hpp"
-#include "sim/scenario.hpp"
+#include "plant_hil/model/plant_types.hpp"
+#include "rt_app/app/run_end.hpp"
+#include "rt_app/security/auth_config.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::plant_app {
 

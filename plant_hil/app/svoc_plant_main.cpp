@@ -8,14 +8,14 @@
 #include <cstdio>
 #include <iostream>
 
-#include "app/data_dir.hpp"
-#include "app/param_table.hpp"
-#include "config/config_reader.hpp"
-#include "model/plant_config.hpp"
-#include "plant_node.hpp"
-#include "runtime/process_setup.hpp"
-#include "security/auth_config.hpp"
-#include "sim/scenario.hpp"
+#include "plant_hil/app/plant_node.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/app/data_dir.hpp"
+#include "rt_app/app/param_table.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/security/auth_config.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace {
 using namespace svoc;

@@ -1,4 +1,4 @@
-#include "board_emulator.hpp"
+#include "plant_hil/board_emulator/board_emulator.hpp"
 
 #include "rt_app/runtime/monotonic.hpp"
 

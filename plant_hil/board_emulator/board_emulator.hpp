@@ -7,9 +7,9 @@
 
 #include <cstdint>
 
-#include "board_session.hpp"
-#include "board_transport.hpp"
-#include "solver/plant.hpp"
+#include "io_drivers/board/board_session.hpp"
+#include "plant_hil/board_emulator/board_transport.hpp"
+#include "plant_hil/solver/plant.hpp"
 
 namespace svoc::board {
 

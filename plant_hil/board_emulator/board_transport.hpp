@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <string>
 
-#include "board_protocol.hpp"
-#include "board_session.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/board_session.hpp"
 
 namespace svoc::board {
 

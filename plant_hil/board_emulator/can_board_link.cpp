@@ -1,4 +1,4 @@
-#include "can_board_link.hpp"
+#include "plant_hil/board_emulator/can_board_link.hpp"
 
 #include <array>
 

@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <string>
 
-#include "board_transport.hpp"
-#include "can_codec.hpp"
-#include "can_socket.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/can/can_socket.hpp"
+#include "plant_hil/board_emulator/board_transport.hpp"
 
 namespace svoc::board {
 

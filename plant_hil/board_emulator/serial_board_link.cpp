@@ -1,4 +1,4 @@
-#include "serial_board_link.hpp"
+#include "plant_hil/board_emulator/serial_board_link.hpp"
 
 #include "rt_app/runtime/monotonic.hpp"
 

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string>
 
-#include "board_transport.hpp"
-#include "serial_codec.hpp"
-#include "serial_port.hpp"
+#include "io_drivers/board/serial_codec.hpp"
+#include "io_drivers/serial/serial_port.hpp"
+#include "plant_hil/board_emulator/board_transport.hpp"
 
 namespace svoc::board {
 

@@ -16,18 +16,18 @@
 #include <optional>
 #include <string>
 
-#include "sim/output_set.hpp"
-#include "app/data_dir.hpp"
-#include "sim/scenario.hpp"
-#include "sim/scenario_player.hpp"
-#include "sim/stop_signal.hpp"
+#include "rt_app/app/data_dir.hpp"
+#include "rt_app/sim/output_set.hpp"
+#include "rt_app/sim/scenario.hpp"
+#include "rt_app/sim/scenario_player.hpp"
+#include "rt_app/sim/stop_signal.hpp"
 
-#include "app/param_table.hpp"
-#include "board_emulator.hpp"
-#include "can_board_link.hpp"
-#include "config/config_reader.hpp"
-#include "model/plant_config.hpp"
-#include "serial_board_link.hpp"
+#include "plant_hil/board_emulator/board_emulator.hpp"
+#include "plant_hil/board_emulator/can_board_link.hpp"
+#include "plant_hil/board_emulator/serial_board_link.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/app/param_table.hpp"
+#include "rt_app/config/config_reader.hpp"
 
 namespace {
 void PrintDecoder(const svoc::board::SerialDecodeStats& d) {

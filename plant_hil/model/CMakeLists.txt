@@ -7,7 +7,6 @@ add_library(svoc_plant_model STATIC
   network_model.cpp
   network_stepper.cpp
   network_exact_stepper.cpp)
-target_include_directories(svoc_plant_model PUBLIC ${PROJECT_SOURCE_DIR}/plant_hil ${PROJECT_SOURCE_DIR})
 target_link_libraries(svoc_plant_model PUBLIC Eigen3::Eigen)
 svoc_target_options(svoc_plant_model)
 

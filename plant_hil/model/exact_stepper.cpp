@@ -1,4 +1,4 @@
-#include "model/exact_stepper.hpp"
+#include "plant_hil/model/exact_stepper.hpp"
 
 #include <cmath>
 

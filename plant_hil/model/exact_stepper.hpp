@@ -11,7 +11,7 @@
 
 #include <array>
 
-#include "model/plant_stepper.hpp"
+#include "plant_hil/model/plant_stepper.hpp"
 
 namespace svoc::plant {
 

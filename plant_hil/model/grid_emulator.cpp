@@ -1,4 +1,4 @@
-#include "model/grid_emulator.hpp"
+#include "plant_hil/model/grid_emulator.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -19,7 +19,7 @@
 #include <array>
 #include <optional>
 
-#include "model/plant_types.hpp"
+#include "plant_hil/model/plant_types.hpp"
 
 namespace svoc::plant {
 

@@ -1,4 +1,4 @@
-#include "model/network_exact_stepper.hpp"
+#include "plant_hil/model/network_exact_stepper.hpp"
 
 #include <unsupported/Eigen/MatrixFunctions>
 

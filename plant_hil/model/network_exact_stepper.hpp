@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "model/network_stepper.hpp"
+#include "plant_hil/model/network_stepper.hpp"
 
 namespace svoc::plant {
 

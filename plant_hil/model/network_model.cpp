@@ -1,10 +1,10 @@
-#include "model/network_model.hpp"
+#include "plant_hil/model/network_model.hpp"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "model/plant_model.hpp"
+#include "plant_hil/model/plant_model.hpp"
 
 namespace svoc::plant {
 

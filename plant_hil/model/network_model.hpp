@@ -20,7 +20,7 @@
 // constructor and CheckNetworkParams (throw std::invalid_argument).
 #pragma once
 
-#include "model/network_types.hpp"
+#include "plant_hil/model/network_types.hpp"
 
 namespace svoc::plant {
 

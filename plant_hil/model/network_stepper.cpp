@@ -1,8 +1,8 @@
-#include "model/network_stepper.hpp"
+#include "plant_hil/model/network_stepper.hpp"
 
 #include <cmath>
 
-#include "model/plant_model.hpp"
+#include "plant_hil/model/plant_model.hpp"
 
 namespace svoc::plant {
 

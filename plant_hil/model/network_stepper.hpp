@@ -37,8 +37,8 @@
 
 #include <cstdint>
 
-#include "model/grid_emulator.hpp"
-#include "model/network_model.hpp"
+#include "plant_hil/model/grid_emulator.hpp"
+#include "plant_hil/model/network_model.hpp"
 
 namespace svoc::plant {
 

@@ -32,7 +32,7 @@
 
 #include <Eigen/Core>
 
-#include "model/plant_types.hpp"
+#include "plant_hil/model/plant_types.hpp"
 
 namespace svoc::plant {
 

@@ -1,9 +1,9 @@
-#include "model/plant_config.hpp"
+#include "plant_hil/model/plant_config.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "model/network_model.hpp"
+#include "plant_hil/model/network_model.hpp"
 #include "rt_app/common/names.hpp"
 
 namespace svoc::plant {

@@ -3,9 +3,9 @@
 // and the allowed range).
 #pragma once
 
-#include "config/config_reader.hpp"
-#include "model/network_types.hpp"
-#include "model/plant_types.hpp"
+#include "plant_hil/model/network_types.hpp"
+#include "plant_hil/model/plant_types.hpp"
+#include "rt_app/config/config_reader.hpp"
 
 namespace svoc::plant {
 

@@ -1,4 +1,4 @@
-#include "model/plant_model.hpp"
+#include "plant_hil/model/plant_model.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "model/plant_types.hpp"
+#include "plant_hil/model/plant_types.hpp"
 
 namespace svoc::plant {
 

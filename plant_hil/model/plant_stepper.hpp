@@ -12,8 +12,8 @@
 
 #include <cstdint>
 
-#include "model/grid_emulator.hpp"
-#include "model/plant_model.hpp"
+#include "plant_hil/model/grid_emulator.hpp"
+#include "plant_hil/model/plant_model.hpp"
 
 namespace svoc::plant {
 

@@ -1,4 +1,4 @@
-#include "model/steady_state.hpp"
+#include "plant_hil/model/steady_state.hpp"
 
 #include <cmath>
 #include <numbers>

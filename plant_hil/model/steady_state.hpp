@@ -6,9 +6,9 @@
 #include <array>
 #include <complex>
 
-#include "model/grid_emulator.hpp"
-#include "model/network_model.hpp"
-#include "model/plant_types.hpp"
+#include "plant_hil/model/grid_emulator.hpp"
+#include "plant_hil/model/network_model.hpp"
+#include "plant_hil/model/plant_types.hpp"
 
 namespace svoc::plant {
 

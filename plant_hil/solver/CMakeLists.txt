@@ -5,7 +5,6 @@ add_library(svoc_plant_solver STATIC
   plant.cpp
   network_arkode_stepper.cpp
   microgrid.cpp)
-target_include_directories(svoc_plant_solver PUBLIC ${PROJECT_SOURCE_DIR}/plant_hil)
 target_link_libraries(svoc_plant_solver PUBLIC svoc_plant_model
                       PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial)
 svoc_target_options(svoc_plant_solver)

@@ -1,4 +1,4 @@
-#include "solver/arkode_stepper.hpp"
+#include "plant_hil/solver/arkode_stepper.hpp"
 
 namespace svoc::plant {
 

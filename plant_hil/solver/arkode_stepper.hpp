@@ -13,8 +13,8 @@
 // StepStatus::kSolverError (state and time unchanged; last_flag() holds the SUNDIALS code).
 #pragma once
 
-#include "model/plant_stepper.hpp"
-#include "solver/erk_integrator.hpp"
+#include "plant_hil/model/plant_stepper.hpp"
+#include "plant_hil/solver/erk_integrator.hpp"
 
 namespace svoc::plant {
 

@@ -1,4 +1,4 @@
-#include "solver/erk_integrator.hpp"
+#include "plant_hil/solver/erk_integrator.hpp"
 
 #include <arkode/arkode_erkstep.h>
 #include <nvector/nvector_serial.h>

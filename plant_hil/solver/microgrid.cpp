@@ -1,10 +1,10 @@
-#include "solver/microgrid.hpp"
+#include "plant_hil/solver/microgrid.hpp"
 
 #include <cmath>
 #include <numbers>
 
-#include "model/network_exact_stepper.hpp"
-#include "solver/network_arkode_stepper.hpp"
+#include "plant_hil/model/network_exact_stepper.hpp"
+#include "plant_hil/solver/network_arkode_stepper.hpp"
 
 namespace svoc::plant {
 

@@ -18,9 +18,9 @@
 
 #include <memory>
 
-#include "model/grid_emulator.hpp"
-#include "model/network_stepper.hpp"
-#include "model/steady_state.hpp"
+#include "plant_hil/model/grid_emulator.hpp"
+#include "plant_hil/model/network_stepper.hpp"
+#include "plant_hil/model/steady_state.hpp"
 
 namespace svoc::plant {
 

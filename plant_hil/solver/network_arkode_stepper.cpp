@@ -1,4 +1,4 @@
-#include "solver/network_arkode_stepper.hpp"
+#include "plant_hil/solver/network_arkode_stepper.hpp"
 
 #include <cmath>
 #include <complex>

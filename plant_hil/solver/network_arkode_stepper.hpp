@@ -12,8 +12,8 @@
 // Construction is NOT real-time safe (throws); Step() etc.: see NetworkStepper.
 #pragma once
 
-#include "model/network_stepper.hpp"
-#include "solver/erk_integrator.hpp"
+#include "plant_hil/model/network_stepper.hpp"
+#include "plant_hil/solver/erk_integrator.hpp"
 
 namespace svoc::plant {
 

@@ -1,10 +1,10 @@
-#include "solver/plant.hpp"
+#include "plant_hil/solver/plant.hpp"
 
 #include <cmath>
 #include <numbers>
 
-#include "model/exact_stepper.hpp"
-#include "solver/arkode_stepper.hpp"
+#include "plant_hil/model/exact_stepper.hpp"
+#include "plant_hil/solver/arkode_stepper.hpp"
 
 namespace svoc::plant {
 

@@ -5,14 +5,12 @@ svoc_target_options(svoc_param_table)
 
 # The LCM log file format: svoc-rt's writer and svoc-log-report's strict reader.
 add_library(svoc_lcm_log STATIC lcm_log_format.cpp)
-target_include_directories(svoc_lcm_log PUBLIC ${PROJECT_SOURCE_DIR}/rt_app)
 svoc_target_options(svoc_lcm_log)
 
 # Where the programs find config/, scenarios/ and scripts/ (data_dir.hpp): <prefix>/share/svoc-hil beside
 # the installed bin/, or the source tree for the programs of this build tree. Only this file knows the paths.
 file(RELATIVE_PATH _bin_to_data "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/svoc-hil")
 add_library(svoc_data_dir STATIC data_dir.cpp)
-target_include_directories(svoc_data_dir PUBLIC ${PROJECT_SOURCE_DIR}/rt_app)
 target_compile_definitions(svoc_data_dir PRIVATE SVOC_BIN_TO_DATA="${_bin_to_data}" SVOC_DATA_SUBDIR="${SVOC_INSTALL_DATADIR}"
                            SVOC_BUILD_DIR="${PROJECT_BINARY_DIR}" SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 svoc_target_options(svoc_data_dir)

@@ -1,4 +1,4 @@
-#include "app/control_cycle.hpp"
+#include "rt_app/app/control_cycle.hpp"
 
 #include <time.h>
 
@@ -7,7 +7,7 @@
 #include <svoc_lcm/reset_ack_t.hpp>
 #include <climits>
 
-#include "sim/setpoint_player.hpp"
+#include "rt_app/sim/setpoint_player.hpp"
 
 namespace svoc::app {
 

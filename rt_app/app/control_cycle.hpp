@@ -12,11 +12,11 @@
 
 #include <cstdint>
 
-#include "app/node_shared.hpp"
-#include "app/stream_supervisor.hpp"
-#include "control/controller.hpp"
 #include "io_drivers/frontend.hpp"
-#include "runtime/cyclic_runner.hpp"
+#include "rt_app/app/node_shared.hpp"
+#include "rt_app/app/stream_supervisor.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/runtime/cyclic_runner.hpp"
 
 namespace svoc::sim {
 class SetpointPlayer;

@@ -1,11 +1,11 @@
-#include "app/envelope_report.hpp"
+#include "rt_app/app/envelope_report.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
 
-#include "sim/output_set.hpp"
+#include "rt_app/sim/output_set.hpp"
 
 namespace svoc::app {
 namespace {

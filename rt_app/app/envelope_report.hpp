@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/matrix.hpp"
+#include "rt_app/sim/matrix.hpp"
 
 namespace svoc::app {
 

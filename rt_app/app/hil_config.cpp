@@ -1,7 +1,7 @@
-#include "app/hil_config.hpp"
+#include "rt_app/app/hil_config.hpp"
 
-#include "runtime/process_setup.hpp"
-#include "security/auth_config.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/security/auth_config.hpp"
 
 namespace svoc::app {
 namespace {

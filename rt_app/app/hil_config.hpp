@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "config/config_reader.hpp"
+#include "rt_app/config/config_reader.hpp"
 
 namespace svoc::app {
 

@@ -1,4 +1,4 @@
-#include "app/lcm_log_format.hpp"
+#include "rt_app/app/lcm_log_format.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>

@@ -1,4 +1,4 @@
-#include "app/log_writer.hpp"
+#include "rt_app/app/log_writer.hpp"
 
 #include <fcntl.h>
 #include <pthread.h>
@@ -11,8 +11,8 @@
 
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
-#include "app/lcm_log_format.hpp"
-#include "runtime/monotonic.hpp"
+#include "rt_app/app/lcm_log_format.hpp"
+#include "rt_app/runtime/monotonic.hpp"
 
 namespace svoc::app {
 

@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <memory>
 
-#include "control/controller.hpp"
 #include "io_drivers/frontend.hpp"
-#include "runtime/spsc_queue.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/runtime/spsc_queue.hpp"
 
 namespace svoc::app {
 

@@ -1,4 +1,4 @@
-#include "app/ops_bridge.hpp"
+#include "rt_app/app/ops_bridge.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,13 +11,13 @@
 #include <svoc_lcm/setpoint_ack_t.hpp>
 #include <svoc_lcm/setpoint_t.hpp>
 
-#include "app/run_end.hpp"
-#include "app/setpoint_msg.hpp"
-#include "control/protection.hpp"
-#include "control/setpoints.hpp"
-#include "app/verified_message.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
+#include "rt_app/app/run_end.hpp"
+#include "rt_app/app/setpoint_msg.hpp"
+#include "rt_app/app/verified_message.hpp"
+#include "rt_app/control/protection.hpp"
+#include "rt_app/control/setpoints.hpp"
 
 namespace svoc::app {
 namespace ch = io::lcm_channels;

@@ -17,13 +17,13 @@
 #include <svoc_lcm/telemetry_batch_t.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
-#include "app/log_writer.hpp"
-#include "app/node_shared.hpp"
-#include "app/run_end.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
-#include "runtime/process_setup.hpp"
-#include "security/auth.hpp"
+#include "rt_app/app/log_writer.hpp"
+#include "rt_app/app/node_shared.hpp"
+#include "rt_app/app/run_end.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/security/auth.hpp"
 
 namespace svoc::app {
 

@@ -1,10 +1,10 @@
-#include "app/param_table.hpp"
+#include "rt_app/app/param_table.hpp"
 
 #include <cmath>
 #include <optional>
 #include <sstream>
 
-#include "config/controller_config.hpp"
+#include "rt_app/config/controller_config.hpp"
 
 namespace svoc::app {
 namespace {

@@ -12,10 +12,10 @@
 #include <cstdint>
 #include <string>
 
-#include "app/hil_config.hpp"
-#include "control/params.hpp"
-#include "model/plant_config.hpp"
-#include "security/auth_config.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/app/hil_config.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/security/auth_config.hpp"
 
 namespace svoc::app {
 

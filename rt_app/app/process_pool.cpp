@@ -1,4 +1,4 @@
-#include "app/process_pool.hpp"
+#include "rt_app/app/process_pool.hpp"
 
 #include <poll.h>
 #include <sched.h>

@@ -1,9 +1,9 @@
-#include "app/program_util.hpp"
+#include "rt_app/app/program_util.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
 
-#include "common/names.hpp"
+#include "rt_app/common/names.hpp"
 
 extern char** environ;
 

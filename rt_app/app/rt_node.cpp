@@ -1,4 +1,4 @@
-#include "app/rt_node.hpp"
+#include "rt_app/app/rt_node.hpp"
 
 #include <pthread.h>
 
@@ -9,14 +9,14 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "app/control_cycle.hpp"
-#include "app/log_writer.hpp"
-#include "app/node_shared.hpp"
-#include "app/ops_bridge.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
-#include "security/auth.hpp"
-#include "sim/setpoint_player.hpp"
+#include "rt_app/app/control_cycle.hpp"
+#include "rt_app/app/log_writer.hpp"
+#include "rt_app/app/node_shared.hpp"
+#include "rt_app/app/ops_bridge.hpp"
+#include "rt_app/security/auth.hpp"
+#include "rt_app/sim/setpoint_player.hpp"
 
 namespace svoc::app {
 

@@ -26,16 +26,16 @@
 #include <string>
 #include <thread>
 
-#include "app/hil_config.hpp"
-#include "app/log_writer.hpp"
-#include "app/run_end.hpp"
-#include "app/stream_supervisor.hpp"
-#include "control/controller.hpp"
 #include "io_drivers/frontend.hpp"
-#include "runtime/cyclic_runner.hpp"
-#include "runtime/process_setup.hpp"
-#include "security/auth_config.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/app/hil_config.hpp"
+#include "rt_app/app/log_writer.hpp"
+#include "rt_app/app/run_end.hpp"
+#include "rt_app/app/stream_supervisor.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/runtime/cyclic_runner.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/security/auth_config.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::app {
 

@@ -19,7 +19,7 @@
 
 #include <svoc_lcm/status_t.hpp>
 
-#include "security/auth.hpp"
+#include "rt_app/security/auth.hpp"
 
 namespace svoc::app {
 

@@ -4,7 +4,7 @@
 // A template over the message type, so fields added to setpoint_t need no change here.
 #pragma once
 
-#include "control/setpoints.hpp"
+#include "rt_app/control/setpoints.hpp"
 
 namespace svoc::app {
 

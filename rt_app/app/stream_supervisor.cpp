@@ -1,4 +1,4 @@
-#include "app/stream_supervisor.hpp"
+#include "rt_app/app/stream_supervisor.hpp"
 
 #include <algorithm>
 

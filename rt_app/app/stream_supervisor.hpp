@@ -26,9 +26,9 @@
 #include <atomic>
 #include <cstdint>
 
-#include "app/sample_stream.hpp"
-#include "control/protection.hpp"
 #include "io_drivers/frontend.hpp"
+#include "rt_app/app/sample_stream.hpp"
+#include "rt_app/control/protection.hpp"
 
 namespace svoc::app {
 

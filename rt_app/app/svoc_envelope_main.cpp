@@ -16,14 +16,14 @@
 #include <iostream>
 #include <regex>
 
-#include "app/data_dir.hpp"
-#include "app/envelope_report.hpp"
-#include "app/process_pool.hpp"
-#include "app/param_table.hpp"
-#include "app/program_util.hpp"
-#include "sim/matrix.hpp"
-#include "sim/output_set.hpp"
-#include "sim/runner.hpp"
+#include "rt_app/app/data_dir.hpp"
+#include "rt_app/app/envelope_report.hpp"
+#include "rt_app/app/param_table.hpp"
+#include "rt_app/app/process_pool.hpp"
+#include "rt_app/app/program_util.hpp"
+#include "rt_app/sim/matrix.hpp"
+#include "rt_app/sim/output_set.hpp"
+#include "rt_app/sim/runner.hpp"
 
 namespace {
 

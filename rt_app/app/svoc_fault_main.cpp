@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "app/data_dir.hpp"
-#include "fault/cli.hpp"
-#include "fault/target.hpp"
+#include "rt_app/app/data_dir.hpp"
+#include "rt_app/fault/cli.hpp"
+#include "rt_app/fault/target.hpp"
 
 namespace {
 extern "C" void OnInterrupt(int sig) {

@@ -20,16 +20,16 @@
 #include <svoc_lcm/status_t.hpp>
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
-#include "app/data_dir.hpp"
-#include "app/lcm_log_format.hpp"
-#include "app/param_table.hpp"
-#include "app/program_util.hpp"
-#include "sim/metrics.hpp"
-#include "sim/output_set.hpp"
-#include "sim/runner.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
-#include "sim/stop_signal.hpp"
-#include "sim/timeseries.hpp"
+#include "rt_app/app/data_dir.hpp"
+#include "rt_app/app/lcm_log_format.hpp"
+#include "rt_app/app/param_table.hpp"
+#include "rt_app/app/program_util.hpp"
+#include "rt_app/sim/metrics.hpp"
+#include "rt_app/sim/output_set.hpp"
+#include "rt_app/sim/runner.hpp"
+#include "rt_app/sim/stop_signal.hpp"
+#include "rt_app/sim/timeseries.hpp"
 
 namespace {
 

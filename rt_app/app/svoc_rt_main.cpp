@@ -17,23 +17,23 @@
 #include <cstdio>
 #include <iostream>
 
-#include "app/data_dir.hpp"
-#include "app/log_writer.hpp"
-#include "app/param_table.hpp"
-#include "app/program_util.hpp"
-#include "app/rt_node.hpp"
-#include "bus_budget.hpp"
-#include "control/protection.hpp"
-#include "can_frontend.hpp"
+#include "io_drivers/board/bus_budget.hpp"
+#include "io_drivers/can/can_frontend.hpp"
 #include "io_drivers/lcm/lcm_frontend.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
-#include "serial_frontend.hpp"
+#include "io_drivers/serial/serial_frontend.hpp"
 #include "plant_hil/loopback/loopback_frontend.hpp"
-#include "model/plant_config.hpp"
-#include "runtime/process_setup.hpp"
-#include "security/auth_config.hpp"
-#include "sim/output_set.hpp"
-#include "sim/scenario.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/app/data_dir.hpp"
+#include "rt_app/app/log_writer.hpp"
+#include "rt_app/app/param_table.hpp"
+#include "rt_app/app/program_util.hpp"
+#include "rt_app/app/rt_node.hpp"
+#include "rt_app/control/protection.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/security/auth_config.hpp"
+#include "rt_app/sim/output_set.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace {
 

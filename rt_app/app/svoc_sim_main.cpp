@@ -17,13 +17,13 @@
 #include <map>
 #include <memory>
 
-#include "app/data_dir.hpp"
-#include "app/param_table.hpp"
-#include "app/program_util.hpp"
-#include "sim/output_set.hpp"
-#include "sim/microgrid_runner.hpp"
-#include "sim/runner.hpp"
-#include "sim/stop_signal.hpp"
+#include "rt_app/app/data_dir.hpp"
+#include "rt_app/app/param_table.hpp"
+#include "rt_app/app/program_util.hpp"
+#include "rt_app/sim/microgrid_runner.hpp"
+#include "rt_app/sim/output_set.hpp"
+#include "rt_app/sim/runner.hpp"
+#include "rt_app/sim/stop_signal.hpp"
 
 namespace {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <string_view>
 
-#include "security/auth.hpp"
+#include "rt_app/security/auth.hpp"
 
 namespace svoc::app {
 

@@ -1,4 +1,4 @@
-#include "config/config_reader.hpp"
+#include "rt_app/config/config_reader.hpp"
 
 #include <algorithm>
 #include <charconv>

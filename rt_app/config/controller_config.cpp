@@ -1,6 +1,6 @@
-#include "config/controller_config.hpp"
+#include "rt_app/config/controller_config.hpp"
 
-#include "control/oscillator.hpp"
+#include "rt_app/control/oscillator.hpp"
 
 #include <cmath>
 

@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "config/config_reader.hpp"
-#include "control/params.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/control/params.hpp"
 
 namespace svoc::config {
 

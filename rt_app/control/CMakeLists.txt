@@ -1,7 +1,6 @@
 # The controller core: pure, allocation-free math (no sockets, clocks, files or LCM).
 add_library(svoc_control STATIC controller.cpp protection.cpp qsg.cpp setpoints.cpp)
-target_include_directories(svoc_control PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/rt_app>
-                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil>)
+target_include_directories(svoc_control INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil>)
 target_link_libraries(svoc_control PUBLIC Eigen3::Eigen)
 target_compile_definitions(svoc_control PUBLIC EIGEN_MPL2_ONLY)
 target_compile_features(svoc_control PUBLIC cxx_std_20)
@@ -11,4 +10,3 @@ svoc_target_options(svoc_control)
 # setpoints.hpp, oscillator.hpp, common/): what the parameter-table and scenario loaders need,
 # without linking the controller itself.
 add_library(svoc_control_params INTERFACE)
-target_include_directories(svoc_control_params INTERFACE ${PROJECT_SOURCE_DIR}/rt_app)

@@ -1,8 +1,8 @@
-#include "control/controller.hpp"
+#include "rt_app/control/controller.hpp"
 
-#include "common/names.hpp"
-#include "control/island.hpp"
-#include "control/moving_rms.hpp"
+#include "rt_app/common/names.hpp"
+#include "rt_app/control/island.hpp"
+#include "rt_app/control/moving_rms.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -26,16 +26,16 @@
 
 #include <memory>
 
-#include "control/fault_detector.hpp"
-#include "control/feedback_estimator.hpp"
-#include "control/frequency_control.hpp"
-#include "control/nested_loop.hpp"
-#include "control/params.hpp"
-#include "control/protection.hpp"
-#include "control/q_tracking.hpp"
-#include "control/qsg.hpp"
-#include "control/setpoints.hpp"
-#include "control/svoc_reference.hpp"
+#include "rt_app/control/fault_detector.hpp"
+#include "rt_app/control/feedback_estimator.hpp"
+#include "rt_app/control/frequency_control.hpp"
+#include "rt_app/control/nested_loop.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/control/protection.hpp"
+#include "rt_app/control/q_tracking.hpp"
+#include "rt_app/control/qsg.hpp"
+#include "rt_app/control/setpoints.hpp"
+#include "rt_app/control/svoc_reference.hpp"
 
 namespace svoc::control {
 

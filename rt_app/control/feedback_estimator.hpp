@@ -11,7 +11,7 @@
 
 #include <array>
 
-#include "control/types.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::control {
 

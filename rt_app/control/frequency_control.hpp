@@ -27,9 +27,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "control/params.hpp"
-#include "control/setpoints.hpp"
-#include "control/types.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/control/setpoints.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::control {
 

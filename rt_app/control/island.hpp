@@ -22,8 +22,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "control/params.hpp"
-#include "control/types.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::control {
 

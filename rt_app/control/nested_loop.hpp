@@ -34,9 +34,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "control/frame.hpp"
-#include "control/params.hpp"
-#include "control/types.hpp"
+#include "rt_app/control/frame.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::control {
 

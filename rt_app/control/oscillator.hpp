@@ -20,8 +20,8 @@
 
 #include <cmath>
 
-#include "control/params.hpp"
-#include "control/types.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::control {
 

@@ -1,8 +1,8 @@
-#include "control/protection.hpp"
+#include "rt_app/control/protection.hpp"
 
 #include <sstream>
 
-#include "common/names.hpp"
+#include "rt_app/common/names.hpp"
 
 namespace svoc::control {
 

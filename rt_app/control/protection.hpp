@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <string>
 
-#include "control/params.hpp"
+#include "rt_app/control/params.hpp"
 
 namespace svoc::control {
 

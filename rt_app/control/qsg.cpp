@@ -1,4 +1,4 @@
-#include "control/qsg.hpp"
+#include "rt_app/control/qsg.hpp"
 
 #include <Eigen/LU>
 #include <cmath>

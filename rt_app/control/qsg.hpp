@@ -21,7 +21,7 @@
 
 #include <Eigen/Core>
 
-#include "control/types.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::control {
 

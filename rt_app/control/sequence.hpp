@@ -6,7 +6,7 @@
 // All functions are pure, noexcept, allocation-free (real-time safe).
 #pragma once
 
-#include "control/types.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::control {
 

@@ -1,4 +1,4 @@
-#include "control/setpoints.hpp"
+#include "rt_app/control/setpoints.hpp"
 
 #include <algorithm>
 #include <cmath>

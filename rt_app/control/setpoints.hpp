@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include "common/power_setpoint.hpp"
-#include "control/types.hpp"
+#include "rt_app/common/power_setpoint.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::control {
 

@@ -16,8 +16,8 @@
 // Real-time safe: noexcept, allocation-free.
 #pragma once
 
-#include "control/oscillator.hpp"
-#include "control/sequence.hpp"
+#include "rt_app/control/oscillator.hpp"
+#include "rt_app/control/sequence.hpp"
 
 namespace svoc::control {
 

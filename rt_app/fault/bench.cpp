@@ -1,4 +1,4 @@
-#include "fault/bench.hpp"
+#include "rt_app/fault/bench.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include <iterator>
 #include <optional>
 
-#include "config/config_reader.hpp"
-#include "fault/errors.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/fault/errors.hpp"
 
 namespace svoc::fault {
 

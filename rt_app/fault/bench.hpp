@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "fault/plan.hpp"
+#include "rt_app/fault/plan.hpp"
 
 namespace svoc::fault {
 

@@ -1,4 +1,4 @@
-#include "fault/cli.hpp"
+#include "rt_app/fault/cli.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,20 +10,20 @@
 
 #include <CLI/CLI.hpp>
 
-#include "app/param_table.hpp"
-#include "config/config_reader.hpp"
-#include "control/setpoints.hpp"
-#include "fault/bench.hpp"
-#include "fault/errors.hpp"
-#include "fault/plan.hpp"
-#include "fault/scpi_profile.hpp"
-#include "fault/target.hpp"
-#include "fault/units.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
-#include "security/auth.hpp"
-#include "security/auth_config.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/app/param_table.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/control/setpoints.hpp"
+#include "rt_app/fault/bench.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/plan.hpp"
+#include "rt_app/fault/scpi_profile.hpp"
+#include "rt_app/fault/target.hpp"
+#include "rt_app/fault/units.hpp"
+#include "rt_app/security/auth.hpp"
+#include "rt_app/security/auth_config.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::fault {
 namespace fs = std::filesystem;

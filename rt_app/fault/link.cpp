@@ -1,4 +1,4 @@
-#include "fault/link.hpp"
+#include "rt_app/fault/link.hpp"
 
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -14,8 +14,8 @@
 #include <chrono>
 #include <cstring>
 
-#include "fault/errors.hpp"
-#include "fault/target.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/target.hpp"
 
 namespace svoc::fault {
 namespace {

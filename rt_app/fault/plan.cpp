@@ -1,8 +1,8 @@
-#include "fault/plan.hpp"
+#include "rt_app/fault/plan.hpp"
 
 #include <cstdio>
 
-#include "fault/errors.hpp"
+#include "rt_app/fault/errors.hpp"
 
 namespace svoc::fault {
 

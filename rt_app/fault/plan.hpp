@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/scenario.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::fault {
 

@@ -1,12 +1,12 @@
-#include "fault/scpi_profile.hpp"
+#include "rt_app/fault/scpi_profile.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <optional>
 #include <regex>
 
-#include "config/config_reader.hpp"
-#include "fault/errors.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/fault/errors.hpp"
 
 namespace svoc::fault {
 namespace {

@@ -1,4 +1,4 @@
-#include "fault/target.hpp"
+#include "rt_app/fault/target.hpp"
 
 #include <chrono>
 #include <cstring>
@@ -8,7 +8,7 @@
 #include <sstream>
 #include <thread>
 
-#include "fault/errors.hpp"
+#include "rt_app/fault/errors.hpp"
 
 namespace svoc::fault {
 

@@ -13,10 +13,10 @@
 #include <utility>
 #include <vector>
 
-#include "fault/link.hpp"
-#include "fault/plan.hpp"
-#include "fault/scpi_profile.hpp"
-#include "security/auth.hpp"
+#include "rt_app/fault/link.hpp"
+#include "rt_app/fault/plan.hpp"
+#include "rt_app/fault/scpi_profile.hpp"
+#include "rt_app/security/auth.hpp"
 
 namespace svoc::fault {
 

@@ -1,11 +1,11 @@
-#include "fault/units.hpp"
+#include "rt_app/fault/units.hpp"
 
 #include <cmath>
 #include <cstdlib>
 #include <regex>
 #include <sstream>
 
-#include "fault/errors.hpp"
+#include "rt_app/fault/errors.hpp"
 
 namespace svoc::fault {
 namespace {

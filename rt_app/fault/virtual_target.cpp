@@ -25,13 +25,13 @@
 #include <svoc_lcm/setpoint_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
-#include "common/names.hpp"
-#include "fault/errors.hpp"
-#include "fault/target.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
-#include "security/auth.hpp"
+#include "rt_app/common/names.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/target.hpp"
+#include "rt_app/security/auth.hpp"
 
 namespace svoc::fault {
 namespace ch = io::lcm_channels;

@@ -24,14 +24,14 @@
 // from any thread (relaxed atomics, single writer).
 #pragma once
 
-#include "runtime/monotonic.hpp"
+#include "rt_app/runtime/monotonic.hpp"
 
 #include <atomic>
 #include <cstdint>
 #include <ctime>
 
-#include "runtime/histogram.hpp"
-#include "runtime/readable_source.hpp"
+#include "rt_app/runtime/histogram.hpp"
+#include "rt_app/runtime/readable_source.hpp"
 
 namespace svoc::rt {
 

@@ -1,4 +1,4 @@
-#include "runtime/process_setup.hpp"
+#include "rt_app/runtime/process_setup.hpp"
 
 #include <malloc.h>
 #include <pthread.h>

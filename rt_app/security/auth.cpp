@@ -1,4 +1,4 @@
-#include "security/auth.hpp"
+#include "rt_app/security/auth.hpp"
 
 #include <fcntl.h>
 #include <sys/random.h>

@@ -1,4 +1,4 @@
-#include "security/auth_config.hpp"
+#include "rt_app/security/auth_config.hpp"
 
 #include <cstdlib>
 

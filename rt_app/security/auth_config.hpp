@@ -8,9 +8,9 @@
 #include <string>
 #include <string_view>
 
-#include "config/config_reader.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
-#include "security/auth.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/security/auth.hpp"
 
 namespace svoc::security {
 

@@ -1,11 +1,11 @@
-#include "sim/acceptance.hpp"
+#include "rt_app/sim/acceptance.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "config/config_reader.hpp"
-#include "common/names.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/common/names.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/matrix.hpp"
+#include "rt_app/sim/matrix.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <set>
 #include <sstream>
 
-#include "config/config_reader.hpp"
-#include "sim/metrics.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/sim/metrics.hpp"
 
 namespace svoc::sim {
 namespace {

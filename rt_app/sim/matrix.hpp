@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/scenario.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/metrics.hpp"
+#include "rt_app/sim/metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

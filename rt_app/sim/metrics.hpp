@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "control/types.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/control/types.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 

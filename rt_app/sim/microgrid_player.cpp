@@ -1,10 +1,10 @@
-#include "sim/microgrid_player.hpp"
+#include "rt_app/sim/microgrid_player.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "config/config_reader.hpp"
-#include "model/network_model.hpp"
+#include "plant_hil/model/network_model.hpp"
+#include "rt_app/config/config_reader.hpp"
 
 namespace svoc::sim {
 namespace {

@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "model/plant_config.hpp"
-#include "sim/scenario.hpp"
-#include "sim/scenario_player.hpp"
-#include "sim/sync_check.hpp"
-#include "solver/microgrid.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "plant_hil/solver/microgrid.hpp"
+#include "rt_app/sim/scenario.hpp"
+#include "rt_app/sim/scenario_player.hpp"
+#include "rt_app/sim/sync_check.hpp"
 
 namespace svoc::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/microgrid_runner.hpp"
+#include "rt_app/sim/microgrid_runner.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -9,12 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config/config_reader.hpp"
-#include "control/oscillator.hpp"
-#include "sim/output_set.hpp"
-#include "sim/run_loop.hpp"
-#include "sim/setpoint_player.hpp"
-#include "sim/stop_signal.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/control/oscillator.hpp"
+#include "rt_app/sim/output_set.hpp"
+#include "rt_app/sim/run_loop.hpp"
+#include "rt_app/sim/setpoint_player.hpp"
+#include "rt_app/sim/stop_signal.hpp"
 
 namespace svoc::sim {
 

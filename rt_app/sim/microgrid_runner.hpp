@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "control/controller.hpp"
-#include "model/plant_config.hpp"
-#include "sim/microgrid_player.hpp"
-#include "sim/runner.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/sim/microgrid_player.hpp"
+#include "rt_app/sim/runner.hpp"
 
 namespace svoc::sim {
 

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <string>
 
-#include "config/config_reader.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 namespace {

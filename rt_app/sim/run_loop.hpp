@@ -6,7 +6,7 @@
 #include <chrono>
 #include <string>
 
-#include "model/plant_types.hpp"
+#include "plant_hil/model/plant_types.hpp"
 
 namespace svoc::sim {
 

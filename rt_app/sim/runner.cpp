@@ -1,4 +1,4 @@
-#include "sim/runner.hpp"
+#include "rt_app/sim/runner.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -7,13 +7,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config/config_reader.hpp"
-#include "sim/output_set.hpp"
-#include "sim/run_loop.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
-#include "sim/setpoint_player.hpp"
-#include "sim/stop_signal.hpp"
-#include "sim/timeseries.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/sim/output_set.hpp"
+#include "rt_app/sim/run_loop.hpp"
+#include "rt_app/sim/setpoint_player.hpp"
+#include "rt_app/sim/stop_signal.hpp"
+#include "rt_app/sim/timeseries.hpp"
 
 namespace svoc::sim {
 RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,

@@ -8,11 +8,11 @@
 #include <functional>
 #include <string>
 
-#include "control/controller.hpp"
-#include "model/plant_types.hpp"
-#include "sim/metrics.hpp"
-#include "sim/scenario.hpp"
-#include "sim/verdicts.hpp"
+#include "plant_hil/model/plant_types.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/sim/metrics.hpp"
+#include "rt_app/sim/scenario.hpp"
+#include "rt_app/sim/verdicts.hpp"
 
 namespace svoc::sim {
 

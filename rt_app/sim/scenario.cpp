@@ -1,13 +1,13 @@
-#include "sim/scenario.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 
-#include "common/names.hpp"
-#include "config/config_reader.hpp"
-#include "sim/output_set.hpp"
+#include "rt_app/common/names.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/sim/output_set.hpp"
 
 namespace svoc::sim {
 namespace {

@@ -12,8 +12,8 @@
 #include <string_view>
 #include <vector>
 
-#include "common/power_setpoint.hpp"
-#include "sim/acceptance.hpp"
+#include "rt_app/common/power_setpoint.hpp"
+#include "rt_app/sim/acceptance.hpp"
 
 namespace svoc::control {
 struct ControllerParams;

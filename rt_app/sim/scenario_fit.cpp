@@ -3,10 +3,10 @@
 // the controller's (control::ValidateSetpoint, header-only).
 #include <string>
 
-#include "config/config_reader.hpp"
-#include "control/params.hpp"
-#include "control/setpoints.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/control/setpoints.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/setpoint_player.hpp"
+#include "rt_app/sim/setpoint_player.hpp"
 
 namespace svoc::sim {
 

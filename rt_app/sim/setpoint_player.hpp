@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "control/controller.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/sync_check.hpp"
+#include "rt_app/sim/sync_check.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "control/types.hpp"
-#include "sim/metrics.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/control/types.hpp"
+#include "rt_app/sim/metrics.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 

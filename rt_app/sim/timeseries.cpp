@@ -1,6 +1,6 @@
-#include "sim/timeseries.hpp"
+#include "rt_app/sim/timeseries.hpp"
 
-#include "sim/output_set.hpp"
+#include "rt_app/sim/output_set.hpp"
 
 namespace svoc::sim {
 

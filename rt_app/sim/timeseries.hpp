@@ -6,8 +6,8 @@
 #include <memory>
 #include <string>
 
-#include "control/types.hpp"
-#include "sim/output_set.hpp"
+#include "rt_app/control/types.hpp"
+#include "rt_app/sim/output_set.hpp"
 
 namespace svoc::sim {
 

@@ -1,10 +1,10 @@
-#include "sim/verdicts.hpp"
+#include "rt_app/sim/verdicts.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "sim/scenario.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 namespace {

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "control/protection.hpp"
-#include "sim/acceptance.hpp"
-#include "sim/metrics.hpp"
+#include "rt_app/control/protection.hpp"
+#include "rt_app/sim/acceptance.hpp"
+#include "rt_app/sim/metrics.hpp"
 
 namespace svoc::sim {
 

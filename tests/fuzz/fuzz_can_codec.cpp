@@ -13,10 +13,10 @@
 //    message (when the encoder did not saturate), and the defined payload bytes are the same.
 #include <array>
 
-#include "board_protocol.hpp"
-#include "can_codec.hpp"
-#include "fuzz_util.hpp"
-#include "wire.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/board/wire.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc::board;
 using svoc::fuzz::InRange;

@@ -8,8 +8,8 @@
 // data[6], data[7]; the decoder is a pure function (same input, same output).
 #include <vector>
 
-#include "can_errors.hpp"
-#include "fuzz_util.hpp"
+#include "io_drivers/can/can_errors.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc::io;
 

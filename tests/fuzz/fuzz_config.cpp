@@ -8,8 +8,8 @@
 // same text twice gives the same result.
 #include <string>
 
-#include "app/param_table.hpp"
-#include "fuzz_util.hpp"
+#include "rt_app/app/param_table.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc;
 using svoc::fuzz::InRange;

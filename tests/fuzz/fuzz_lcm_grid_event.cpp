@@ -12,8 +12,8 @@
 #include <svoc_lcm/grid_event_ack_t.hpp>
 #include <svoc_lcm/grid_event_t.hpp>
 
-#include "grid_event_msg.hpp"
-#include "lcm_fuzz.hpp"
+#include "plant_hil/app/grid_event_msg.hpp"
+#include "tests/fuzz/lcm_fuzz.hpp"
 
 using namespace svoc;
 using svoc::fuzz::InRange;

@@ -6,7 +6,7 @@
 #include <svoc_lcm/measurement_t.hpp>
 
 #include "io_drivers/lcm/lcm_codec.hpp"
-#include "lcm_fuzz.hpp"
+#include "tests/fuzz/lcm_fuzz.hpp"
 
 using svoc::io::Measurement;
 

@@ -12,10 +12,10 @@
 
 #include <svoc_lcm/setpoint_t.hpp>
 
-#include "app/setpoint_msg.hpp"
-#include "config/controller_config.hpp"
-#include "control/controller.hpp"
-#include "lcm_fuzz.hpp"
+#include "rt_app/app/setpoint_msg.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/control/controller.hpp"
+#include "tests/fuzz/lcm_fuzz.hpp"
 
 using namespace svoc;
 

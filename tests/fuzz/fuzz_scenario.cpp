@@ -12,15 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "config/config_reader.hpp"
-#include "fault/bench.hpp"
-#include "fault/errors.hpp"
-#include "fault/plan.hpp"
-#include "fault/scpi_profile.hpp"
-#include "fuzz_util.hpp"
-#include "control/params.hpp"
-#include "control/setpoints.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/control/setpoints.hpp"
+#include "rt_app/fault/bench.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/plan.hpp"
+#include "rt_app/fault/scpi_profile.hpp"
+#include "rt_app/sim/scenario.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc;
 using svoc::fuzz::InRange;

@@ -16,12 +16,12 @@
 #include <string>
 #include <vector>
 
-#include "fault/errors.hpp"
-#include "fault/link.hpp"
-#include "fault/plan.hpp"
-#include "fault/scpi_profile.hpp"
-#include "fault/target.hpp"
-#include "fuzz_util.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/link.hpp"
+#include "rt_app/fault/plan.hpp"
+#include "rt_app/fault/scpi_profile.hpp"
+#include "rt_app/fault/target.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc;
 

@@ -12,9 +12,9 @@
 #include <array>
 #include <vector>
 
-#include "board_protocol.hpp"
-#include "fuzz_util.hpp"
-#include "serial_codec.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/serial_codec.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc::board;
 using svoc::fuzz::InRange;

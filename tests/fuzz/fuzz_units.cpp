@@ -6,9 +6,9 @@
 // is deterministic.
 #include <string>
 
-#include "fault/errors.hpp"
-#include "fault/units.hpp"
-#include "fuzz_util.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/units.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc::fault;
 using svoc::fuzz::InRange;

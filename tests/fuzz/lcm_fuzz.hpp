@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "fuzz_util.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 namespace svoc::fuzz {
 

@@ -17,9 +17,9 @@
 #include <svoc_lcm/measurement_t.hpp>
 #include <svoc_lcm/setpoint_t.hpp>
 
-#include "board_protocol.hpp"
-#include "can_codec.hpp"
-#include "serial_codec.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/board/serial_codec.hpp"
 
 namespace fs = std::filesystem;
 using namespace svoc::board;

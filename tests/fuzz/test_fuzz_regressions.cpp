@@ -8,12 +8,12 @@
 #include <svoc_lcm/grid_event_ack_t.hpp>
 #include <svoc_lcm/grid_event_t.hpp>
 
-#include "fault/errors.hpp"
-#include "fault/link.hpp"
-#include "fault/scpi_profile.hpp"
-#include "fault/target.hpp"
-#include "fault/units.hpp"
-#include "grid_event_msg.hpp"
+#include "plant_hil/app/grid_event_msg.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/link.hpp"
+#include "rt_app/fault/scpi_profile.hpp"
+#include "rt_app/fault/target.hpp"
+#include "rt_app/fault/units.hpp"
 
 namespace svoc {
 namespace {

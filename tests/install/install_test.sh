@@ -30,8 +30,8 @@ data=share/svoc-hil
 for f in $data/config/svoc.toml $data/config/bench.toml $data/config/scpi/chroma_61800.toml \
          $data/scenarios/paper/fig09_power_step.toml $data/scenarios/README.md $data/svoc_board.dbc \
          $data/scripts/plot_run.py $data/scripts/envelope_plots.py $data/lcm_types/measurement_t.lcm \
-         lib/systemd/system/svoc-rt.service include/svoc-hil/control/controller.hpp \
-         include/svoc-hil/board/can_codec.hpp; do
+         lib/systemd/system/svoc-rt.service include/svoc-hil/rt_app/control/controller.hpp \
+         include/svoc-hil/io_drivers/board/can_codec.hpp; do
   [[ -f $tmp/a/$f ]] || fail "$f not installed"
 done
 cfg=$(find "$tmp/a" -name svoc-hil-config.cmake)

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "security/auth.hpp"
+#include "rt_app/security/auth.hpp"
 
 namespace svoc::test {
 

@@ -17,7 +17,7 @@
 #include <thread>
 #include <vector>
 
-#include "fault/cli.hpp"
+#include "rt_app/fault/cli.hpp"
 
 namespace svoc::fault::test {
 

@@ -16,8 +16,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "serial_codec.hpp"
-#include "serial_port.hpp"
+#include "io_drivers/board/serial_codec.hpp"
+#include "io_drivers/serial/serial_port.hpp"
 
 namespace svoc::test {
 

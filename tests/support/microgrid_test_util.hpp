@@ -5,11 +5,11 @@
 #include <map>
 #include <string>
 
-#include "config/config_reader.hpp"
-#include "config/controller_config.hpp"
-#include "model/plant_config.hpp"
-#include "sim/microgrid_runner.hpp"
-#include "sim/scenario.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/sim/microgrid_runner.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::test {
 

@@ -6,9 +6,9 @@
 #include <numbers>
 #include <vector>
 
-#include "model/steady_state.hpp"
-#include "solver/microgrid.hpp"
-#include "solver/plant.hpp"
+#include "plant_hil/model/steady_state.hpp"
+#include "plant_hil/solver/microgrid.hpp"
+#include "plant_hil/solver/plant.hpp"
 
 namespace svoc::plant::test {
 

@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "config/config_reader.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::test {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "config/controller_config.hpp"
-#include "control/types.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::test {
 

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "control/types.hpp"
+#include "rt_app/control/types.hpp"
 
 namespace svoc::test {
 

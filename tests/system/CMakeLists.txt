@@ -103,7 +103,6 @@ set_tests_properties(bench_lcm_pingpong PROPERTIES LABELS benchmark TIMEOUT 120 
 # within the scaling-derived bound without it); svoc-rt killed -> the board disables the gates.
 # CAN cases: label vcan (VM). The pty case: label integration (host).
 add_executable(test_board_hil test_board_hil.cpp)
-target_include_directories(test_board_hil PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_board_hil PRIVATE svoc_sim svoc_controller_config svoc_plant_config svoc_lcm_types
                       svoc_board_codec GTest::gtest GTest::gtest_main)
 # The vcan cases run a shortened copy of fig11 (TCG emulation in the VM is slow, see docs/HIL.md).
@@ -135,7 +134,6 @@ set_tests_properties(SvocRt.BoardLinkOverTheBusBudgetIsRefusedWithExit2 PROPERTI
 # Link faults (docs/BOARD_PROTOCOL.md, docs/RELIABILITY.md): svoc-rt <-> fault-injecting proxy / gateway <-> svoc-board-emu, as processes.
 # Serial (pty) cases on the host (label integration); CAN cases (vcan0 <-> vcan1 gateway) in the VM.
 add_executable(test_link_faults test_link_faults.cpp)
-target_include_directories(test_link_faults PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_link_faults PRIVATE svoc_faulty_link svoc_lcm_types GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_link_faults PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_BOARD_EMU_BIN="$<TARGET_FILE:svoc-board-emu>")
@@ -162,7 +160,6 @@ endforeach()
 # scripts/netns.sh (private network namespace, multicast on lo only), fault injected from the CLI.
 add_executable(test_fault_virtual test_fault_virtual.cpp)
 target_link_libraries(test_fault_virtual PRIVATE svoc_fault svoc_lcm_types svoc_security GTest::gtest GTest::gtest_main)
-target_include_directories(test_fault_virtual PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_fault_virtual PRIVATE ${_defs}
   SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>")
 add_dependencies(test_fault_virtual svoc-rt svoc-plant)
@@ -176,7 +173,6 @@ set_tests_properties(FaultVirtual.APaperPhaseAFaultReachesTheLockStepHil PROPERT
 # nominal on the (fake, 127.0.0.1) source, inside scripts/netns.sh.
 add_executable(test_fault_signals test_fault_signals.cpp)
 target_link_libraries(test_fault_signals PRIVATE svoc_fault GTest::gtest GTest::gtest_main)
-target_include_directories(test_fault_signals PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_fault_signals PRIVATE ${_defs} SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
 add_dependencies(test_fault_signals svoc-fault)
 svoc_target_options(test_fault_signals)
@@ -192,7 +188,6 @@ endforeach()
 # verdicts, not the runner's: labels integration (scripts/test.sh) and envelope-acceptance
 # (`ctest -L envelope-acceptance` runs it alone).
 add_executable(test_envelope test_envelope.cpp)
-target_include_directories(test_envelope PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_envelope PRIVATE svoc_lcm_types nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_envelope PRIVATE ${_defs} SVOC_ENVELOPE_BIN="$<TARGET_FILE:svoc-envelope>"
   SVOC_SIM_BIN="$<TARGET_FILE:svoc-sim>" SVOC_LOG_REPORT_BIN="$<TARGET_FILE:svoc-log-report>"
@@ -218,7 +213,6 @@ set_tests_properties(Envelope.CiMatrixPassesForSvoc PROPERTIES LABELS "integrati
 # runs, reused folders, hostile names and paths, cross-table and rating checks, torn logs.
 svoc_add_test(test_result_integrity LABELS integration SOURCES test_result_integrity.cpp
   LIBS svoc_private_disks svoc_lcm_log svoc_lcm_types svoc_output)
-target_include_directories(test_result_integrity PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_result_integrity PRIVATE ${_defs} SVOC_SIM_BIN="$<TARGET_FILE:svoc-sim>"
   SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>"
   SVOC_BOARD_EMU_BIN="$<TARGET_FILE:svoc-board-emu>" SVOC_LOG_REPORT_BIN="$<TARGET_FILE:svoc-log-report>"

@@ -38,8 +38,8 @@
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "io_drivers/lcm/udpm_sender.hpp"
-#include "runtime/histogram.hpp"
-#include "runtime/monotonic.hpp"
+#include "rt_app/runtime/histogram.hpp"
+#include "rt_app/runtime/monotonic.hpp"
 
 namespace {
 

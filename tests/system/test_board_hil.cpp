@@ -58,15 +58,15 @@
 #include <svoc_lcm/telemetry_batch_t.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
-#include "can_codec.hpp"
-#include "config/controller_config.hpp"
-#include "tests/support/hil_test_util.hpp"
-#include "model/plant_config.hpp"
-#include "serial_codec.hpp"
-#include "sim/metrics.hpp"
-#include "sim/runner.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/board/serial_codec.hpp"
+#include "plant_hil/model/plant_config.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
-#include "sim/setpoint_player.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/sim/metrics.hpp"
+#include "rt_app/sim/runner.hpp"
+#include "rt_app/sim/setpoint_player.hpp"
+#include "tests/support/hil_test_util.hpp"
 
 namespace svoc::test {
 namespace {

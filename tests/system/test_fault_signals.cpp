@@ -10,7 +10,7 @@
 #include <string>
 #include <thread>
 
-#include "fault/errors.hpp"
+#include "rt_app/fault/errors.hpp"
 #include "tests/support/fault_test_util.hpp"
 #include "tests/support/hil_test_util.hpp"
 

@@ -19,8 +19,8 @@
 #include <lcm/lcm-cpp.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
+#include "rt_app/fault/errors.hpp"
 #include "tests/support/auth_test_util.hpp"
-#include "fault/errors.hpp"
 #include "tests/support/fault_test_util.hpp"
 
 namespace svoc::fault {

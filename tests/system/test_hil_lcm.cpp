@@ -24,14 +24,14 @@
 #include <svoc_lcm/telemetry_batch_t.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
-#include "tests/support/auth_test_util.hpp"
-#include "config/controller_config.hpp"
-#include "tests/support/hil_test_util.hpp"
-#include "model/plant_config.hpp"
-#include "sim/metrics.hpp"
-#include "sim/runner.hpp"
+#include "plant_hil/model/plant_config.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
-#include "sim/setpoint_player.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/sim/metrics.hpp"
+#include "rt_app/sim/runner.hpp"
+#include "rt_app/sim/setpoint_player.hpp"
+#include "tests/support/auth_test_util.hpp"
+#include "tests/support/hil_test_util.hpp"
 
 namespace svoc::test {
 namespace {

@@ -27,10 +27,10 @@
 
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
-#include "app/lcm_log_format.hpp"
+#include "rt_app/app/lcm_log_format.hpp"
+#include "rt_app/sim/output_set.hpp"
 #include "tests/support/hil_test_util.hpp"
 #include "tests/support/private_disks.hpp"
-#include "sim/output_set.hpp"
 
 namespace svoc::test {
 namespace {

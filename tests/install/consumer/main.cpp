@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <string_view>
 
-#include "board/can_codec.hpp"
-#include "control/controller.hpp"
-#include "control/setpoints.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/control/setpoints.hpp"
 
 int main() {
   using namespace svoc;

@@ -4,7 +4,7 @@
 
 #include <array>
 
-#include "can_codec.hpp"
+#include "io_drivers/board/can_codec.hpp"
 
 namespace svoc::board {
 namespace {

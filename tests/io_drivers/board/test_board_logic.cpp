@@ -2,7 +2,7 @@
 // (docs/BOARD_PROTOCOL.md section 5), on simulated board time.
 #include <gtest/gtest.h>
 
-#include "board_logic.hpp"
+#include "io_drivers/board/board_logic.hpp"
 
 namespace svoc::board {
 namespace {

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "board_session.hpp"
-#include "host_session.hpp"
+#include "io_drivers/board/board_session.hpp"
+#include "io_drivers/board/host_session.hpp"
 #include "tests/support/malloc_guard.hpp"
 
 namespace svoc::board {

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "bus_budget.hpp"
+#include "io_drivers/board/bus_budget.hpp"
 
 namespace svoc::board {
 namespace {

@@ -7,8 +7,8 @@
 #include <cstring>
 #include <vector>
 
+#include "io_drivers/board/serial_codec.hpp"
 #include "tests/support/malloc_guard.hpp"
-#include "serial_codec.hpp"
 
 namespace svoc::board {
 namespace {

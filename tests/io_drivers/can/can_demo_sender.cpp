@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "can_codec.hpp"
-#include "can_socket.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/can/can_socket.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 3) {

@@ -3,8 +3,8 @@
 
 #include <array>
 
-#include "can_errors.hpp"
-#include "can_frontend.hpp"
+#include "io_drivers/can/can_errors.hpp"
+#include "io_drivers/can/can_frontend.hpp"
 
 namespace svoc::io {
 namespace {

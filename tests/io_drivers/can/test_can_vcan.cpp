@@ -13,8 +13,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "can_frontend.hpp"
-#include "can_socket.hpp"
+#include "io_drivers/can/can_frontend.hpp"
+#include "io_drivers/can/can_socket.hpp"
 #include "tests/support/malloc_guard.hpp"
 
 namespace svoc::io {

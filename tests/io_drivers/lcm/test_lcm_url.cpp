@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "config/config_reader.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
-#include "security/auth_config.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/security/auth_config.hpp"
 
 namespace svoc::io {
 namespace {

@@ -16,9 +16,9 @@
 #include <memory>
 #include <vector>
 
+#include "io_drivers/board/serial_codec.hpp"
+#include "io_drivers/serial/serial_frontend.hpp"
 #include "tests/support/malloc_guard.hpp"
-#include "serial_codec.hpp"
-#include "serial_frontend.hpp"
 
 namespace svoc::io {
 namespace {

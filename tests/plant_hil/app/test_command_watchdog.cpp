@@ -5,10 +5,10 @@
 
 #include <cstdint>
 
-#include "board_logic.hpp"
-#include "command_guard.hpp"
+#include "io_drivers/board/board_logic.hpp"
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/board/command_watchdog.hpp"
+#include "plant_hil/app/command_guard.hpp"
 
 namespace svoc::test {
 namespace {

@@ -16,10 +16,10 @@
 #include <svoc_lcm/command_t.hpp>
 #include <svoc_lcm/measurement_t.hpp>
 
-#include "config/config_reader.hpp"
 #include "io_drivers/board/board_protocol.hpp"
-#include "model/plant_config.hpp"
-#include "plant_node.hpp"
+#include "plant_hil/app/plant_node.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/config/config_reader.hpp"
 
 namespace svoc::test {
 namespace {

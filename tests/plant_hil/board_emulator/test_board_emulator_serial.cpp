@@ -10,9 +10,9 @@
 #include <thread>
 #include <vector>
 
-#include "board_emulator.hpp"
-#include "serial_board_link.hpp"
-#include "serial_frontend.hpp"
+#include "io_drivers/serial/serial_frontend.hpp"
+#include "plant_hil/board_emulator/board_emulator.hpp"
+#include "plant_hil/board_emulator/serial_board_link.hpp"
 
 namespace svoc::board {
 namespace {

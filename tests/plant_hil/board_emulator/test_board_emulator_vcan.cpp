@@ -9,10 +9,10 @@
 #include <thread>
 #include <vector>
 
-#include "board_emulator.hpp"
-#include "can_board_link.hpp"
-#include "can_codec.hpp"
-#include "can_frontend.hpp"
+#include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/can/can_frontend.hpp"
+#include "plant_hil/board_emulator/board_emulator.hpp"
+#include "plant_hil/board_emulator/can_board_link.hpp"
 
 namespace svoc::board {
 namespace {

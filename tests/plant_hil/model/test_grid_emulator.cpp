@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "model/grid_emulator.hpp"
+#include "plant_hil/model/grid_emulator.hpp"
 
 namespace svoc::plant {
 namespace {

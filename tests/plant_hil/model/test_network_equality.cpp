@@ -4,8 +4,8 @@
 // plant equal as well.
 #include <gtest/gtest.h>
 
-#include "model/exact_stepper.hpp"
-#include "model/network_exact_stepper.hpp"
+#include "plant_hil/model/exact_stepper.hpp"
+#include "plant_hil/model/network_exact_stepper.hpp"
 #include "tests/support/plant_test_util.hpp"
 
 namespace svoc::plant::test {

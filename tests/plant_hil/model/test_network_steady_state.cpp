@@ -13,7 +13,7 @@
 
 #include <vector>
 
-#include "model/network_exact_stepper.hpp"
+#include "plant_hil/model/network_exact_stepper.hpp"
 #include "tests/support/network_test_util.hpp"
 
 namespace svoc::plant::test {

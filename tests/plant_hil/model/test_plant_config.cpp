@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "model/network_model.hpp"
-#include "model/plant_config.hpp"
+#include "plant_hil/model/network_model.hpp"
+#include "plant_hil/model/plant_config.hpp"
 
 namespace svoc::plant {
 namespace {

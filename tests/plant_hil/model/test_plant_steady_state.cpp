@@ -9,7 +9,7 @@
 
 #include <vector>
 
-#include "model/exact_stepper.hpp"
+#include "plant_hil/model/exact_stepper.hpp"
 #include "tests/support/plant_test_util.hpp"
 
 namespace svoc::plant::test {

@@ -8,13 +8,13 @@
 #include <cmath>
 #include <numbers>
 
-#include "model/exact_stepper.hpp"
-#include "model/network_exact_stepper.hpp"
+#include "plant_hil/model/exact_stepper.hpp"
+#include "plant_hil/model/network_exact_stepper.hpp"
+#include "plant_hil/solver/arkode_stepper.hpp"
+#include "plant_hil/solver/microgrid.hpp"
+#include "plant_hil/solver/network_arkode_stepper.hpp"
+#include "plant_hil/solver/plant.hpp"
 #include "tests/support/network_test_util.hpp"
-#include "solver/arkode_stepper.hpp"
-#include "solver/microgrid.hpp"
-#include "solver/network_arkode_stepper.hpp"
-#include "solver/plant.hpp"
 
 namespace {
 

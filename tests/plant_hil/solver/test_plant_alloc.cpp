@@ -2,11 +2,11 @@
 // N-branch MicrogridPlant with its breaker and load operations).
 #include <gtest/gtest.h>
 
+#include "plant_hil/model/exact_stepper.hpp"
+#include "plant_hil/solver/arkode_stepper.hpp"
 #include "tests/support/malloc_guard.hpp"
-#include "model/exact_stepper.hpp"
 #include "tests/support/network_test_util.hpp"
 #include "tests/support/plant_test_util.hpp"
-#include "solver/arkode_stepper.hpp"
 
 namespace svoc::plant::test {
 namespace {

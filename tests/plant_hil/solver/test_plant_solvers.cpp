@@ -5,8 +5,8 @@
 
 #include <vector>
 
+#include "plant_hil/solver/arkode_stepper.hpp"
 #include "tests/support/plant_test_util.hpp"
-#include "solver/arkode_stepper.hpp"
 
 namespace svoc::plant::test {
 namespace {

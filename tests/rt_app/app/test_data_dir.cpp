@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "app/data_dir.hpp"
+#include "rt_app/app/data_dir.hpp"
 
 namespace svoc::app {
 namespace {

@@ -15,8 +15,8 @@
 #include <svoc_lcm/status_t.hpp>
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
-#include "app/lcm_log_format.hpp"
-#include "app/log_writer.hpp"
+#include "rt_app/app/lcm_log_format.hpp"
+#include "rt_app/app/log_writer.hpp"
 #include "tests/support/private_disks.hpp"
 
 namespace svoc::test {

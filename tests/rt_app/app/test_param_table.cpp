@@ -6,7 +6,7 @@
 #include <regex>
 #include <sstream>
 
-#include "app/param_table.hpp"
+#include "rt_app/app/param_table.hpp"
 
 namespace svoc::test {
 namespace {

@@ -6,13 +6,13 @@
 
 #include <thread>
 
-#include "app/rt_node.hpp"
-#include "tests/support/auth_test_util.hpp"
-#include "config/controller_config.hpp"
 #include "io_drivers/lcm/lcm_frontend.hpp"
+#include "plant_hil/app/plant_node.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/app/rt_node.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "tests/support/auth_test_util.hpp"
 #include "tests/support/malloc_guard.hpp"
-#include "model/plant_config.hpp"
-#include "plant_node.hpp"
 
 namespace svoc::test {
 namespace {

@@ -21,12 +21,12 @@
 #include <memory>
 #include <vector>
 
-#include "app/rt_node.hpp"
-#include "config/controller_config.hpp"
 #include "plant_hil/loopback/loopback_frontend.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/app/rt_node.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/runtime/monotonic.hpp"
 #include "tests/support/malloc_guard.hpp"
-#include "model/plant_config.hpp"
-#include "runtime/monotonic.hpp"
 
 namespace svoc::test {
 namespace {

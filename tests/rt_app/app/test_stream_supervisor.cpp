@@ -5,8 +5,8 @@
 
 #include <cstdint>
 
-#include "app/stream_supervisor.hpp"
 #include "io_drivers/board/board_protocol.hpp"
+#include "rt_app/app/stream_supervisor.hpp"
 #include "tests/support/malloc_guard.hpp"
 
 namespace svoc::test {

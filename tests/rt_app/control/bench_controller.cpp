@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <chrono>
 
-#include "control/controller.hpp"
+#include "rt_app/control/controller.hpp"
 #include "tests/support/test_common.hpp"
 #include "tests/support/toy_plant.hpp"
 

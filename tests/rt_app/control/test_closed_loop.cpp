@@ -3,8 +3,8 @@
 // the simulator tests; these check the controller's own behaviour quickly and deterministically.
 #include <gtest/gtest.h>
 
-#include "control/controller.hpp"
-#include "control/moving_rms.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/control/moving_rms.hpp"
 #include "tests/support/test_common.hpp"
 #include "tests/support/toy_plant.hpp"
 

@@ -5,7 +5,7 @@
 #include <regex>
 #include <sstream>
 
-#include "control/controller.hpp"
+#include "rt_app/control/controller.hpp"
 #include "tests/support/test_common.hpp"
 
 namespace svoc::test {

@@ -1,10 +1,10 @@
 // Fault detector (hysteresis) and feedback estimator, eqs. (28)-(32).
 #include <gtest/gtest.h>
 
-#include "control/fault_detector.hpp"
-#include "control/feedback_estimator.hpp"
-#include "control/qsg.hpp"
-#include "control/sequence.hpp"
+#include "rt_app/control/fault_detector.hpp"
+#include "rt_app/control/feedback_estimator.hpp"
+#include "rt_app/control/qsg.hpp"
+#include "rt_app/control/sequence.hpp"
 #include "tests/support/test_common.hpp"
 
 namespace svoc::test {

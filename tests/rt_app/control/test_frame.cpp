@@ -3,7 +3,7 @@
 
 #include <random>
 
-#include "control/frame.hpp"
+#include "rt_app/control/frame.hpp"
 #include "tests/support/test_common.hpp"
 
 namespace svoc::test {

@@ -2,8 +2,8 @@
 // parameters from its droops (oscillator.hpp, OscillatorFromDroops).
 #include <gtest/gtest.h>
 
-#include "control/frequency_control.hpp"
-#include "control/oscillator.hpp"
+#include "rt_app/control/frequency_control.hpp"
+#include "rt_app/control/oscillator.hpp"
 #include "tests/support/test_common.hpp"
 
 namespace svoc::test {

@@ -1,7 +1,7 @@
 // Voltage regulator with current limiting and anti-windup; current loop.
 #include <gtest/gtest.h>
 
-#include "control/nested_loop.hpp"
+#include "rt_app/control/nested_loop.hpp"
 #include "tests/support/test_common.hpp"
 
 namespace svoc::test {

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "control/svoc_reference.hpp"
+#include "rt_app/control/svoc_reference.hpp"
 #include "tests/support/test_common.hpp"
 
 namespace svoc::test {

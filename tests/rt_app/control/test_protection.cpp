@@ -2,7 +2,7 @@
 // explicit operator reset; stale / out-of-order measurements; sample gaps.
 #include <gtest/gtest.h>
 
-#include "control/controller.hpp"
+#include "rt_app/control/controller.hpp"
 #include "tests/support/test_common.hpp"
 #include "tests/support/toy_plant.hpp"
 

@@ -1,8 +1,8 @@
 // Q* tracking by the reference-amplitude trim (q_tracking.hpp), and the moving rms (moving_rms.hpp).
 #include <gtest/gtest.h>
 
-#include "control/moving_rms.hpp"
-#include "control/q_tracking.hpp"
+#include "rt_app/control/moving_rms.hpp"
+#include "rt_app/control/q_tracking.hpp"
 #include "tests/support/test_common.hpp"
 
 namespace svoc::test {

@@ -3,8 +3,8 @@
 
 #include <array>
 
-#include "control/qsg.hpp"
-#include "control/sequence.hpp"
+#include "rt_app/control/qsg.hpp"
+#include "rt_app/control/sequence.hpp"
 #include "tests/support/test_common.hpp"
 
 namespace svoc::test {

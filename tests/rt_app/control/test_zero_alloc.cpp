@@ -5,7 +5,7 @@
 // guard counts heap calls.
 #include <gtest/gtest.h>
 
-#include "control/controller.hpp"
+#include "rt_app/control/controller.hpp"
 #include "tests/support/malloc_guard.hpp"
 #include "tests/support/test_common.hpp"
 #include "tests/support/toy_plant.hpp"

@@ -4,9 +4,9 @@
 
 #include <string>
 
-#include "fault/errors.hpp"
-#include "fault/plan.hpp"
-#include "fault/units.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/plan.hpp"
+#include "rt_app/fault/units.hpp"
 #include "tests/support/fault_test_util.hpp"
 
 namespace svoc::fault {

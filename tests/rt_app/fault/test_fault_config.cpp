@@ -7,13 +7,13 @@
 #include <cmath>
 #include <filesystem>
 
-#include "config/config_reader.hpp"
-#include "fault/bench.hpp"
-#include "fault/errors.hpp"
-#include "fault/plan.hpp"
-#include "fault/scpi_profile.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/fault/bench.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/plan.hpp"
+#include "rt_app/fault/scpi_profile.hpp"
+#include "rt_app/sim/scenario.hpp"
 #include "tests/support/fault_test_util.hpp"
-#include "sim/scenario.hpp"
 
 namespace svoc::fault {
 namespace {

@@ -11,7 +11,7 @@
 #include <atomic>
 #include <thread>
 
-#include "fault/errors.hpp"
+#include "rt_app/fault/errors.hpp"
 #include "tests/support/fault_test_util.hpp"
 
 namespace svoc::fault {

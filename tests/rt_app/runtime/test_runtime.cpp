@@ -9,10 +9,10 @@
 #include <thread>
 #include <vector>
 
-#include "runtime/cyclic_runner.hpp"
-#include "runtime/histogram.hpp"
-#include "runtime/process_setup.hpp"
-#include "runtime/spsc_queue.hpp"
+#include "rt_app/runtime/cyclic_runner.hpp"
+#include "rt_app/runtime/histogram.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/runtime/spsc_queue.hpp"
 
 namespace svoc::rt {
 namespace {

@@ -19,8 +19,8 @@
 #include <svoc_lcm/grid_event_t.hpp>
 #include <svoc_lcm/setpoint_t.hpp>
 
-#include "security/auth.hpp"
-#include "security/auth_config.hpp"
+#include "rt_app/security/auth.hpp"
+#include "rt_app/security/auth_config.hpp"
 
 namespace svoc::security {
 namespace {

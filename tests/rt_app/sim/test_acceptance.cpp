@@ -7,11 +7,11 @@
 #include <functional>
 #include <regex>
 
-#include "config/config_reader.hpp"
-#include "sim/metrics.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/sim/metrics.hpp"
+#include "rt_app/sim/scenario.hpp"
+#include "rt_app/sim/verdicts.hpp"
 #include "tests/support/scenario_test_util.hpp"
-#include "sim/verdicts.hpp"
 
 namespace svoc::test {
 namespace {

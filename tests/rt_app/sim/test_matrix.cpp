@@ -8,9 +8,9 @@
 #include <regex>
 #include <set>
 
-#include "config/config_reader.hpp"
-#include "config/controller_config.hpp"
-#include "sim/matrix.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/sim/matrix.hpp"
 
 namespace svoc::test {
 namespace {

@@ -6,8 +6,8 @@
 
 #include <cmath>
 
+#include "rt_app/sim/runner.hpp"
 #include "tests/support/microgrid_test_util.hpp"
-#include "sim/runner.hpp"
 
 namespace svoc {
 namespace {

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <numbers>
 
+#include "rt_app/sim/microgrid_player.hpp"
+#include "rt_app/sim/sync_check.hpp"
 #include "tests/support/microgrid_test_util.hpp"
 #include "tests/support/scenario_test_util.hpp"
-#include "sim/microgrid_player.hpp"
-#include "sim/sync_check.hpp"
 
 namespace svoc {
 namespace {

@@ -12,8 +12,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "rt_app/sim/output_set.hpp"
 #include "tests/support/private_disks.hpp"
-#include "sim/output_set.hpp"
 
 namespace svoc::test {
 namespace {

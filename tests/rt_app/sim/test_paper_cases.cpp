@@ -9,9 +9,9 @@
 #include <map>
 #include <mutex>
 
-#include "config/controller_config.hpp"
-#include "model/plant_config.hpp"
-#include "sim/runner.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/sim/runner.hpp"
 
 namespace svoc::test {
 namespace {

@@ -3,9 +3,9 @@
 
 #include <filesystem>
 
-#include "config/config_reader.hpp"
-#include "config/controller_config.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/config/controller_config.hpp"
+#include "rt_app/sim/scenario.hpp"
 #include "tests/support/scenario_test_util.hpp"
 
 namespace svoc::test {
