@@ -5,7 +5,7 @@
 #                                 svoc-log-report svoc_bus_budget
 #   share/svoc-hil/               config/ scenarios/ scripts/ (the plotting scripts the programs run),
 #                                 svoc_board.dbc, lcm_types/*.lcm; the programs find it beside bin/
-#                                 (rt_app/app/data_dir.hpp)
+#                                 (rt_app/config/data_dir.hpp)
 #   lib/systemd/system/           svoc-rt.service, ExecStart pointing at this prefix's bin/svoc-rt
 #   include/svoc-hil/             rt_app/control/*.hpp, rt_app/common/*.hpp, io_drivers/board/*.hpp (the
 #                                 repository's paths: the headers include each other by them)
@@ -67,6 +67,8 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/rt_app/common/ DESTINATION ${CMAKE_INSTA
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/io_drivers/board/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/io_drivers/board
         FILES_MATCHING PATTERN "*.hpp" PATTERN "host_session.hpp" EXCLUDE PATTERN "board_session.hpp" EXCLUDE
         PATTERN "board_logic.hpp" EXCLUDE)
+# The per-sample values the board protocol carries (shared with the front-end interface).
+install(FILES ${PROJECT_SOURCE_DIR}/io_drivers/sample_values.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/svoc-hil/io_drivers)
 set(SVOC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/svoc-hil)
 install(EXPORT svoc-hil-targets NAMESPACE svoc-hil:: DESTINATION ${SVOC_CMAKE_DIR})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/svoc-hil-config.cmake.in

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <string>
 
-#include "io_drivers/board/sample_values.hpp"
+#include "io_drivers/sample_values.hpp"
 #include "rt_app/runtime/readable_source.hpp"
 
 namespace svoc::io {

@@ -14,12 +14,12 @@ target_link_libraries(svoc_controller_config PUBLIC svoc_config svoc_control_par
 svoc_target_options(svoc_controller_config)
 
 # Result files written whole or not at all (checked writes, temporary name + rename, output sets).
-add_library(svoc_output STATIC sim/output_set.cpp sim/stop_signal.cpp)
+add_library(svoc_output STATIC output/output_set.cpp output/stop_signal.cpp)
 svoc_target_options(svoc_output)
 
 # The scenario model (files, events, windows, acceptance criteria): a leaf, no controller and no plant,
 # so the plant, the board emulator and svoc-fault load scenarios without either.
-add_library(svoc_scenario STATIC sim/scenario.cpp sim/acceptance.cpp sim/microgrid_scenario.cpp)
+add_library(svoc_scenario STATIC scenario/scenario.cpp scenario/acceptance.cpp scenario/microgrid_scenario.cpp)
 target_link_libraries(svoc_scenario PUBLIC svoc_config svoc_output)
 svoc_target_options(svoc_scenario)
 # The scenario checks against the controller's rating (LoadScenario(path, cp)): the controller's
@@ -42,5 +42,19 @@ add_subdirectory(runtime)
 
 # svoc-fault's library: units, event plans, bench limits, SCPI profiles, targets, CLI (docs/FAULT_TOOL.md).
 add_subdirectory(fault)
+
+# The parameter table (config/svoc.toml) as every program loads it (param_table/): all its tables,
+# cross-table checks.
+add_library(svoc_param_table STATIC param_table/param_table.cpp param_table/hil_config.cpp)
+target_link_libraries(svoc_param_table PUBLIC svoc_controller_config svoc_plant_config svoc_security svoc_runtime)
+svoc_target_options(svoc_param_table)
+
+# Where the programs find config/, scenarios/ and scripts/ (config/data_dir.hpp): <prefix>/share/svoc-hil beside
+# the installed bin/, or the source tree for the programs of this build tree. Only this file knows the paths.
+file(RELATIVE_PATH _bin_to_data "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/svoc-hil")
+add_library(svoc_data_dir STATIC config/data_dir.cpp)
+target_compile_definitions(svoc_data_dir PRIVATE SVOC_BIN_TO_DATA="${_bin_to_data}" SVOC_DATA_SUBDIR="${SVOC_INSTALL_DATADIR}"
+                           SVOC_BUILD_DIR="${PROJECT_BINARY_DIR}" SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+svoc_target_options(svoc_data_dir)
 
 add_subdirectory(app)

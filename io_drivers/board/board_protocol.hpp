@@ -6,7 +6,7 @@
 #include <array>
 #include <cstdint>
 
-#include "io_drivers/board/sample_values.hpp"
+#include "io_drivers/sample_values.hpp"
 
 namespace svoc::board {
 

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "plant_hil/app/plant_node.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::plant_app {
 

@@ -26,11 +26,11 @@
 #include "plant_hil/app/command_guard.hpp"
 #include "plant_hil/app/grid_event_msg.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
-#include "rt_app/app/verified_message.hpp"
 #include "rt_app/runtime/cyclic_runner.hpp"
 #include "rt_app/runtime/histogram.hpp"
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth.hpp"
+#include "rt_app/security/verified_message.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
@@ -185,7 +185,7 @@ void PlantNode::OnCommand(const std::uint8_t* data, std::size_t size) {
   }
 }
 
-// SVOC_GRID_EVENT: verified like svoc-rt's commands (app/verified_message.hpp), then judged and
+// SVOC_GRID_EVENT: verified like svoc-rt's commands (security/verified_message.hpp), then judged and
 // scheduled (grid_event_msg.hpp); every outcome is acked.
 void PlantNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel) {
   svoc_lcm::grid_event_ack_t ack{};

@@ -9,7 +9,7 @@
 // the first sample >= their at_sample (before the scenario's own events of that sample).
 // Ends after `steps` samples with status_t state = finished on SVOC_STATUS_PLANT (ops bus); ends
 // early (state failed) when svoc-rt announces the end of its run in a signed SVOC_STATUS_RT
-// (app/run_end.hpp), on a signal, when svoc-rt stays silent for give_up_s, or when a step fails; it
+// (security/run_end.hpp), on a signal, when svoc-rt stays silent for give_up_s, or when a step fails; it
 // always says which (PlantSummary::DescribeStop, status_t.stop_cause). Its own status is signed.
 // Received through the bounded LCM receive path (io_drivers/lcm/udpm_receiver.hpp); commands pass the
 // board's checks first (command_guard.hpp: non-finite ones rejected, overcurrent trip).
@@ -24,9 +24,9 @@
 #include <vector>
 
 #include "plant_hil/model/plant_types.hpp"
-#include "rt_app/app/run_end.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/security/auth_config.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/security/run_end.hpp"
 
 namespace svoc::plant_app {
 

@@ -10,12 +10,12 @@
 
 #include "plant_hil/app/plant_node.hpp"
 #include "plant_hil/model/plant_config.hpp"
-#include "rt_app/app/data_dir.hpp"
-#include "rt_app/app/param_table.hpp"
 #include "rt_app/config/config_reader.hpp"
+#include "rt_app/config/data_dir.hpp"
+#include "rt_app/param_table/param_table.hpp"
 #include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/security/auth_config.hpp"
-#include "rt_app/sim/scenario.hpp"
 
 namespace {
 using namespace svoc;

@@ -16,18 +16,18 @@
 #include <optional>
 #include <string>
 
-#include "rt_app/app/data_dir.hpp"
-#include "rt_app/sim/output_set.hpp"
-#include "rt_app/sim/scenario.hpp"
-#include "rt_app/sim/scenario_player.hpp"
-#include "rt_app/sim/stop_signal.hpp"
+#include "plant_hil/playback/scenario_player.hpp"
+#include "rt_app/config/data_dir.hpp"
+#include "rt_app/output/output_set.hpp"
+#include "rt_app/output/stop_signal.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 #include "plant_hil/board_emulator/board_emulator.hpp"
 #include "plant_hil/board_emulator/can_board_link.hpp"
 #include "plant_hil/board_emulator/serial_board_link.hpp"
 #include "plant_hil/model/plant_config.hpp"
-#include "rt_app/app/param_table.hpp"
 #include "rt_app/config/config_reader.hpp"
+#include "rt_app/param_table/param_table.hpp"
 
 namespace {
 void PrintDecoder(const svoc::board::SerialDecodeStats& d) {
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
     auto* h = static_cast<GridHook*>(ctx);
     h->player->Apply(static_cast<double>(k) * h->ts_s, h->plant->grid());
   };
-  // The record is written whole or not at all (sim/output_set.hpp): it grows as record.partial
+  // The record is written whole or not at all (output/output_set.hpp): it grows as record.partial
   // while the run goes on and is renamed to its name when the run ends (also on SIGINT / SIGTERM /
   // SIGHUP: the rows up to the last whole sample); a write error is exit 1 naming the file.
   std::unique_ptr<out::AtomicFile> rec;

@@ -34,7 +34,7 @@
 
 #include <Eigen/Core>
 
-#include "io_drivers/board/sample_values.hpp"
+#include "io_drivers/sample_values.hpp"
 
 namespace svoc::plant {
 

@@ -11,7 +11,7 @@
 
 #include "plant_hil/model/plant_types.hpp"
 #include "plant_hil/solver/plant.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 

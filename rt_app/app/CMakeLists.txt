@@ -1,19 +1,6 @@
-# The parameter table (config/svoc.toml) as every program loads it: all its tables, cross-table checks.
-add_library(svoc_param_table STATIC param_table.cpp hil_config.cpp)
-target_link_libraries(svoc_param_table PUBLIC svoc_controller_config svoc_plant_config svoc_security svoc_runtime)
-svoc_target_options(svoc_param_table)
-
 # The LCM log file format: svoc-rt's writer and svoc-log-report's strict reader.
 add_library(svoc_lcm_log STATIC lcm_log_format.cpp)
 svoc_target_options(svoc_lcm_log)
-
-# Where the programs find config/, scenarios/ and scripts/ (data_dir.hpp): <prefix>/share/svoc-hil beside
-# the installed bin/, or the source tree for the programs of this build tree. Only this file knows the paths.
-file(RELATIVE_PATH _bin_to_data "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/svoc-hil")
-add_library(svoc_data_dir STATIC data_dir.cpp)
-target_compile_definitions(svoc_data_dir PRIVATE SVOC_BIN_TO_DATA="${_bin_to_data}" SVOC_DATA_SUBDIR="${SVOC_INSTALL_DATADIR}"
-                           SVOC_BUILD_DIR="${PROJECT_BINARY_DIR}" SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-svoc_target_options(svoc_data_dir)
 
 # The controller names the offline programs accept, and how they run their plotting scripts.
 add_library(svoc_program_util STATIC program_util.cpp)

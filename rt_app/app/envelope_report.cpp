@@ -5,7 +5,7 @@
 #include <map>
 #include <sstream>
 
-#include "rt_app/sim/output_set.hpp"
+#include "rt_app/output/output_set.hpp"
 
 namespace svoc::app {
 namespace {

@@ -13,11 +13,11 @@
 
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
-#include "rt_app/app/run_end.hpp"
 #include "rt_app/app/setpoint_msg.hpp"
-#include "rt_app/app/verified_message.hpp"
 #include "rt_app/control/protection.hpp"
 #include "rt_app/control/setpoints.hpp"
+#include "rt_app/security/run_end.hpp"
+#include "rt_app/security/verified_message.hpp"
 
 namespace svoc::app {
 namespace ch = io::lcm_channels;

@@ -21,9 +21,9 @@
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "rt_app/app/log_writer.hpp"
 #include "rt_app/app/node_shared.hpp"
-#include "rt_app/app/run_end.hpp"
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth.hpp"
+#include "rt_app/security/run_end.hpp"
 
 namespace svoc::app {
 

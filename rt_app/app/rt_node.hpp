@@ -27,15 +27,15 @@
 #include <thread>
 
 #include "io_drivers/frontend.hpp"
-#include "rt_app/app/hil_config.hpp"
 #include "rt_app/app/log_writer.hpp"
-#include "rt_app/app/run_end.hpp"
 #include "rt_app/app/stream_supervisor.hpp"
 #include "rt_app/control/controller.hpp"
+#include "rt_app/param_table/hil_config.hpp"
 #include "rt_app/runtime/cyclic_runner.hpp"
 #include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/security/auth_config.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/security/run_end.hpp"
 
 namespace svoc::app {
 

@@ -16,13 +16,13 @@
 #include <iostream>
 #include <regex>
 
-#include "rt_app/app/data_dir.hpp"
 #include "rt_app/app/envelope_report.hpp"
-#include "rt_app/app/param_table.hpp"
 #include "rt_app/app/process_pool.hpp"
 #include "rt_app/app/program_util.hpp"
+#include "rt_app/config/data_dir.hpp"
+#include "rt_app/output/output_set.hpp"
+#include "rt_app/param_table/param_table.hpp"
 #include "rt_app/sim/matrix.hpp"
-#include "rt_app/sim/output_set.hpp"
 #include "rt_app/sim/runner.hpp"
 
 namespace {

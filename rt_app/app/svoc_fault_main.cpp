@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "rt_app/app/data_dir.hpp"
+#include "rt_app/config/data_dir.hpp"
 #include "rt_app/fault/cli.hpp"
 #include "rt_app/fault/target.hpp"
 

@@ -21,14 +21,14 @@
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
 #include "plant_hil/playback/scenario_plant.hpp"
-#include "rt_app/app/data_dir.hpp"
 #include "rt_app/app/lcm_log_format.hpp"
-#include "rt_app/app/param_table.hpp"
 #include "rt_app/app/program_util.hpp"
+#include "rt_app/config/data_dir.hpp"
+#include "rt_app/output/output_set.hpp"
+#include "rt_app/output/stop_signal.hpp"
+#include "rt_app/param_table/param_table.hpp"
 #include "rt_app/sim/metrics.hpp"
-#include "rt_app/sim/output_set.hpp"
 #include "rt_app/sim/runner.hpp"
-#include "rt_app/sim/stop_signal.hpp"
 #include "rt_app/sim/timeseries.hpp"
 
 namespace {

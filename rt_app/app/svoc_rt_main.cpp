@@ -24,16 +24,16 @@
 #include "io_drivers/serial/serial_frontend.hpp"
 #include "plant_hil/loopback/loopback_frontend.hpp"
 #include "plant_hil/model/plant_config.hpp"
-#include "rt_app/app/data_dir.hpp"
 #include "rt_app/app/log_writer.hpp"
-#include "rt_app/app/param_table.hpp"
 #include "rt_app/app/program_util.hpp"
 #include "rt_app/app/rt_node.hpp"
+#include "rt_app/config/data_dir.hpp"
 #include "rt_app/control/protection.hpp"
+#include "rt_app/output/output_set.hpp"
+#include "rt_app/param_table/param_table.hpp"
 #include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/security/auth_config.hpp"
-#include "rt_app/sim/output_set.hpp"
-#include "rt_app/sim/scenario.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 // (plant / solver error, a result file could not be written); 2 bad arguments / config / scenario /
 // output folder (nothing runs); 130 / 143 interrupted (SIGINT / SIGTERM: the run's outputs so far are
 // written, marked "interrupted" in metrics.json).
-// Each scenario's outputs are one set (sim/output_set.hpp): written whole, or the folder keeps the
+// Each scenario's outputs are one set (output/output_set.hpp): written whole, or the folder keeps the
 // previous complete set; metrics.json is moved in last.
 #include <CLI/CLI.hpp>
 
@@ -17,13 +17,13 @@
 #include <map>
 #include <memory>
 
-#include "rt_app/app/data_dir.hpp"
-#include "rt_app/app/param_table.hpp"
 #include "rt_app/app/program_util.hpp"
+#include "rt_app/config/data_dir.hpp"
+#include "rt_app/output/output_set.hpp"
+#include "rt_app/output/stop_signal.hpp"
+#include "rt_app/param_table/param_table.hpp"
 #include "rt_app/sim/microgrid_runner.hpp"
-#include "rt_app/sim/output_set.hpp"
 #include "rt_app/sim/runner.hpp"
-#include "rt_app/sim/stop_signal.hpp"
 
 namespace {
 

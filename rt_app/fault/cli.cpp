@@ -12,7 +12,6 @@
 
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
-#include "rt_app/app/param_table.hpp"
 #include "rt_app/config/config_reader.hpp"
 #include "rt_app/control/setpoints.hpp"
 #include "rt_app/fault/bench.hpp"
@@ -21,9 +20,10 @@
 #include "rt_app/fault/scpi_profile.hpp"
 #include "rt_app/fault/target.hpp"
 #include "rt_app/fault/units.hpp"
+#include "rt_app/param_table/param_table.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/security/auth.hpp"
 #include "rt_app/security/auth_config.hpp"
-#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::fault {
 namespace fs = std::filesystem;

@@ -10,7 +10,7 @@ namespace svoc::fault {
 
 // `args` excludes the program name. Output goes to `out` (results, progress, dry-run) and `err`
 // (errors). `data_dir` holds the default config/ and scenarios/ (svoc-fault passes its data folder,
-// app/data_dir.hpp; tests pass the source tree).
+// config/data_dir.hpp; tests pass the source tree).
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err,
            const std::string& data_dir);
 

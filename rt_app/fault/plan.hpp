@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::fault {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 

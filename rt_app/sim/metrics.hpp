@@ -23,11 +23,11 @@
 #include <vector>
 
 #include "rt_app/control/types.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 
-// kStartupS (sim/acceptance.hpp): metrics "overall" start there too.
+// kStartupS (scenario/acceptance.hpp): metrics "overall" start there too.
 
 using Phasor = std::complex<double>;
 

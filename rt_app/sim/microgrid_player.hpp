@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "plant_hil/model/plant_config.hpp"
+#include "plant_hil/playback/scenario_player.hpp"
 #include "plant_hil/solver/microgrid.hpp"
-#include "rt_app/sim/scenario.hpp"
-#include "rt_app/sim/scenario_player.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/sim/sync_check.hpp"
 
 namespace svoc::sim {

@@ -11,10 +11,10 @@
 
 #include "rt_app/config/config_reader.hpp"
 #include "rt_app/control/oscillator.hpp"
-#include "rt_app/sim/output_set.hpp"
+#include "rt_app/output/output_set.hpp"
+#include "rt_app/output/stop_signal.hpp"
 #include "rt_app/sim/run_loop.hpp"
 #include "rt_app/sim/setpoint_player.hpp"
-#include "rt_app/sim/stop_signal.hpp"
 
 namespace svoc::sim {
 

@@ -10,8 +10,8 @@
 
 #include "plant_hil/model/plant_types.hpp"
 #include "rt_app/control/controller.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/sim/metrics.hpp"
-#include "rt_app/sim/scenario.hpp"
 #include "rt_app/sim/verdicts.hpp"
 
 namespace svoc::sim {

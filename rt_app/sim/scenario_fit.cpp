@@ -1,4 +1,4 @@
-// The scenario checks that need the controller's parameters (declared in sim/scenario.hpp): kept out
+// The scenario checks that need the controller's parameters (declared in scenario/scenario.hpp): kept out
 // of the scenario model's own library so the model has no controller dependency; the rule itself is
 // the controller's (control::ValidateSetpoint, header-only).
 #include <string>
@@ -6,7 +6,7 @@
 #include "rt_app/config/config_reader.hpp"
 #include "rt_app/control/params.hpp"
 #include "rt_app/control/setpoints.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "rt_app/control/controller.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "rt_app/control/types.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/sim/metrics.hpp"
-#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::sim {
 

@@ -1,6 +1,6 @@
 #include "rt_app/sim/timeseries.hpp"
 
-#include "rt_app/sim/output_set.hpp"
+#include "rt_app/output/output_set.hpp"
 
 namespace svoc::sim {
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "rt_app/control/types.hpp"
-#include "rt_app/sim/output_set.hpp"
+#include "rt_app/output/output_set.hpp"
 
 namespace svoc::sim {
 
@@ -23,7 +23,7 @@ struct TimeseriesRow {
   bool gates = false;
 };
 
-// Written whole or not at all (sim/output_set.hpp): rows go to a temporary file, Close() renames it
+// Written whole or not at all (output/output_set.hpp): rows go to a temporary file, Close() renames it
 // to `path`; destroyed without Close() (an error, an interrupted caller) = nothing at `path`.
 // Every write is checked: the constructor, Write() and Close() throw out::WriteError naming the file
 // and errno (a full disk, an I/O error).

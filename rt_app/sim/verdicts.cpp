@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 namespace {

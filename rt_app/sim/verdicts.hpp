@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "rt_app/control/protection.hpp"
-#include "rt_app/sim/acceptance.hpp"
+#include "rt_app/scenario/acceptance.hpp"
 #include "rt_app/sim/metrics.hpp"
 
 namespace svoc::sim {

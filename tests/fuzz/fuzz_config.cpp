@@ -1,5 +1,5 @@
 // Fuzzes the parameter-table parser: the whole text as config/svoc.toml, parsed by toml++
-// (config::ParseString) and loaded exactly as every program does (rt_app/app/param_table.hpp, with
+// (config::ParseString) and loaded exactly as every program does (rt_app/param_table/param_table.hpp, with
 // svoc-rt's needs): [controller] LoadControllerParams, [plant] LoadPlantConfig, [rt] LoadRtConfig,
 // [hil] LoadHilConfig, [security] when present, Finish(), the cross-table checks.
 // Invariants: the only exception is config::ConfigError, and its message starts with the file name and
@@ -8,7 +8,7 @@
 // same text twice gives the same result.
 #include <string>
 
-#include "rt_app/app/param_table.hpp"
+#include "rt_app/param_table/param_table.hpp"
 #include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc;

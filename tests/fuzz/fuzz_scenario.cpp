@@ -1,4 +1,4 @@
-// Fuzzes the scenario parser (rt_app/sim/scenario.cpp ParseScenario, which LoadScenario calls with the
+// Fuzzes the scenario parser (rt_app/scenario/scenario.cpp ParseScenario, which LoadScenario calls with the
 // file's text) and what svoc-fault does with a scenario: fault::PlanFromScenario, the bench limits of
 // config/bench.toml (CheckLimits) and CompileScpi for every profile of config/scpi/.
 // Invariants: the parser throws only config::ConfigError, whose message starts with the file name and a
@@ -19,7 +19,7 @@
 #include "rt_app/fault/errors.hpp"
 #include "rt_app/fault/plan.hpp"
 #include "rt_app/fault/scpi_profile.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc;

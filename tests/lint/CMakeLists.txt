@@ -3,7 +3,8 @@ add_test(NAME Lint.CommittedTextCitesOnlyWhatIsInTheRepository
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_references.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(Lint.CommittedTextCitesOnlyWhatIsInTheRepository PROPERTIES LABELS lint TIMEOUT 60)
 
-# The layering (tests/lint/check_layering.sh): plant_hil/ and io_drivers/ do not include the controller;
+# The layering (tests/lint/check_layering.sh): includes spelled from the repository root, no cycle between
+# the source folders; plant_hil/ and io_drivers/ do not include the controller;
 # svoc-plant, svoc-board-emu and svoc-fault link neither the controller nor svoc_rt_node (link lines and
 # symbols), svoc-fault no SUNDIALS. Needs the three programs built (a Ninja build).
 if(CMAKE_GENERATOR MATCHES "Ninja")

@@ -8,8 +8,8 @@
 #include "plant_hil/model/plant_config.hpp"
 #include "rt_app/config/config_reader.hpp"
 #include "rt_app/config/controller_config.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/sim/microgrid_runner.hpp"
-#include "rt_app/sim/scenario.hpp"
 
 namespace svoc::test {
 

@@ -28,7 +28,7 @@
 #include <svoc_lcm/telemetry_batch_t.hpp>
 
 #include "rt_app/app/lcm_log_format.hpp"
-#include "rt_app/sim/output_set.hpp"
+#include "rt_app/output/output_set.hpp"
 #include "tests/support/hil_test_util.hpp"
 #include "tests/support/private_disks.hpp"
 

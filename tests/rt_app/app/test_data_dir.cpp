@@ -1,4 +1,4 @@
-// The data-folder lookup (rt_app/app/data_dir.hpp) on temporary trees: installed beside bin/, the build
+// The data-folder lookup (rt_app/config/data_dir.hpp) on temporary trees: installed beside bin/, the build
 // tree's source tree, and neither.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "rt_app/app/data_dir.hpp"
+#include "rt_app/config/data_dir.hpp"
 
 namespace svoc::app {
 namespace {

@@ -1,4 +1,4 @@
-// The parameter table as every program loads it (rt_app/app/param_table.hpp): all tables present are
+// The parameter table as every program loads it (rt_app/param_table/param_table.hpp): all tables present are
 // validated, cross-table checks at load, [rt] ranges that fit the machine.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <regex>
 #include <sstream>
 
-#include "rt_app/app/param_table.hpp"
+#include "rt_app/param_table/param_table.hpp"
 
 namespace svoc::test {
 namespace {

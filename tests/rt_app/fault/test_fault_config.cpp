@@ -12,7 +12,7 @@
 #include "rt_app/fault/errors.hpp"
 #include "rt_app/fault/plan.hpp"
 #include "rt_app/fault/scpi_profile.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "tests/support/fault_test_util.hpp"
 
 namespace svoc::fault {

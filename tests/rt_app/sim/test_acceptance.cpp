@@ -1,4 +1,4 @@
-// Acceptance criteria (sim/acceptance.hpp) and their verdicts (sim/verdicts.hpp) on synthetic
+// Acceptance criteria (scenario/acceptance.hpp) and their verdicts (sim/verdicts.hpp) on synthetic
 // sinusoids whose one-cycle values are known in closed form, plus every documented load error.
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <regex>
 
 #include "rt_app/config/config_reader.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "rt_app/sim/metrics.hpp"
-#include "rt_app/sim/scenario.hpp"
 #include "rt_app/sim/verdicts.hpp"
 #include "tests/support/scenario_test_util.hpp"
 

@@ -1,4 +1,4 @@
-// Result files written whole or not at all (rt_app/sim/output_set.hpp), on a real full disk (a
+// Result files written whole or not at all (rt_app/output/output_set.hpp), on a real full disk (a
 // 256 KiB tmpfs) and a read-only one, in this test's private mount namespace (no root needed).
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "rt_app/sim/output_set.hpp"
+#include "rt_app/output/output_set.hpp"
 #include "tests/support/private_disks.hpp"
 
 namespace svoc::test {

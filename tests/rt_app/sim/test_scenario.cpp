@@ -5,7 +5,7 @@
 
 #include "rt_app/config/config_reader.hpp"
 #include "rt_app/config/controller_config.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 #include "tests/support/scenario_test_util.hpp"
 
 namespace svoc::test {

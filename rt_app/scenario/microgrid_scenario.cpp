@@ -5,7 +5,7 @@
 #include <string>
 
 #include "rt_app/config/config_reader.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "rt_app/sim/stop_signal.hpp"
+#include "rt_app/output/stop_signal.hpp"
 
 #include <csignal>
 

@@ -1,4 +1,4 @@
-#include "rt_app/app/data_dir.hpp"
+#include "rt_app/config/data_dir.hpp"
 
 #include <algorithm>
 #include <system_error>

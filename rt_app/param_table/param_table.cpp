@@ -1,4 +1,4 @@
-#include "rt_app/app/param_table.hpp"
+#include "rt_app/param_table/param_table.hpp"
 
 #include <cmath>
 #include <optional>

@@ -1,4 +1,4 @@
-#include "rt_app/app/hil_config.hpp"
+#include "rt_app/param_table/hil_config.hpp"
 
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth_config.hpp"

@@ -1,11 +1,11 @@
-#include "rt_app/sim/acceptance.hpp"
+#include "rt_app/scenario/acceptance.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "rt_app/common/names.hpp"
 #include "rt_app/config/config_reader.hpp"
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 namespace {

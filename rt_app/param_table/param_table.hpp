@@ -13,8 +13,8 @@
 #include <string>
 
 #include "plant_hil/model/plant_config.hpp"
-#include "rt_app/app/hil_config.hpp"
 #include "rt_app/control/params.hpp"
+#include "rt_app/param_table/hil_config.hpp"
 #include "rt_app/security/auth_config.hpp"
 
 namespace svoc::app {

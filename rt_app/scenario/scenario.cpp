@@ -1,4 +1,4 @@
-#include "rt_app/sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -7,7 +7,7 @@
 
 #include "rt_app/common/names.hpp"
 #include "rt_app/config/config_reader.hpp"
-#include "rt_app/sim/output_set.hpp"
+#include "rt_app/output/output_set.hpp"
 
 namespace svoc::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "rt_app/sim/output_set.hpp"
+#include "rt_app/output/output_set.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

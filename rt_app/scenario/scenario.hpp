@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "rt_app/common/power_setpoint.hpp"
-#include "rt_app/sim/acceptance.hpp"
+#include "rt_app/scenario/acceptance.hpp"
 
 namespace svoc::control {
 struct ControllerParams;
