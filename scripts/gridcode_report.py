@@ -29,13 +29,71 @@ PHASE_ORDER = ["a", "b", "c", "ab", "bc", "ca", "abc"]
 COLOURS = dict(zip(PHASE_ORDER, ["tab:red", "tab:orange", "tab:blue", "tab:purple", "tab:green", "tab:brown", "k"]))
 
 
+# The keys a grid-code file may have, per table (as the C++ loaders do: an unknown table or key is refused,
+# naming it and the allowed ones). A table's value is its keys; a list value names the keys of each element
+# of an array of tables. The voltage ride-through is either IEEE 2800's bands or RfG's profile parameters,
+# the frequency bands deviations from nominal (df_*) or absolute frequencies (f_*).
+GRIDCODE_KEYS = {
+    "name": None, "title": None,
+    "voltage_ride_through": {
+        "source": None, "bands": ["v_min_pu", "v_max_pu", "t_s", "region"],
+        "u_ret_pu": None, "u_clear_pu": None, "u_rec1_pu": None, "u_rec2_pu": None,
+        "t_clear_s": None, "t_rec1_s": None, "t_rec2_s": None, "t_rec3_s": None,
+    },
+    "current_injection": {"source": None, "i_neg_angle_deg": None, "step_response_cycles": None, "settling_cycles": None},
+    "frequency_ride_through": {
+        "source": None, "bands": ["df_min_hz", "df_max_hz", "f_min_hz", "f_max_hz", "t_s"],
+        "rocof_hz_per_s": None, "rocof_source": None,
+    },
+}
+GRIDCODE_REQUIRED = ("name", "title", "voltage_ride_through", "frequency_ride_through")
+
+
+class GridCodeError(Exception):
+    """A grid-code file the report refuses: the message names the file, the key and the allowed ones."""
+
+
+def check_keys(path, table, allowed, prefix=""):
+    """Refuses an unknown table or key of `table` (allowed: GRIDCODE_KEYS or one of its sub-tables)."""
+    for k, v in table.items():
+        key = prefix + k
+        if k not in allowed:
+            what = "table" if isinstance(v, dict) else "key"
+            raise GridCodeError("%s: %s: unknown %s (allowed: %s)" % (path, key, what, ", ".join(sorted(allowed))))
+        sub = allowed[k]
+        if isinstance(sub, dict):
+            if not isinstance(v, dict):
+                raise GridCodeError("%s: %s: expected a table ([%s])" % (path, key, key))
+            check_keys(path, v, sub, key + ".")
+        elif isinstance(sub, list):
+            if not isinstance(v, list) or not all(isinstance(e, dict) for e in v):
+                raise GridCodeError("%s: %s: expected an array of tables" % (path, key))
+            for i, e in enumerate(v):
+                check_keys(path, e, dict.fromkeys(sub), "%s[%d]." % (key, i))
+        elif isinstance(v, dict):
+            raise GridCodeError("%s: %s: expected a value, not a table" % (path, key))
+
+
+def load_code(path):
+    """One grid-code file, its tables and keys checked (GridCodeError naming file and key)."""
+    try:
+        with open(path, "rb") as fh:
+            c = tomllib.load(fh)
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise GridCodeError("%s: %s" % (path, e)) from e
+    check_keys(path, c, GRIDCODE_KEYS)
+    for k in GRIDCODE_REQUIRED:
+        if k not in c:
+            raise GridCodeError("%s: %s: missing" % (path, k))
+    return c
+
+
 def load_codes(which):
     codes = {}
     d = os.path.join(ROOT, "config", "gridcodes")
     for f in sorted(os.listdir(d)):
         if f.endswith(".toml"):
-            with open(os.path.join(d, f), "rb") as fh:
-                c = tomllib.load(fh)
+            c = load_code(os.path.join(d, f))
             if which in ("all", c["name"]):
                 codes[c["name"]] = c
     return codes
@@ -292,7 +350,11 @@ def main(argv):
     except (OSError, ValueError) as e:
         print("gridcode_report.py: %s" % e, file=sys.stderr)
         return 1
-    codes = load_codes(a.code)
+    try:
+        codes = load_codes(a.code)
+    except GridCodeError as e:
+        print("gridcode_report.py: %s" % e, file=sys.stderr)
+        return 2
     criteria = [c for c in a.criteria.split(",") if c]
     rows = {}
     for r in doc["rows"]:

@@ -22,7 +22,7 @@ add_subdirectory(support)
 add_subdirectory(rt_app)
 add_subdirectory(plant_hil)
 add_subdirectory(io_drivers)
-add_subdirectory(scripts/console)  # svoc-console: unit tests of its parts
+add_subdirectory(scripts)  # scripts/: the console's parts, the grid-code report's loader
 add_subdirectory(system)   # the programs as processes: LCM HIL in a network namespace, board HIL, CLIs
 add_subdirectory(fuzz)     # libFuzzer harnesses (and their corpus replay as unit tests)
 add_subdirectory(install)  # cmake --install and find_package(svoc-hil)
