@@ -18,7 +18,11 @@ std::string NamesListing() {
   for (auto n : names::kControllers) out.append(" ").append(n);
   out += "\nsolvers";
   for (auto n : names::kSolvers) out.append(" ").append(n);
-  return out + "\n";
+  out += "\n";
+  // Trip-cause names have spaces: one line each, "trip_cause <code> <name to the end of the line>".
+  for (std::size_t k = 0; k < names::kTripCauses.size(); ++k)
+    out.append("trip_cause ").append(std::to_string(k)).append(" ").append(names::kTripCauses[k]).append("\n");
+  return out;
 }
 
 bool RunProgram(const std::vector<std::string>& args) {

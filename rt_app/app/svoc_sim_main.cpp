@@ -122,7 +122,7 @@ int Main(int argc, char** argv) {
         std::fputs(svoc::app::NamesListing().c_str(), stdout);
         throw CLI::Success();
       },
-      "print the controller and solver names (one list per line), then exit");
+      "print the controller and solver names (one list per line) and the trip causes (one per line), then exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

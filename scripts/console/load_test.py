@@ -137,7 +137,7 @@ def main():
         taskset = ["taskset", "-c", a.console_cpus]
         console = subprocess.Popen(taskset + [os.path.join(REPO, "scripts", "svoc-console"), "--token-file", tf,
                                               "--runs", d, "--types", f"{b}/lcm_types/python",
-                                              "--fault-bin", f"{b}/rt_app/app/svoc-fault"],
+                                              "--fault-bin", f"{b}/rt_app/app/svoc-fault", "--sim-bin", f"{b}/rt_app/app/svoc-sim"],
                                    env=env, stdout=subprocess.DEVNULL, stderr=open(os.path.join(d, "console.err"), "w"))
         time.sleep(3.0)
         for _ in range(a.browsers):

@@ -23,7 +23,7 @@ import tomllib
 
 from aiohttp import web, WSMsgType
 
-from . import access, commands, runs, telemetry, udpm
+from . import access, commands, names, runs, telemetry, udpm
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
 WEB = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "web"))
@@ -317,6 +317,8 @@ def parse_args(argv):
     p.add_argument("--types", default=os.path.join(REPO, "build", "lcm_types", "python"),
                    help="lcm-gen'erated Python types (the build's lcm_types/python)")
     p.add_argument("--fault-bin", default=os.path.join(REPO, "build", "rt_app", "app", "svoc-fault"), help="svoc-fault executable")
+    p.add_argument("--sim-bin", default=os.path.join(REPO, "build", "rt_app", "app", "svoc-sim"),
+                   help="svoc-sim executable (its --list-names is the table of trip-cause names)")
     p.add_argument("--assets", default=os.path.join(REPO, "build", "console_web", "node_modules", "uplot", "dist"),
                    help="uPlot's dist folder (scripts/console_assets.sh)")
     p.add_argument("--runs", action="append", help="folder with past runs (repeatable; default out/)")
@@ -345,13 +347,18 @@ def parse_args(argv):
             problems.append(f"--bind {a.bind}: not a loopback address; add --allow-remote to serve other hosts")
     except ValueError:
         problems.append(f"--bind {a.bind!r}: not an IP address")
-    for opt in ("fault_bin",):
+    for opt, prog in (("fault_bin", "svoc-fault"), ("sim_bin", "svoc-sim")):
         if not os.access(getattr(a, opt), os.X_OK):
-            problems.append(f"--{opt.replace('_', '-')} {getattr(a, opt)}: not an executable (build svoc-fault first)")
+            problems.append(f"--{opt.replace('_', '-')} {getattr(a, opt)}: not an executable (build {prog} first)")
     if not os.path.isfile(os.path.join(a.types, "svoc_lcm", "telemetry_t.py")):
         problems.append(f"--types {a.types}: no svoc_lcm/telemetry_t.py (build the target svoc_lcm_types_py)")
     if not os.path.isfile(os.path.join(a.assets, "uPlot.iife.min.js")):
         problems.append(f"--assets {a.assets}: no uPlot.iife.min.js (run scripts/console_assets.sh)")
+    if not problems:
+        try:
+            telemetry.use_names(names.load(a.sim_bin))
+        except (names.NamesError, ValueError) as e:
+            problems.append(f"--sim-bin: {e}")
     if problems:
         for m in problems:
             print(f"svoc-console: {m}", file=sys.stderr)

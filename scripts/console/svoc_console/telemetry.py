@@ -33,12 +33,10 @@ import math
 PHASES = "abc"
 # The codes are the consts of lcm_types/status_t.lcm, setpoint_ack_t.lcm and reset_ack_t.lcm
 # (ConsoleUnit.EveryStatusAndAckCodeOfTheLcmDefinitionsHasAConsoleName checks that every one has a name here).
-TRIP_CAUSES = {
-    0: ("none", ""), 1: ("overcurrent", "A"), 2: ("dc undervoltage", "V"), 3: ("dc overvoltage", "V"),
-    4: ("PCC overvoltage", "V"), 5: ("loss of synchronism", "Hz"), 6: ("stale measurements", "samples"),
-    7: ("measurement timeout", "ms"), 8: ("RT overrun", "cycles"), 9: ("board", ""),
-    10: ("frequency out of range", "Hz"),
-}
+# The unit of each trip cause's value and limit; the names come from the programs' one table
+# (svoc-sim --list-names, names.py): use_names() fills TRIP_CAUSES {code: (name, unit)} at start.
+TRIP_UNITS = {0: "", 1: "A", 2: "V", 3: "V", 4: "V", 5: "Hz", 6: "samples", 7: "ms", 8: "cycles", 9: "", 10: "Hz"}
+TRIP_CAUSES = {}
 DEGRADED_BITS = {1: "mlockall refused", 2: "SCHED_FIFO refused", 4: "CPU affinity refused",
                  8: "stack/heap pre-fault failed"}
 STATES = {0: "starting", 1: "running", 2: "safe", 3: "finished", 4: "failed"}
@@ -53,6 +51,17 @@ ACK_ERRORS = {
 STOP_CAUSES = {0: "", 1: "end reached", 2: "peer announced its end", 3: "signal", 4: "peer went silent",
                5: "failure"}
 SERIES = ("p", "q", "i", "vpcc", "vgrid", "fosc", "fgrid")
+
+
+def use_names(names):
+    """Takes the trip-cause names of `names` (names.parse / names.load); a code without a unit here, or a
+    unit without a name there, is a ValueError naming the codes (the two tables have diverged)."""
+    causes = names["trip_causes"]
+    if set(causes) != set(TRIP_UNITS):
+        raise ValueError(f"trip causes: svoc-sim names codes {sorted(causes)}, the console has units for "
+                         f"{sorted(TRIP_UNITS)}")
+    TRIP_CAUSES.clear()
+    TRIP_CAUSES.update({k: (causes[k], TRIP_UNITS[k]) for k in sorted(causes)})
 
 
 def degraded_names(bits):

@@ -11,6 +11,11 @@ foreach(suite GridEstimatorTest ConsoleViewTest CommandsTest AccessTest RunsTest
            COMMAND ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_unit.${suite})
   set_tests_properties(ConsoleUnit.${suite} PROPERTIES LABELS unit TIMEOUT 60)
 endforeach()
+# The console's trip-cause names: svoc-sim's (--list-names, rt_app/common/names.hpp); a table that diverges
+# from the console's units is refused.
+add_test(NAME ConsoleUnit.TheTripCauseNamesAreSvocSimsAndADivergingTableIsRefused
+         COMMAND ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_unit.NamesTest)
+set_tests_properties(ConsoleUnit.TheTripCauseNamesAreSvocSimsAndADivergingTableIsRefused PROPERTIES LABELS unit TIMEOUT 60)
 # The console's names of the status / ack codes against the consts of lcm_types/*.lcm (lcm-gen --python).
 add_test(NAME ConsoleUnit.EveryStatusAndAckCodeOfTheLcmDefinitionsHasAConsoleName
          COMMAND ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_unit.LcmCodesTest)

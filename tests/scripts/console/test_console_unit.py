@@ -10,7 +10,15 @@ import struct
 import tempfile
 import unittest
 
-from svoc_console import access, commands, runs, telemetry, udpm
+from svoc_console import access, commands, names, runs, telemetry, udpm
+
+SVOC_SIM = os.path.join(os.environ.get("SVOC_BUILD", "build"), "rt_app", "app", "svoc-sim")
+
+
+def setUpModule():
+    # The trip-cause names, as the server takes them at start (svoc-sim --list-names).
+    telemetry.use_names(names.load(SVOC_SIM))
+
 
 F_NOM, V_NOM = 50.0, 50.0
 DT = 1e-3  # SVOC_TELEM: every 20th sample of 50 us
@@ -268,6 +276,30 @@ class RunsTest(unittest.TestCase):
             self.assertIsNone(runs.resolve_file(listed, fig["id"], name))
 
 
+
+class NamesTest(unittest.TestCase):
+    """The console's trip-cause names are svoc-sim's (rt_app/common/names.hpp); a diverging table is refused."""
+
+    def test_the_trip_cause_names_are_svoc_sims_and_a_diverging_table_is_refused(self):
+        listed = names.load(SVOC_SIM)
+        self.assertEqual(listed["controllers"][0], "svoc")
+        self.assertIn("exact", listed["solvers"])
+        telemetry.use_names(listed)
+        self.assertEqual({k: v[0] for k, v in telemetry.TRIP_CAUSES.items()}, listed["trip_causes"])
+        self.assertEqual(telemetry.TRIP_CAUSES[2], ("dc-link undervoltage", "V"))
+        extra = {"trip_causes": {**listed["trip_causes"], len(listed["trip_causes"]): "new cause"}}
+        with self.assertRaises(ValueError):
+            telemetry.use_names(extra)
+        fewer = {"trip_causes": {k: v for k, v in listed["trip_causes"].items() if k != 1}}
+        with self.assertRaises(ValueError):
+            telemetry.use_names(fewer)
+        self.assertEqual(telemetry.TRIP_CAUSES[1], ("overcurrent", "A"))  # unchanged by the refused tables
+        with self.assertRaises(names.NamesError):
+            names.parse("controllers svoc\nsolvers exact\ntrip_cause x overcurrent\n")
+        with self.assertRaises(names.NamesError):
+            names.load("/nonexistent/svoc-sim")
+
+
 if __name__ == "__main__":
     unittest.main()
 
@@ -309,7 +341,7 @@ class LcmCodesTest(unittest.TestCase):
         import sys
         sys.path.insert(0, os.path.join(os.environ["SVOC_BUILD"], "lcm_types", "python"))
         from svoc_lcm import reset_ack_t, setpoint_ack_t, status_t
-        self.assertEqual(set(telemetry.TRIP_CAUSES), self.consts(status_t, "TRIP_"))
+        self.assertEqual(set(telemetry.TRIP_UNITS), self.consts(status_t, "TRIP_"))
         self.assertEqual(set(telemetry.STATES), self.consts(status_t, "STATE_"))
         self.assertEqual(set(telemetry.CTRL_MODES), self.consts(status_t, "CTRL_MODE_"))
         self.assertEqual(set(telemetry.DEGRADED_BITS), self.consts(status_t, "DEGRADED_"))

@@ -134,7 +134,7 @@ class ConsoleBench(unittest.TestCase):
             self.start_rt()
         self.start("console", [os.path.join(REPO, "scripts", "svoc-console"), "--port", str(PORT), "--token-file",
                                self.token_file, "--runs", self.dir, "--types", os.path.join(BUILD, "lcm_types", "python"),
-                               "--fault-bin", self.bin("rt_app/app/svoc-fault"),
+                               "--fault-bin", self.bin("rt_app/app/svoc-fault"), "--sim-bin", self.bin("rt_app/app/svoc-sim"),
                                "--assets", ASSETS, *self.console_args()])
         wait_for(lambda: self.http("/api/info", headers={"Authorization": "Bearer " + self.token})[0] == 200, 20,
                  "svoc-console to serve")
