@@ -1,4 +1,4 @@
-#include "plant_node.hpp"
+#include "plant_hil/app/plant_node.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -18,20 +18,20 @@
 #include <svoc_lcm/measurement_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
-#include "command_guard.hpp"
-#include "app/verified_message.hpp"
-#include "grid_event_msg.hpp"
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "io_drivers/lcm/udpm_sender.hpp"
-#include "runtime/cyclic_runner.hpp"
-#include "runtime/histogram.hpp"
-#include "runtime/process_setup.hpp"
-#include "security/auth.hpp"
+#include "plant_hil/app/command_guard.hpp"
+#include "plant_hil/app/grid_event_msg.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
+#include "rt_app/runtime/cyclic_runner.hpp"
+#include "rt_app/runtime/histogram.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/security/auth.hpp"
+#include "rt_app/security/verified_message.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
@@ -191,7 +191,7 @@ void PlantNode::OnCommand(const std::uint8_t* data, std::size_t size) {
   }
 }
 
-// SVOC_GRID_EVENT: verified like svoc-rt's commands (app/verified_message.hpp), then judged and
+// SVOC_GRID_EVENT: verified like svoc-rt's commands (security/verified_message.hpp), then judged and
 // scheduled (grid_event_msg.hpp); every outcome is acked.
 void PlantNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel) {
   svoc_lcm::grid_event_ack_t ack{};
