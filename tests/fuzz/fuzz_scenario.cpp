@@ -1,4 +1,4 @@
-// Fuzzes the scenario parser (rt_app/sim/scenario.cpp ParseScenario, which LoadScenario calls with the
+// Fuzzes the scenario parser (rt_app/scenario/scenario.cpp ParseScenario, which LoadScenario calls with the
 // file's text) and what svoc-fault does with a scenario: fault::PlanFromScenario, the bench limits of
 // config/bench.toml (CheckLimits) and CompileScpi for every profile of config/scpi/.
 // Invariants: the parser throws only config::ConfigError, whose message starts with the file name and a
@@ -12,15 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "config/config_reader.hpp"
-#include "fault/bench.hpp"
-#include "fault/errors.hpp"
-#include "fault/plan.hpp"
-#include "fault/scpi_profile.hpp"
-#include "fuzz_util.hpp"
-#include "control/params.hpp"
-#include "control/setpoints.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/control/params.hpp"
+#include "rt_app/control/setpoints.hpp"
+#include "rt_app/fault/bench.hpp"
+#include "rt_app/fault/errors.hpp"
+#include "rt_app/fault/plan.hpp"
+#include "rt_app/fault/scpi_profile.hpp"
+#include "rt_app/scenario/scenario.hpp"
+#include "tests/fuzz/fuzz_util.hpp"
 
 using namespace svoc;
 using svoc::fuzz::InRange;
