@@ -27,6 +27,14 @@ struct Measurement : board::SampleValues {
   std::int64_t rx_time_ns = 0;       // CLOCK_MONOTONIC receive time (software or hardware stamp)
 };
 
+// Bits of Measurement::board_status above the board's 16 (board_protocol.hpp status bits): the
+// virtual plant's auxiliary signals in a microgrid run (measurement_t.STATUS_GRID_BREAKER_OPEN /
+// STATUS_RESYNC_REQUEST, lcm_types/measurement_t.lcm); a single-inverter plant never sets them.
+namespace plant_status {
+inline constexpr std::uint32_t kGridBreakerOpen = 1u << 16;  // the grid breaker is open (islanded)
+inline constexpr std::uint32_t kResyncRequest = 1u << 17;    // the sync-check relay asks for resynchronisation
+}  // namespace plant_status
+
 // Controller -> plant / board, one per sample.
 struct Command {
   std::uint64_t sample = 0;             // the measurement sample this command answers

@@ -30,11 +30,18 @@ add_library(svoc_scenario_fit STATIC sim/scenario_fit.cpp)
 target_link_libraries(svoc_scenario_fit PUBLIC svoc_scenario svoc_control_params)
 svoc_target_options(svoc_scenario_fit)
 
+# The plant side of a microgrid scenario (the N-branch plant's playback, its synchronism-check relay
+# and the one-cycle meters they use): no controller, so svoc-plant runs microgrid scenarios too.
+add_library(svoc_microgrid_playback STATIC sim/metrics.cpp sim/sync_check.cpp sim/microgrid_player.cpp)
+target_include_directories(svoc_microgrid_playback PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+target_link_libraries(svoc_microgrid_playback PUBLIC svoc_config svoc_scenario svoc_plant_playback svoc_plant_solver
+                      svoc_plant_config)
+svoc_target_options(svoc_microgrid_playback)
+
 # The in-process lock-step runner, setpoint playback and metrics (offline simulator; not real-time).
-add_library(svoc_sim STATIC sim/setpoint_player.cpp sim/metrics.cpp sim/runner.cpp
-                             sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp
-                             sim/sync_check.cpp sim/microgrid_player.cpp sim/microgrid_runner.cpp)
-target_link_libraries(svoc_sim PUBLIC svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
+add_library(svoc_sim STATIC sim/setpoint_player.cpp sim/runner.cpp
+                             sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp sim/microgrid_runner.cpp)
+target_link_libraries(svoc_sim PUBLIC svoc_microgrid_playback svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
                       svoc_plant_solver svoc_output PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)
 

@@ -6,6 +6,8 @@
 // a network namespace with only loopback).
 #pragma once
 
+#include <string>
+
 namespace svoc::io::lcm_channels {
 
 inline constexpr const char* kDefaultControlUrl = "udpm://239.255.76.67:7667?ttl=0";
@@ -25,5 +27,29 @@ inline constexpr const char* kTelemetry = "SVOC_TELEM";           // telemetry_t
 inline constexpr const char* kTelemetryFull = "SVOC_TELEM_FULL";  // telemetry_batch_t: every sample, 20 per message (lcm-logger)
 inline constexpr const char* kStatusRt = "SVOC_STATUS_RT";        // status_t of svoc-rt
 inline constexpr const char* kStatusPlant = "SVOC_STATUS_PLANT";  // status_t of svoc-plant
+
+// A microgrid run: one svoc-plant and N svoc-rt processes, inverter k (1..N) on its own channels:
+// the per-inverter names above with the suffix "_k" (SVOC_MEAS_2, SVOC_CMD_2, SVOC_STATUS_RT_2,
+// SVOC_TELEM_FULL_2, SVOC_SETPOINT_2 ...). With N = 1 (every single-inverter run) the names are the
+// ones above, unchanged. SVOC_GRID_EVENT(_ACK) and SVOC_STATUS_PLANT belong to the one plant: no suffix.
+inline constexpr int kMaxInverters = 4;
+
+struct InverterChannels {
+  std::string measurement = kMeasurement, command = kCommand;
+  std::string setpoint = kSetpoint, setpoint_ack = kSetpointAck, reset = kReset, reset_ack = kResetAck;
+  std::string telemetry = kTelemetry, telemetry_full = kTelemetryFull, status_rt = kStatusRt;
+};
+
+// inverter: 1..n_inverters (n_inverters 1..kMaxInverters).
+inline InverterChannels ChannelsOf(int inverter, int n_inverters) {
+  InverterChannels c;
+  if (n_inverters <= 1) return c;
+  const std::string s = "_" + std::to_string(inverter);
+  for (std::string* n : {&c.measurement, &c.command, &c.setpoint, &c.setpoint_ack, &c.reset, &c.reset_ack, &c.telemetry,
+                         &c.telemetry_full, &c.status_rt}) {
+    *n += s;
+  }
+  return c;
+}
 
 }  // namespace svoc::io::lcm_channels

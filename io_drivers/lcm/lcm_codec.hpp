@@ -15,6 +15,9 @@
 
 namespace svoc::io {
 
+static_assert(plant_status::kGridBreakerOpen == static_cast<std::uint32_t>(svoc_lcm::measurement_t::STATUS_GRID_BREAKER_OPEN));
+static_assert(plant_status::kResyncRequest == static_cast<std::uint32_t>(svoc_lcm::measurement_t::STATUS_RESYNC_REQUEST));
+
 // CLOCK_REALTIME in us since the epoch (LCM's utime convention).
 inline std::int64_t UtimeNow() noexcept {
   timespec ts;

@@ -204,6 +204,15 @@ void PlantNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std::str
       [&](const svoc_lcm::grid_event_t& e) {
         if (verifier_) sum_.auth = verifier_->counts();
         ack.seq = e.seq;
+        if (e.breaker != svoc_lcm::grid_event_t::BREAKER_NONE) {  // island / reconnect: a microgrid's breaker
+          ack.sample = -1;
+          ack.error = svoc_lcm::grid_event_ack_t::ERROR_NO_BREAKER;
+          ack.reason = "this plant has no grid breaker (a single-inverter scenario; a microgrid scenario has one)";
+          ++sum_.grid_events_rejected;
+          if (!o_.quiet) std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq), ack.reason.c_str());
+          bus_->publish(ch::kGridEventAck, &ack);
+          return;
+        }
         const GridEventCheck chk = ApplyGridEvent(e, ts_, next_free_sample_, &lcm_sc_, &sum_, &ack);
         if (!o_.quiet) {
           if (chk.ok()) {

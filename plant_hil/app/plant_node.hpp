@@ -69,6 +69,7 @@ struct PlantSummary {
   std::uint64_t fragments_dropped = 0;  // LCM fragments dropped unread (control + ops bus)
   std::uint64_t publish_errors = 0;     // measurements sendto() refused (the peer sees a gap)
   double wall_s = 0.0;
+  int inverters = 1;                    // svoc-rt processes served (a microgrid scenario: N)
   CommandLatency latency;
   std::uint32_t degraded = 0;
   bool ok = false;

@@ -12,6 +12,7 @@
 #include "app/param_table.hpp"
 #include "config/config_reader.hpp"
 #include "model/plant_config.hpp"
+#include "plant_hil/app/microgrid_node.hpp"
 #include "plant_node.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth_config.hpp"
@@ -63,7 +64,6 @@ int Main(int argc, char** argv) {
     hil = t.hil;
     sec = t.security;
     sc = sim::LoadScenario(scenario_path, t.controller);
-    sim::RefuseMicrogrid(sc, "svoc-plant");
     period_s = pc.params.ts_s;
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-plant: " << e.what() << "\n";
@@ -102,13 +102,14 @@ int Main(int argc, char** argv) {
   std::cerr << security::LanWarnings("svoc-plant", {{"[hil] control_url", o.control_url}, {"[hil] ops_url", o.ops_url}});
   for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, OnSignal);
   try {
-    const plant_app::PlantSummary s = plant_app::RunPlantNode(sc, pc.params, o, &g_stop, &g_signal);
+    const plant_app::PlantSummary s = sc.microgrid.present ? plant_app::RunMicrogridPlantNode(sc, pc, o, &g_stop, &g_signal)
+                                                           : plant_app::RunPlantNode(sc, pc.params, o, &g_stop, &g_signal);
     if (s.stop != app::StopCause::kNone) std::printf("svoc-plant: run ended: %s\n", s.DescribeStop().c_str());
     std::printf("svoc-plant: summary steps=%llu wall_s=%.3f steps_per_s=%.0f retransmits=%llu stale_commands=%llu "
-                "grid_events=%llu rejected=%llu auth_rejected=%llu cmd_timeouts=%llu commands_rejected=%llu "
+                "inverters=%d grid_events=%llu rejected=%llu auth_rejected=%llu cmd_timeouts=%llu commands_rejected=%llu "
                 "oc_trips=%llu fragments_dropped=%llu publish_errors=%llu solver=%s degraded=%s%s%s\n",
                 (unsigned long long)s.steps, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.steps) / s.wall_s : 0.0,
-                (unsigned long long)s.retransmits, (unsigned long long)s.stale_commands,
+                (unsigned long long)s.retransmits, (unsigned long long)s.stale_commands, s.inverters,
                 (unsigned long long)s.grid_events_applied, (unsigned long long)s.grid_events_rejected,
                 (unsigned long long)s.auth.rejected(), (unsigned long long)s.cmd_timeouts,
                 (unsigned long long)s.commands_rejected, (unsigned long long)s.oc_trips,

@@ -18,6 +18,7 @@ void ControlCycle::SetInputs(const io::Measurement& m) noexcept {
   in_.i_inv_a = m.i_inv_a;
   in_.v_grid_v = m.v_grid_v;
   in_.v_dc_v = m.v_dc_v;
+  in_.grid_breaker_closed = (m.board_status & io::plant_status::kGridBreakerOpen) == 0;
 }
 
 // Latched in the controller (ignored if it already tripped: the first cause is kept); from now on
@@ -83,6 +84,7 @@ void ControlCycle::OnCycle(rt::CycleContext& ctx) noexcept {
   ctx.input_stamp_ns = m.rx_time_ns;
   if (d.trip.any()) Trip(d.trip);
   if (d.action == MeasurementAction::kRepeat) return Repeat(m, ctx);
+  if (m.sample < cfg_.start_sample) return Idle(m, ctx);
   Step(m, ctx);
 }
 
@@ -118,6 +120,7 @@ void ControlCycle::Step(const io::Measurement& m, rt::CycleContext& ctx) noexcep
   HandleResets(static_cast<std::int64_t>(m.sample));
   ApplySetpoints(m.sample);
   SetInputs(m);
+  if (cfg_.microgrid) ctrl_->SetResync((m.board_status & io::plant_status::kResyncRequest) != 0);
   ctrl_->Step(in_, &out_);
   if (ctx.safe_state) {  // the overrun policy tripped: latch it in the controller too
     out_ = control::ControllerOutputs{};
@@ -135,6 +138,20 @@ void ControlCycle::Step(const io::Measurement& m, rt::CycleContext& ctx) noexcep
   c.v_inv_ref_v = out_.v_inv_ref_v;
   c.modulation = out_.modulation;
   c.gates_enabled = out_.gates_enabled;
+  Finish(c, m, ctx);
+}
+
+// Before the inverter's start: the gates stay off and the controller is not stepped (nor are the
+// scenario's setpoints applied: at its start it catches up with every event due, as in process).
+void ControlCycle::Idle(const io::Measurement& m, rt::CycleContext& ctx) noexcept {
+  out_ = control::ControllerOutputs{};
+  io::Command c;
+  c.sample = m.sample;
+  Finish(c, m, ctx);
+}
+
+// The stepped sample's command, the end of the run, counters and telemetry.
+void ControlCycle::Finish(const io::Command& c, const io::Measurement& m, rt::CycleContext& ctx) noexcept {
   if (end_hook_ && cfg_.stop_after != 0 && samples_ + 1 >= cfg_.stop_after) end_hook_(end_arg_);
   Send(c);
   sup_.OnStepped(m.sample);

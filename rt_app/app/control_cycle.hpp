@@ -31,6 +31,11 @@ struct ControlCycleConfig {
   bool telemetry_full = false;   // SVOC_TELEM_FULL: every sample
   bool telemetry_live = false;   // SVOC_TELEM at all (an ops bus)
   std::uint64_t stop_after = 0;  // stop after this many samples stepped (0: no limit)
+  // A microgrid run's inverter: before start_sample every measurement is answered with the gates
+  // off and the controller is not stepped (its start, as in the in-process run); with microgrid the
+  // plant's breaker / resync bits of board_status go to the controller (grid_breaker_closed, SetResync).
+  std::uint64_t start_sample = 0;
+  bool microgrid = false;
 };
 
 class ControlCycle {
@@ -60,6 +65,8 @@ class ControlCycle {
   void OnSilence() noexcept;
   void Repeat(const io::Measurement& m, const rt::CycleContext& ctx) noexcept;
   void Step(const io::Measurement& m, rt::CycleContext& ctx) noexcept;
+  void Idle(const io::Measurement& m, rt::CycleContext& ctx) noexcept;  // before start_sample
+  void Finish(const io::Command& c, const io::Measurement& m, rt::CycleContext& ctx) noexcept;
   void ApplySetpoints(std::uint64_t sample) noexcept;
   void PushTelemetry(const io::Measurement& m, const rt::CycleContext& ctx) noexcept;
   void HandleResets(std::int64_t sample) noexcept;

@@ -169,15 +169,15 @@ OpsBridge::OpsBridge(const OpsBridgeOptions& o, lcm::LCM& ops, io::UdpmReceiver*
     : o_(o), ops_(&ops), rx_(rx), verifier_(verifier), signer_(signer), log_(log), sh_(&shared),
       snapshot_(std::move(snapshot)), request_peer_stop_(std::move(request_peer_stop)),
       batcher_([this](const svoc_lcm::telemetry_batch_t& b) {
-        const bool ok = ops_->publish(ch::kTelemetryFull, &b) == 0;
-        Log(ch::kTelemetryFull, b);
+        const bool ok = ops_->publish(o_.ch.telemetry_full.c_str(), &b) == 0;
+        Log(o_.ch.telemetry_full.c_str(), b);
         return ok;
       }) {}
 
 void OpsBridge::Subscribe() {
   if (!rx_) return;
-  rx_->Subscribe(ch::kSetpoint, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnSetpoint(d, n, c); });
-  rx_->Subscribe(ch::kReset, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnReset(d, n, c); });
+  rx_->Subscribe(o_.ch.setpoint.c_str(), [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnSetpoint(d, n, c); });
+  rx_->Subscribe(o_.ch.reset.c_str(), [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnReset(d, n, c); });
   if (o_.plant_status) {
     rx_->Subscribe(ch::kStatusPlant, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnPlantStatus(d, n, c); });
   }
@@ -209,7 +209,7 @@ void OpsBridge::OnReset(const std::uint8_t* data, std::size_t size, std::string_
     ack.seq = seq;
     ack.sample = -1;
     ack.error = error;
-    ops_->publish(ch::kResetAck, &ack);
+    ops_->publish(o_.ch.reset_ack.c_str(), &ack);
   };
   HandleVerified<svoc_lcm::reset_t>(verifier_, auth_log_, {"svoc-rt", "reset", "nothing cleared"}, channel, data, size,
                                     &sh_->ops_decode_errors, ack_error, [&](const svoc_lcm::reset_t& msg) {
@@ -230,7 +230,7 @@ void OpsBridge::OnSetpoint(const std::uint8_t* data, std::size_t size, std::stri
         ack.accepted = false;
         ack.error = error;
         ack.phase = -1;
-        ops_->publish(ch::kSetpointAck, &ack);
+        ops_->publish(o_.ch.setpoint_ack.c_str(), &ack);
       },
       [this](const svoc_lcm::setpoint_t& msg) {
         SetpointRequest req;
@@ -243,16 +243,16 @@ void OpsBridge::OnSetpoint(const std::uint8_t* data, std::size_t size, std::stri
         ack.seq = req.seq;
         ack.error = svoc_lcm::setpoint_ack_t::ERROR_QUEUE_FULL;
         ack.phase = -1;
-        ops_->publish(ch::kSetpointAck, &ack);
+        ops_->publish(o_.ch.setpoint_ack.c_str(), &ack);
       });
 }
 
 void OpsBridge::PublishStatus() {
   const NodeSnapshot s = snapshot_();
   FillStatus(s, status_seq_++, io::UtimeNow(), &st_);
-  if (signer_) signer_->Sign(ch::kStatusRt, &st_);
-  ops_->publish(ch::kStatusRt, &st_);
-  Log(ch::kStatusRt, st_);
+  if (signer_) signer_->Sign(o_.ch.status_rt.c_str(), &st_);
+  ops_->publish(o_.ch.status_rt.c_str(), &st_);
+  Log(o_.ch.status_rt.c_str(), st_);
   if (st_.trip_cause == printed_cause_) return;
   printed_cause_ = st_.trip_cause;
   if (st_.trip_cause != 0) std::fprintf(stderr, "svoc-rt: TRIPPED: %s\n", control::Describe(s.trip).c_str());
@@ -268,7 +268,7 @@ void OpsBridge::DrainResetAcks() {
     ack.accepted = ra.accepted;
     ack.error = ra.error;
     ack.cleared_cause = ra.cleared;
-    ops_->publish(ch::kResetAck, &ack);
+    ops_->publish(o_.ch.reset_ack.c_str(), &ack);
     if (o_.quiet) continue;
     if (ra.accepted) {
       std::fprintf(stderr, "svoc-rt: operator reset seq %lld at sample %lld cleared the %s trip; synchronising\n",
@@ -293,7 +293,7 @@ void OpsBridge::DrainSetpointAcks() {
     ack.is_q = a.chk.is_q;
     ack.value = a.chk.value;
     ack.limit_va = a.chk.limit_va;
-    ops_->publish(ch::kSetpointAck, &ack);
+    ops_->publish(o_.ch.setpoint_ack.c_str(), &ack);
     if (!a.chk.ok() && !o_.quiet) {
       std::fprintf(stderr, "svoc-rt: setpoint seq %lld rejected at sample %llu: %s\n", static_cast<long long>(a.seq),
                    static_cast<unsigned long long>(a.sample), control::Describe(a.chk).c_str());
@@ -308,7 +308,7 @@ void OpsBridge::Drain() {
     if (s.full) batcher_.Add(s, dropped);
     if (s.live) {
       FillTelemetry(s, s.live_seq, dropped, io::UtimeNow(), &tm_);
-      ops_->publish(ch::kTelemetry, &tm_);
+      ops_->publish(o_.ch.telemetry.c_str(), &tm_);
     }
   }
   DrainResetAcks();

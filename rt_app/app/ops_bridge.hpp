@@ -20,6 +20,7 @@
 #include "app/log_writer.hpp"
 #include "app/node_shared.hpp"
 #include "app/run_end.hpp"
+#include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "runtime/process_setup.hpp"
@@ -87,6 +88,7 @@ struct OpsBridgeOptions {
   double status_hz = 10.0;
   bool quiet = false;
   bool plant_status = false;  // receive SVOC_STATUS_PLANT (the front end is the LCM plant)
+  io::lcm_channels::InverterChannels ch;  // this inverter's channels (a microgrid run: suffixed)
 };
 
 class OpsBridge {

@@ -53,9 +53,9 @@ bool RtNode::Start(std::string* error) {
 
   impl_->ctrl = control::MakeController(opt_.kind, opt_.cp);
   if (opt_.scenario) {
-    const auto chk = impl_->ctrl->SetSetpoint(opt_.scenario->initial);
+    const auto chk = impl_->ctrl->SetSetpoint(opt_.initial ? *opt_.initial : opt_.scenario->initial);
     if (!chk.ok()) {
-      if (error) *error = opt_.scenario->file + ": [initial]: " + control::Describe(chk);
+      if (error) *error = opt_.scenario->file + (opt_.initial ? ": the inverter's initial setpoint: " : ": [initial]: ") + control::Describe(chk);
       return false;
     }
     impl_->setpoints = std::make_unique<sim::SetpointPlayer>(*opt_.scenario);
@@ -91,6 +91,8 @@ bool RtNode::Start(std::string* error) {
   cc.telemetry_full = opt_.rt.telemetry_full && impl_->ops;
   cc.telemetry_live = static_cast<bool>(impl_->ops);
   cc.stop_after = opt_.stop_after_samples;
+  cc.start_sample = opt_.start_sample;
+  cc.microgrid = opt_.microgrid;
   impl_->cycle = std::make_unique<ControlCycle>(cc, SupervisorConfig(opt_.rt, cc.lockstep), *impl_->ctrl,
                                                 impl_->setpoints.get(), *fe_, *runner_, *clock_, impl_->shared);
   impl_->cycle->SetEndHook([](void* node) noexcept { static_cast<RtNode*>(node)->RequestStop(StopCause::kEnd); }, this);
@@ -140,6 +142,7 @@ bool RtNode::OpenOpsBus(std::string* error) {
   bo.status_hz = opt_.rt.status_hz;
   bo.quiet = opt_.quiet;
   bo.plant_status = opt_.plant_status;
+  bo.ch = opt_.channels;
   im.bridge = std::make_unique<OpsBridge>(bo, *im.ops, im.ops_rx.get(), im.verifier.get(), im.signer.get(), im.log.get(),
                                           im.shared, [this] { return Snapshot(); },
                                           [this] { return RequestStop(StopCause::kPeer); });

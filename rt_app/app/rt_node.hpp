@@ -23,6 +23,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -32,6 +33,7 @@
 #include "app/stream_supervisor.hpp"
 #include "control/controller.hpp"
 #include "io_drivers/frontend.hpp"
+#include "io_drivers/lcm/lcm_channels.hpp"
 #include "runtime/cyclic_runner.hpp"
 #include "runtime/process_setup.hpp"
 #include "security/auth_config.hpp"
@@ -48,6 +50,14 @@ struct RtNodeOptions {
   // (run_end.hpp). False (board link, loopback): SVOC_STATUS_PLANT is not even received.
   bool plant_status = false;
   const sim::Scenario* scenario = nullptr;  // initial setpoint + setpoint events by sample
+  // One inverter of a microgrid run (svoc-rt --inverter): its own channels, its setpoint at t = 0
+  // (instead of the scenario's [initial]), its start (gates off and the controller not stepped
+  // before this sample, as in the in-process run), and the plant's breaker / resync signals in
+  // measurement_t.board_status passed to the controller.
+  io::lcm_channels::InverterChannels channels;
+  std::optional<PowerSetpoint> initial;
+  std::uint64_t start_sample = 0;
+  bool microgrid = false;
   std::uint64_t stop_after_samples = 0;     // stop after this many samples (0: at the plant's end of run / signal)
   std::string log_path;                // non-empty: also write SVOC_TELEM_FULL batches and status to
                                        // this LCM log file (lossless: no UDP; lcm-logplayer replays it)

@@ -24,6 +24,8 @@
 #include "app/lcm_log_format.hpp"
 #include "app/param_table.hpp"
 #include "app/program_util.hpp"
+#include "io_drivers/lcm/lcm_channels.hpp"
+#include "sim/microgrid_runner.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output_set.hpp"
 #include "sim/runner.hpp"
@@ -46,14 +48,21 @@ struct SeqCheck {
   }
 };
 
-bool IsTelemetry(const app::LcmLogEvent& e) { return e.channel == "SVOC_TELEM_FULL"; }
+// The channels of the inverter the log is of: a microgrid run's inverter k of N > 1 has its own
+// (io_drivers/lcm/lcm_channels.hpp: SVOC_TELEM_FULL_k, SVOC_STATUS_RT_k); otherwise the plain names.
+io::lcm_channels::InverterChannels& LogChannels() {
+  static io::lcm_channels::InverterChannels c;
+  return c;
+}
+
+bool IsTelemetry(const app::LcmLogEvent& e) { return e.channel == LogChannels().telemetry_full; }
 
 // svoc-rt's own count of the log events it lost, as its status_t in the log says (the latest one
 // that made it into the file): a loss before a later event shows here even without a sample gap.
 struct WriterLosses {
   std::int64_t dropped = 0;
   void Add(const app::LcmLogEvent& e) {
-    if (e.channel != "SVOC_STATUS_RT") return;
+    if (e.channel != LogChannels().status_rt) return;
     svoc_lcm::status_t st;
     if (st.decode(e.data, 0, e.data_len) >= 0 && st.log_dropped > dropped) dropped = st.log_dropped;
   }
@@ -69,7 +78,7 @@ struct TripWatch {
   std::int8_t last = 0;
   std::vector<sim::TripRecord> trips;
   void Add(const app::LcmLogEvent& e) {
-    if (e.channel != "SVOC_STATUS_RT") return;
+    if (e.channel != LogChannels().status_rt) return;
     svoc_lcm::status_t st;
     if (st.decode(e.data, 0, e.data_len) < 0 || st.trip_cause == last) return;
     last = st.trip_cause;
@@ -229,6 +238,10 @@ int Main(int argc, char** argv) {
   app.add_option("--controller", controller, "controller that ran (for metrics.json)")
       ->check(CLI::IsMember(svoc::app::ControllerNames()));
   app.add_option("--label", label, "run label for metrics.json");
+  int inverter = 0;
+  app.add_option("--inverter", inverter, "a microgrid scenario: the log is of svoc-rt --inverter K (its rating and "
+                 "channels); the single-inverter files of that inverter")
+      ->check(CLI::Range(1, io::lcm_channels::kMaxInverters));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -244,7 +257,18 @@ int Main(int argc, char** argv) {
   try {
     table = app::LoadParameterTable(config_path);
     sc = sim::LoadScenario(scenario_path, table.controller);
-    sim::RefuseMicrogrid(sc, "svoc-log-report");
+    if (!sc.microgrid.present) {
+      sim::RefuseMicrogrid(sc, "svoc-log-report");
+      if (inverter != 0) throw config::ConfigError("--inverter: " + sc.file + " is not a microgrid scenario");
+    } else {
+      const int n = static_cast<int>(sc.microgrid.inverters.size());
+      if (inverter == 0 && n == 1) inverter = 1;
+      if (inverter < 1 || inverter > n) {
+        throw config::ConfigError(sc.file + " has " + std::to_string(n) + " inverters: give --inverter 1.." + std::to_string(n));
+      }
+      table.controller = sim::ControllerForRating(table.controller, sc.microgrid.inverters[static_cast<std::size_t>(inverter - 1)].rating_va);
+      LogChannels() = io::lcm_channels::ChannelsOf(inverter, n);
+    }
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-log-report: " << out::Printable(e.what()) << "\n";
     return 2;

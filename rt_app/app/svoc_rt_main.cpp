@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -33,6 +34,7 @@
 #include "runtime/process_setup.hpp"
 #include "security/auth_config.hpp"
 #include "sim/output_set.hpp"
+#include "sim/microgrid_runner.hpp"
 #include "sim/scenario.hpp"
 
 namespace {
@@ -103,6 +105,7 @@ struct Args {
   std::uint32_t baud = 5000000;
   bool no_budget = false, arm = false;
   std::string ops_url, key_file;
+  int inverter = 0;  // a microgrid scenario's inverter, 1..N (0: not given)
 };
 
 void AddOptions(CLI::App& cli, Args& a) {
@@ -148,7 +151,41 @@ void AddOptions(CLI::App& cli, Args& a) {
   cli.add_flag("--no-mlock", a.no_mlock, "skip mlockall");
   cli.add_option("--log", a.o_log, "write full-rate telemetry + status to this LCM log (lossless; lcm-logplayer replays it)");
   cli.add_option("--histogram", a.histogram_path, "write the wake-up latency histogram (cyclictest -h format)");
+  cli.add_option("--inverter", a.inverter, "a microgrid scenario: the inverter this process controls, 1..N (its rating, "
+                 "start and setpoint; its own channels SVOC_MEAS_K, SVOC_CMD_K, ... when N > 1); default 1 when N = 1")
+      ->check(CLI::Range(1, io::lcm_channels::kMaxInverters));
   cli.add_flag("-q,--quiet", a.quiet, "print only the summary");
+}
+
+// A microgrid scenario: this process is inverter a.inverter of N (docs/HIL.md "Microgrid HIL"): the
+// controller for its rating, its channels, setpoint at t = 0 and start, as the in-process run has
+// them. 0, or 2 with the reason on stderr.
+int ConfigureInverter(const Args& a, const sim::Scenario& sc, app::RtNodeOptions* o) {
+  const int n = static_cast<int>(sc.microgrid.inverters.size());
+  if (!sc.microgrid.present) {
+    if (a.inverter != 0) {
+      std::cerr << "svoc-rt: --inverter: " << sc.file << " is not a microgrid scenario (no [microgrid])\n";
+      return 2;
+    }
+    return 0;
+  }
+  if (a.frontend != "lcm") {
+    std::cerr << "svoc-rt: " << sc.file << ": a microgrid scenario runs against svoc-plant (--frontend lcm) only\n";
+    return 2;
+  }
+  const int k = a.inverter != 0 ? a.inverter : (n == 1 ? 1 : 0);
+  if (k < 1 || k > n) {
+    std::cerr << "svoc-rt: --inverter: " << sc.file << " has " << n << " inverters: give --inverter 1.." << n
+              << (a.inverter != 0 ? " (got " + std::to_string(a.inverter) + ")" : std::string()) << "\n";
+    return 2;
+  }
+  const sim::MicrogridInverter& inv = sc.microgrid.inverters[static_cast<std::size_t>(k - 1)];
+  o->cp = sim::ControllerForRating(o->cp, inv.rating_va);
+  o->channels = io::lcm_channels::ChannelsOf(k, n);
+  o->initial = inv.initial;
+  o->start_sample = static_cast<std::uint64_t>(std::llround(inv.start_s / o->cp.ts_s));
+  o->microgrid = true;
+  return 0;
 }
 
 // What the parameter table gives the run besides the node options.
@@ -197,12 +234,16 @@ int Configure(const Args& a, app::RtNodeOptions* o, Tables* t) {
     t->sec = pt.security;
     if (!a.scenario_path.empty()) {
       t->sc = sim::LoadScenario(a.scenario_path, o->cp);
-      sim::RefuseMicrogrid(t->sc, "svoc-rt");
     }
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-rt: " << e.what() << "\n";
     return 2;
   }
+  if (a.scenario_path.empty() && a.inverter != 0) {
+    std::cerr << "svoc-rt: --inverter needs a microgrid --scenario\n";
+    return 2;
+  }
+  if (const int rc = ConfigureInverter(a, t->sc, o); rc != 0) return rc;
   if (!CpuOption(a.cpus, &o->rt.cpus) || !CpuOption(a.io_cpus, &o->rt.io_cpus)) {
     std::cerr << "svoc-rt: bad CPU list\n";
     return 2;
@@ -290,6 +331,8 @@ std::unique_ptr<io::FrontEnd> MakeFrontEnd(const Args& a, const Tables& t, app::
   if (a.frontend == "lcm") {
     io::LcmFrontEndOptions lo;
     lo.url = t.hil.control_url;
+    lo.measurement_channel = o->channels.measurement;
+    lo.command_channel = o->channels.command;
     lo.io_fifo_priority = o->rt.io_fifo_priority;
     lo.io_cpus = o->rt.io_cpus;
     lo.inline_io = app::LcmIoInline(o->rt);

@@ -70,6 +70,13 @@ sim::MicrogridRunResult RunMicrogridScenario(const sim::Scenario& sc, const cont
   return r;
 }
 
+// --inverter-timeseries: inverter_K.csv of every inverter of a microgrid scenario (none without -o).
+std::vector<std::string> InverterCsvPaths(const sim::Scenario& sc, const out::OutputSet* set) {
+  std::vector<std::string> v;
+  for (std::size_t k = 1; set && k <= sc.microgrid.inverters.size(); ++k) v.push_back(set->Path("inverter_" + std::to_string(k) + ".csv"));
+  return v;
+}
+
 int ExitCode(bool incomplete, bool failed) {
   if (incomplete) return sim::kExitIncomplete;
   return failed ? sim::kExitFailed : sim::kExitOk;
@@ -101,7 +108,7 @@ int Main(int argc, char** argv) {
   std::string solver;
   std::string out_dir;
   int decimate = 1;
-  bool no_timeseries = false, check = false, quiet = false, plots = false;
+  bool no_timeseries = false, check = false, quiet = false, plots = false, inverter_csv = false;
   app.add_option("-s,--scenario", scenarios, "scenario file(s) (TOML, see scenarios/README.md)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -113,6 +120,8 @@ int Main(int argc, char** argv) {
   app.add_option("--decimate", decimate, "write every N-th sample to timeseries.csv")
       ->check(CLI::Range(1, 1000));
   app.add_flag("--no-timeseries", no_timeseries, "do not write timeseries.csv");
+  app.add_flag("--inverter-timeseries", inverter_csv, "a microgrid scenario: also inverter_K.csv per inverter, in "
+               "timeseries.csv's single-inverter format (what svoc-log-report --inverter K writes from a HIL run's log)");
   app.add_flag("--plots", plots, "also draw currents.png, power.png, voltages.png (needs the time series)");
   app.add_flag("--check", check, "validate the config and scenario(s), then exit");
   app.add_flag("-q,--quiet", quiet, "print only the summary line");
@@ -163,7 +172,8 @@ int Main(int argc, char** argv) {
     for (std::size_t i = 0; i < scs.size() && !out_dir.empty(); ++i) {
       const std::string dir = scs.size() > 1 ? out_dir + "/" + scs[i].name : out_dir;
       sets[i] = std::make_unique<out::OutputSet>(
-          dir, std::initializer_list<std::string_view>{"timeseries.csv", "metrics.json", "currents.png", "power.png", "voltages.png"},
+          dir, std::initializer_list<std::string_view>{"timeseries.csv", "metrics.json", "currents.png", "power.png", "voltages.png",
+                                                       "inverter_1.csv", "inverter_2.csv", "inverter_3.csv", "inverter_4.csv"},
           "metrics.json");
       for (const auto& d : sets[i]->removed_stale()) {
         std::fprintf(stderr, "svoc-sim: removed %s: the staging folder of a run that was killed\n", out::Printable(d).c_str());
@@ -182,6 +192,7 @@ int Main(int argc, char** argv) {
     out::OutputSet* set = sets[i].get();
     const std::string dir = set ? set->dir() : "";
     opt.timeseries_csv = (set && !no_timeseries) ? set->Path("timeseries.csv") : "";
+    opt.inverter_csv = inverter_csv ? InverterCsvPaths(sc, set) : std::vector<std::string>{};
     try {
       if (sc.microgrid.present) {
         const sim::MicrogridRunResult r = RunMicrogridScenario(sc, cp, pc, opt, set, controller, quiet);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include <CLI/CLI.hpp>
+#include <svoc_lcm/grid_event_t.hpp>
 
 #include "app/param_table.hpp"
 #include "config/config_reader.hpp"
@@ -263,6 +264,25 @@ class Runner {
     }
     auto v = MakeVirtual();
     out_ << v->ResetController() << "\n";
+    return kExitOk;
+  }
+
+  // island / reconnect: the microgrid's grid breaker in svoc-plant (signed like every command).
+  int Breaker(std::int8_t action) {
+    const char* what = action == svoc_lcm::grid_event_t::BREAKER_OPEN ? "island" : "reconnect";
+    if (Real()) {
+      throw InputError(std::string(what) + ": the grid breaker is the virtual plant's (svoc-plant running a microgrid "
+                       "scenario, --target virtual); an AC source has no breaker to operate");
+    }
+    if (o_.dry_run) {
+      out_ << "dry run: would publish on " << table_->control_url << ":\n  " << io_channels::kGridEvent
+           << " grid_event_t{breaker = " << static_cast<int>(action) << " (" << what << "), at_sample = "
+           << (At() > 0 ? "S + " + std::to_string(std::llround(At() / table_->ts_s)) : std::string("-1 (next sample)"))
+           << "} and wait for " << io_channels::kGridEventAck << "\n" << DescribeSigning() << "\n";
+      return kExitOk;
+    }
+    auto v = MakeVirtual();
+    out_ << v->Breaker(action, At()) << "\n";
     return kExitOk;
   }
 
@@ -658,6 +678,14 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   auto* reset = app.add_subcommand("reset", "operator reset of svoc-rt's latched trip (protection, measurement "
                                    "timeout, overrun): the controller synchronises again, then enables the gates");
   reset->footer(kExitCodes);
+  auto* island = app.add_subcommand("island", "open the microgrid's grid breaker (svoc-plant running a microgrid scenario): "
+                                   "the inverters carry the island's load on their own");
+  island->footer(kExitCodes);
+  island->add_option("--at", o.at, "when: now, or an offset in plant time +2s / +500ms / +10cycles")->capture_default_str();
+  auto* reconnect = app.add_subcommand("reconnect", "close the grid breaker through svoc-plant's synchronism check (ANSI "
+                                      "25): refused, with the reading, while |df|, |dphi| or |dV| is outside its window");
+  reconnect->footer(kExitCodes);
+  reconnect->add_option("--at", o.at, "when: now, or an offset in plant time +2s")->capture_default_str();
   auto* keygen = app.add_subcommand("keygen", "write a new random command-authentication key (hex, mode 0600); never "
                                              "overwrites one");
   keygen->footer(kExitCodes);
@@ -686,6 +714,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
     }
     if (*status) return r.Status();
     if (*reset) return r.Reset();
+    if (*island) return r.Breaker(svoc_lcm::grid_event_t::BREAKER_OPEN);
+    if (*reconnect) return r.Breaker(svoc_lcm::grid_event_t::BREAKER_RECONNECT);
     if (*setp) return r.Setpoint(SetpointFromOptions(o));
     return kExitInput;
   } catch (const FaultError& e) {

@@ -87,6 +87,12 @@ class VirtualTarget : public Target {
   std::string Status() override;
   // reset_t to svoc-rt; returns what its reset_ack_t said. TargetError if refused or unanswered.
   std::string ResetController();
+  // A microgrid's grid breaker (grid_event_t.breaker: BREAKER_OPEN = island, BREAKER_RECONNECT =
+  // close through the plant's synchronism check) at the plant's sample now + at_s (0: the next
+  // one); waits for the plant's answer, which comes when it reaches that sample. Returns the
+  // answer; TargetError if refused (the reason: out of sync with the reading, no breaker, auth) or
+  // unanswered.
+  std::string Breaker(std::int8_t action, double at_s);
 
  private:
   struct Bus;

@@ -71,6 +71,8 @@ const char* GridError(int e) {
     case 1: return "no phase selected";
     case 2: return "value out of range / not finite";
     case 3: return "queue full";
+    case 8: return "svoc-plant has no grid breaker (it runs a single-inverter scenario)";
+    case 9: return "refused by the synchronism check";
     default: return AuthRejection(e);
   }
 }
@@ -103,7 +105,13 @@ std::unique_ptr<io::UdpmReceiver> OpenReceiver(const std::string& url, bool cont
     throw TargetError("virtual: the LCM bus " + url + " must be udpm://" + (why.empty() ? "" : ": " + why));
   }
   auto rx = std::make_unique<io::UdpmReceiver>(u);
-  if (!rx->Open(&why) || (control_bus && !rx->DropInKernel({ch::kMeasurement, ch::kCommand}, &why))) {
+  std::vector<std::string> exchange{ch::kMeasurement, ch::kCommand};  // and every microgrid inverter's
+  for (int k = 1; k <= ch::kMaxInverters; ++k) {
+    const ch::InverterChannels c = ch::ChannelsOf(k, ch::kMaxInverters);
+    exchange.push_back(c.measurement);
+    exchange.push_back(c.command);
+  }
+  if (!rx->Open(&why) || (control_bus && !rx->DropInKernel(exchange, &why))) {
     throw TargetError("virtual: cannot receive on " + url + ": " + why);
   }
   return rx;
@@ -387,6 +395,46 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
       }
     }
   }
+}
+
+std::string VirtualTarget::Breaker(std::int8_t action, double at_s) {
+  Bus& b = bus();
+  const char* what = action == svoc_lcm::grid_event_t::BREAKER_OPEN ? "island" : "reconnect";
+  const svoc_lcm::status_t s = b.FreshStatus(o_.timeout_s);
+  if (s.state >= 2) throw TargetError(std::string("virtual: svoc-plant is ") + StateName(s.state) + "; nothing sent");
+  svoc_lcm::grid_event_t m{};
+  m.utime = UtimeNow();
+  m.seq = m.utime;  // unique per call
+  m.at_sample = at_s > 0.0 ? s.sample + static_cast<std::int64_t>(std::llround(at_s / o_.ts_s)) : -1;
+  m.breaker = action;
+  if (b.Publish(b.control, ch::kGridEvent, &m) != 0) throw TargetError("virtual: LCM publish failed");
+  // The answer comes when the plant reaches the sample: wait while its heartbeat shows it advancing.
+  auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
+  std::int64_t last_sample = s.sample;
+  while (!b.grid_acks.count(m.seq)) {
+    if (b.have_status && b.status.sample != last_sample && b.status.state < 3) {
+      last_sample = b.status.sample;
+      end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
+    }
+    if (Clock::now() > end) {
+      throw TargetError(std::string("virtual: no answer from svoc-plant to the ") + what + " within " +
+                        std::to_string(o_.timeout_s).substr(0, 4) + " s of its last progress (plant at sample " +
+                        std::to_string(last_sample) + ")");
+    }
+    if (InterruptFlag().load()) throw TargetError(InterruptedText());
+    b.Pump(10);
+  }
+  const auto& a = b.grid_acks[m.seq];
+  char buf[700];
+  if (!a.accepted) {
+    std::snprintf(buf, sizeof buf, "virtual: svoc-plant REFUSED the %s%s: error %d, %s%s%s", what,
+                  a.sample >= 0 ? (" at sample " + std::to_string(a.sample)).c_str() : "", a.error, GridError(a.error),
+                  a.reason.empty() ? "" : ": ", Printable(a.reason).c_str());
+    throw TargetError(buf);
+  }
+  std::snprintf(buf, sizeof buf, "%s acknowledged by svoc-plant at sample %lld (t = %.4f s): %s; breaker %s", what,
+                static_cast<long long>(a.sample), a.t_s, Printable(a.reason).c_str(), a.breaker_closed ? "closed" : "open");
+  return buf;
 }
 
 namespace {

@@ -15,6 +15,7 @@
 #include "sim/run_loop.hpp"
 #include "sim/setpoint_player.hpp"
 #include "sim/stop_signal.hpp"
+#include "sim/timeseries.hpp"
 
 namespace svoc::sim {
 
@@ -250,6 +251,22 @@ void StepInverter(InverterSlot& s, std::uint64_t k, double t, const plant::Netwo
   *cmd = plant::PlantInputs{s.out.v_inv_ref_v, s.out.gates_enabled};
 }
 
+// Inverter b's row of its single-inverter CSV (RunOptions::inverter_csv): its branch with the grid
+// voltage its controller is given (the grid side of the open breaker), as svoc-rt logs it.
+void WriteInverterRow(TimeseriesWriter& w, double t, const plant::NetworkMeasurements& m, int b, const CycleMeter& cm,
+                      const control::Telemetry& tel, const plant::PlantInputs& cmd) {
+  const plant::PlantMeasurements& pm = m.branch[b];
+  TimeseriesRow row{t, pm.v_pcc_v, pm.i_inv_a, m.breaker_closed ? pm.v_grid_v : m.v_grid_side_v, cm.p_w(), cm.q_var(),
+                    cm.i_rms_a(), tel.setpoint_target.p_w, tel.freq_hz, {}, 0, 0, static_cast<int>(tel.estimator),
+                    cmd.gates_enabled};
+  for (int x = 0; x < 3; ++x) {
+    row.v_ref_v[x] = tel.v_ref[x].real();
+    row.limiting |= tel.limiting[x] << x;
+    row.faulty |= tel.faulty[x] << x;
+  }
+  w.Write(row);
+}
+
 void Finish(const Scenario& sc, const plant::PlantConfig& pc, const RunOptions& opt, MicrogridScenarioPlant& plant,
             std::vector<InverterSlot>& inv, std::vector<MetricsAccumulator>& acc, const BusSeries& bus,
             MicrogridRunResult* res) {
@@ -262,6 +279,7 @@ void Finish(const Scenario& sc, const plant::PlantConfig& pc, const RunOptions& 
     r.rejected_setpoints = inv[k].ctrl->telemetry().rejected_setpoints;
     if (inv[k].ctrl->telemetry().trip.tripped()) r.trips.push_back(MakeTripRecord(inv[k].ctrl->telemetry().trip, ts));
     JudgeRun(acc[k], inv[k].cp, control::ControllerKindName(opt.controller), &r);
+    if (opt.keep_trace) r.trace = {acc[k].t_s(), acc[k].p_w(), acc[k].q_var(), acc[k].i_rms_a()};
     for (const std::string& f : FailureLines(r)) res->failures.push_back("inverter " + std::to_string(k + 1) + ": " + f);
     res->ok = res->ok && r.ok;
     res->inverters.push_back(std::move(r));
@@ -324,6 +342,9 @@ MicrogridRunResult RunMicrogrid(const Scenario& sc, const control::ControllerPar
     tels.push_back(&inv[b].ctrl->telemetry());
   }
   res.limiting_samples.assign(inv.size(), 0);
+  std::vector<std::unique_ptr<TimeseriesWriter>> inv_csv;
+  for (std::size_t b = 0; b < inv.size() && b < opt.inverter_csv.size(); ++b)
+    inv_csv.push_back(std::make_unique<TimeseriesWriter>(opt.inverter_csv[b]));
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * cp.ts_s;
@@ -349,11 +370,15 @@ MicrogridRunResult RunMicrogrid(const Scenario& sc, const control::ControllerPar
       if (t >= kStartupS && (lim[0] || lim[1] || lim[2])) ++res.limiting_samples[b];
     }
     if (csv) csv->Add(k, t, bus.vrms_.back(), bus.f_.back(), m.breaker_closed, meters, tels, cmd);
+    for (std::size_t b = 0; b < inv_csv.size(); ++b) {
+      if (k % static_cast<std::uint64_t>(std::max(opt.csv_decimate, 1)) == 0) WriteInverterRow(*inv_csv[b], t, m, static_cast<int>(b), acc[b].meter(), *tels[b], cmd.branch[b]);
+    }
     if (!StepPlantOrStop(plant, cmd, t, &res)) break;
   }
   RecordWallTime(wall0, cp.ts_s, &res);
   Finish(sc, pc, opt, plant, inv, acc, bus, &res);
   if (csv) out::WriteWholeFile(opt.timeseries_csv, csv->text());
+  for (auto& w : inv_csv) w->Close();
   return res;
 }
 

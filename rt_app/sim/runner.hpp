@@ -21,6 +21,10 @@ struct RunOptions {
   plant::PlantSolverKind solver = plant::PlantSolverKind::kArkode;
   std::string timeseries_csv;  // full-rate CSV path; empty = none
   int csv_decimate = 1;        // write every N-th sample
+  // A microgrid run: inverter k's full-rate CSV in the single-inverter format (timeseries.csv's
+  // columns, its branch as its controller sees it), path [k - 1]; empty = none. What a HIL run's
+  // svoc-log-report --inverter k writes from that inverter's log, to compare them.
+  std::vector<std::string> inverter_csv;
   std::string label;           // metrics.json "solver" field override (e.g. "hil-lcm, arkode")
   bool keep_trace = false;     // keep the one-cycle series in RunResult::trace
   double preroll_s = 0.3;      // plant alone (gates off) before t = 0, so the grid's LC transient has died

@@ -139,3 +139,24 @@ target_link_libraries(test_udpm_sender PRIVATE svoc_io_lcm GTest::gtest GTest::g
 svoc_target_options(test_udpm_sender)
 add_test(NAME UdpmSender COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_udpm_sender>)
 set_tests_properties(UdpmSender PROPERTIES LABELS integration TIMEOUT 60)
+
+# The microgrid over real LCM (netns): one svoc-plant and N svoc-rt processes (--inverter k), bit for
+# bit against the in-process microgrid; one inverter ending early stops the run naming it; svoc-fault's
+# island / reconnect (signed, acknowledged, refused out of sync). One ctest per case.
+add_executable(test_hil_microgrid test_hil_microgrid.cpp)
+target_link_libraries(test_hil_microgrid PRIVATE svoc_sim svoc_controller_config svoc_plant_config svoc_lcm_types
+                      svoc_security GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_hil_microgrid PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SVOC_RT_BIN="$<TARGET_FILE:svoc-rt>" SVOC_PLANT_BIN="$<TARGET_FILE:svoc-plant>" SVOC_FAULT_BIN="$<TARGET_FILE:svoc-fault>")
+add_dependencies(test_hil_microgrid svoc-rt svoc-plant svoc-fault)
+svoc_target_options(test_hil_microgrid)
+foreach(case TwoInverterProcessesInLockStepEqualTheInProcessMicrogridBitForBit
+             OneInverterMicrogridKeepsTheSingleInverterChannelsAndEqualsTheInProcessRun
+             OneInverterProcessEndingEarlyStopsTheRunAndTheMessageNamesIt
+             IslandAndReconnectFromSvocFaultAreSignedAppliedAndAcknowledged
+             IslandWithoutTheKeyIsRefusedAndChangesNothing
+             ReconnectIsRefusedWithTheReasonWhileOutOfSync)
+  add_test(NAME HilMicrogrid.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_microgrid> --gtest_filter=HilMicrogrid.${case})
+  set_tests_properties(HilMicrogrid.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()

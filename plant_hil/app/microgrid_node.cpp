@@ -1,0 +1,473 @@
+#include "plant_hil/app/microgrid_node.hpp"
+
+#include <poll.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <memory>
+
+#include <lcm/lcm-cpp.hpp>
+#include <svoc_lcm/command_t.hpp>
+#include <svoc_lcm/grid_event_ack_t.hpp>
+#include <svoc_lcm/grid_event_t.hpp>
+#include <svoc_lcm/measurement_t.hpp>
+#include <svoc_lcm/status_t.hpp>
+
+#include "app/verified_message.hpp"
+#include "config/config_reader.hpp"
+#include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/lcm/lcm_channels.hpp"
+#include "io_drivers/lcm/lcm_codec.hpp"
+#include "io_drivers/lcm/lcm_url.hpp"
+#include "io_drivers/lcm/udpm_receiver.hpp"
+#include "io_drivers/lcm/udpm_sender.hpp"
+#include "plant_hil/app/command_guard.hpp"
+#include "plant_hil/app/grid_event_msg.hpp"
+#include "runtime/cyclic_runner.hpp"
+#include "runtime/process_setup.hpp"
+#include "security/auth.hpp"
+#include "sim/microgrid_player.hpp"
+
+namespace svoc::plant_app {
+namespace ch = io::lcm_channels;
+
+namespace {
+
+// One inverter's side of the plant: its channels, its board's checks, its answer to this sample.
+struct Port {
+  int index = 1;  // 1..N
+  ch::InverterChannels chan;
+  CommandGuard guard{board::kTripCurrentA};
+  bool have_cmd = false;
+  io::Command cmd{};
+  svoc_lcm::measurement_t msg{};  // this sample's measurement (re-sent unchanged on retransmission)
+  std::int64_t meas_seq = 0;
+  bool peer_ended = false;
+  std::int64_t peer_sample = -1;
+  std::string peer_why;
+  std::string Name() const { return "svoc-rt of inverter " + std::to_string(index) + " (" + chan.command + ")"; }
+};
+
+// A breaker operation received over LCM, applied (and answered) at its sample.
+struct BreakerRequest {
+  std::int64_t seq = 0;
+  std::int8_t action = 0;
+  std::uint64_t at = 0;
+};
+
+class MicrogridNode {
+ public:
+  MicrogridNode(const sim::Scenario& sc, const plant::PlantConfig& pc, const PlantNodeOptions& o)
+      : o_(o), plant_(sc, pc, o.solver, o.preroll_s), lcm_player_(lcm_sc_), ts_(pc.params.ts_s) {
+    n_ = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts_));
+    const int n = static_cast<int>(sc.microgrid.inverters.size());
+    ports_.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      ports_[static_cast<std::size_t>(k)].index = k + 1;
+      ports_[static_cast<std::size_t>(k)].chan = ch::ChannelsOf(k + 1, n);
+    }
+  }
+  bool Open();
+  void Run(const std::atomic<bool>* stop, const std::atomic<int>* signal);
+  PlantSummary& summary() { return sum_; }
+
+ private:
+  void OnCommand(Port& p, const std::uint8_t* data, std::size_t size);
+  void OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel);
+  void OnRtStatus(Port& p, const std::uint8_t* data, std::size_t size, std::string_view channel);
+  void ApplyBreakerRequests(std::uint64_t k);
+  void Pump(int timeout_ms);
+  void Measure();
+  void Publish(Port& p);
+  void PublishStatus(std::int8_t state);
+  void End(app::StopCause cause, const std::string& why);
+  // While waiting for sample k's commands: "" or why the run ends now (and *cause).
+  std::string Judge(std::uint64_t k, std::int64_t now, std::int64_t waited_since, app::StopCause* cause) const;
+  bool AllAnswered() const {
+    return std::all_of(ports_.begin(), ports_.end(), [](const Port& p) { return p.have_cmd; });
+  }
+
+  PlantNodeOptions o_;
+  sim::MicrogridScenarioPlant plant_;
+  sim::Scenario lcm_sc_;
+  sim::GridEventPlayer lcm_player_;
+  double ts_ = 50e-6;
+  std::uint64_t n_ = 0;
+  std::vector<Port> ports_;
+  std::deque<BreakerRequest> breaker_q_;
+  std::unique_ptr<lcm::LCM> bus_, ops_;
+  std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
+  std::unique_ptr<io::UdpmSender> meas_tx_;
+  std::unique_ptr<security::Verifier> verifier_;
+  std::unique_ptr<security::Signer> signer_;
+  security::RateLimitedLog auth_log_;
+  PlantSummary sum_;
+  std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
+  std::uint64_t waiting_for_ = 0, next_free_sample_ = 0;
+  std::int64_t status_seq_ = 0;
+  const std::atomic<int>* signal_ = nullptr;
+};
+
+bool MicrogridNode::Open() {
+  io::LcmUrl control, ops;
+  std::string why;
+  if (!io::ParseLcmUrl(o_.control_url, &control, &why) || !control.network()) {
+    sum_.error = "control bus \"" + o_.control_url + "\": " + (why.empty() ? "must be a udpm:// bus" : why);
+    return false;
+  }
+  bus_ = std::make_unique<lcm::LCM>(control.text);
+  bus_rx_ = std::make_unique<io::UdpmReceiver>(control);
+  meas_tx_ = std::make_unique<io::UdpmSender>(control);
+  if (!bus_->good() || !bus_rx_->Open(&why) || !meas_tx_->Open(&why)) {
+    sum_.error = "LCM: cannot open " + control.text + " (no multicast route? run under scripts/netns.sh) " + why;
+    return false;
+  }
+  if (!o_.ops_url.empty()) {
+    if (!io::ParseLcmUrl(o_.ops_url, &ops, &why)) {
+      sum_.error = "ops bus \"" + o_.ops_url + "\": " + why;
+      return false;
+    }
+    ops_ = std::make_unique<lcm::LCM>(ops.text);
+    if (!ops_->good()) {
+      sum_.error = "LCM: cannot open the ops bus " + ops.text;
+      return false;
+    }
+    if (ops.network()) {
+      ops_rx_ = std::make_unique<io::UdpmReceiver>(ops);
+      if (!ops_rx_->Open(&why)) {
+        sum_.error = why;
+        return false;
+      }
+    }
+  }
+  if (o_.auth.key) {
+    verifier_ = std::make_unique<security::Verifier>(o_.auth.key, o_.auth.replay_window_s, security::UtimeNow());
+    signer_ = std::make_unique<security::Signer>(o_.auth.key);
+  } else if (o_.auth.require_auth) {
+    sum_.error = "[security] require_auth = true but no key is loaded (key file " + o_.auth.key_file +
+                 "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
+    return false;
+  }
+  for (Port& p : ports_) {
+    bus_rx_->Subscribe(p.chan.command, [this, &p](const std::uint8_t* d, std::size_t n, std::string_view) { OnCommand(p, d, n); });
+    if (ops_rx_) {
+      ops_rx_->Subscribe(p.chan.status_rt,
+                         [this, &p](const std::uint8_t* d, std::size_t n, std::string_view c) { OnRtStatus(p, d, n, c); });
+    }
+  }
+  bus_rx_->Subscribe(ch::kGridEvent, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnGridEvent(d, n, c); });
+  return true;
+}
+
+void MicrogridNode::OnCommand(Port& p, const std::uint8_t* data, std::size_t size) {
+  svoc_lcm::command_t m{};
+  if (m.decode(data, 0, static_cast<int>(size)) < 0) {
+    ++sum_.decode_errors;
+    return;
+  }
+  io::Command c;
+  if (!p.guard.Accept(m, &c)) return;
+  p.cmd = c;
+  if (c.sample == waiting_for_) {
+    p.have_cmd = true;
+  } else {
+    ++sum_.stale_commands;
+  }
+}
+
+// SVOC_GRID_EVENT: grid-emulator events as in the single-inverter plant; breaker operations
+// (grid_event_t.breaker) are queued and answered at their sample (ApplyBreakerRequests).
+void MicrogridNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel) {
+  svoc_lcm::grid_event_ack_t ack{};
+  ack.utime = io::UtimeNow();
+  app::HandleVerified<svoc_lcm::grid_event_t>(
+      verifier_.get(), auth_log_, {"svoc-plant", "grid event", "nothing applied"}, channel, data, size,
+      &sum_.decode_errors,
+      [&](std::int64_t seq, std::int8_t error) {
+        ack.seq = seq;
+        ack.sample = -1;
+        ack.error = error;
+        bus_->publish(ch::kGridEventAck, &ack);
+      },
+      [&](const svoc_lcm::grid_event_t& e) {
+        ack.seq = e.seq;
+        if (e.breaker != svoc_lcm::grid_event_t::BREAKER_NONE) {
+          const bool known = e.breaker == svoc_lcm::grid_event_t::BREAKER_OPEN ||
+                             e.breaker == svoc_lcm::grid_event_t::BREAKER_RECONNECT;
+          if (!known || e.at_sample > kMaxGridEventSample) {
+            ack.sample = -1;
+            ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_RANGE;
+            ack.reason = !known ? "breaker: " + std::to_string(e.breaker) + " is not an operation (1 open, 2 reconnect)"
+                                : "at_sample: out of range";
+            ++sum_.grid_events_rejected;
+            bus_->publish(ch::kGridEventAck, &ack);
+            return;
+          }
+          const std::uint64_t at = e.at_sample < 0 ? next_free_sample_
+                                                   : std::max<std::uint64_t>(static_cast<std::uint64_t>(e.at_sample), next_free_sample_);
+          breaker_q_.push_back({e.seq, e.breaker, at});
+          std::sort(breaker_q_.begin(), breaker_q_.end(), [](const BreakerRequest& a, const BreakerRequest& b) { return a.at < b.at; });
+          return;  // answered when applied
+        }
+        const GridEventCheck chk = ApplyGridEvent(e, ts_, next_free_sample_, &lcm_sc_, &sum_, &ack);
+        if (!o_.quiet) {
+          std::fprintf(stderr, "svoc-plant: grid event seq %lld %s\n", static_cast<long long>(e.seq),
+                       chk.ok() ? ("accepted for sample " + std::to_string(ack.sample)).c_str()
+                                : ("rejected: " + chk.Describe()).c_str());
+        }
+        bus_->publish(ch::kGridEventAck, &ack);
+      });
+  if (verifier_) sum_.auth = verifier_->counts();
+}
+
+// The breaker operations due at sample k, before its measurement: open at once (each pole at its
+// current zero, as a scenario's open); reconnect through the synchronism check on the reading of
+// the sample before (the scenario's [microgrid.sync_check] windows): closed if every window holds,
+// else refused with the reading. Each answered on SVOC_GRID_EVENT_ACK, the reason also on stderr.
+void MicrogridNode::ApplyBreakerRequests(std::uint64_t k) {
+  while (!breaker_q_.empty() && breaker_q_.front().at <= k) {
+    const BreakerRequest r = breaker_q_.front();
+    breaker_q_.pop_front();
+    svoc_lcm::grid_event_ack_t ack{};
+    ack.utime = io::UtimeNow();
+    ack.seq = r.seq;
+    ack.sample = static_cast<std::int64_t>(k);
+    ack.t_s = static_cast<double>(k) * ts_;
+    const sim::SyncCheck& sync = plant_.sync_check();
+    ack.sync_valid = sync.reading().valid;
+    ack.df_hz = sync.reading().df_hz;
+    ack.dphi_deg = sync.reading().dphi_deg;
+    ack.dv_pct = sync.reading().dv_pct;
+    plant::MicrogridPlant& mg = plant_.plant();
+    const bool closed = mg.Measure().breaker_closed;
+    const char* what = r.action == svoc_lcm::grid_event_t::BREAKER_OPEN ? "island" : "reconnect";
+    if (r.action == svoc_lcm::grid_event_t::BREAKER_OPEN) {
+      ack.accepted = true;
+      ack.reason = mg.OpenBreaker() ? "opened (each pole at its current zero)" : "unchanged: the breaker was open";
+    } else if (closed) {
+      ack.accepted = true;
+      ack.reason = "unchanged: the breaker was closed";
+    } else if (sync.InWindow()) {
+      mg.CloseBreaker();
+      ack.accepted = true;
+      ack.reason = "closed: " + sync.Describe();
+    } else {
+      ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_SYNC;
+      ack.reason = "refused: " + sync.Describe();
+    }
+    ack.breaker_closed = mg.Measure().breaker_closed;
+    if (ack.accepted) {
+      ++sum_.grid_events_applied;
+    } else {
+      ++sum_.grid_events_rejected;
+    }
+    std::fprintf(stderr, "svoc-plant: %s seq %lld at sample %llu (t = %.4f s): %s\n", what, static_cast<long long>(r.seq),
+                 static_cast<unsigned long long>(k), ack.t_s, ack.reason.c_str());
+    bus_->publish(ch::kGridEventAck, &ack);
+  }
+}
+
+void MicrogridNode::OnRtStatus(Port& p, const std::uint8_t* data, std::size_t size, std::string_view channel) {
+  const app::PeerStatus s = app::JudgePeerStatus(verifier_.get(), channel, data, size);
+  if (verifier_) sum_.auth = verifier_->counts();
+  if (!s.Trusted()) {
+    if (!s.decoded) ++sum_.decode_errors;
+    if (s.auth != security::Reason::kOk) {
+      auth_log_.Print(security::DescribeRejection("svoc-plant", "status", s.decoded, std::string(channel), s.auth, data,
+                                                  size, s.decoded ? s.st.seq : -1, "ignored"));
+    }
+    return;
+  }
+  if (s.Ended(svoc_lcm::status_t::ROLE_RT) && !p.peer_ended) {
+    p.peer_ended = true;
+    p.peer_sample = s.st.sample;
+    p.peer_why = s.Describe(p.Name().c_str());
+  }
+}
+
+void MicrogridNode::Pump(int timeout_ms) {
+  pollfd fds[2] = {{bus_rx_->fd(), POLLIN, 0}, {ops_rx_ ? ops_rx_->fd() : -1, POLLIN, 0}};
+  if (::poll(fds, 2, timeout_ms) <= 0) return;
+  if (fds[0].revents & POLLIN) bus_rx_->Poll();
+  if (fds[1].revents & POLLIN) ops_rx_->Poll();
+}
+
+// Sample k's events (LCM grid events, breaker requests, then the scenario's), its measurement once,
+// and what each inverter's board sends: its branch, the grid-side voltage while the breaker is open,
+// the breaker and resync signals in board_status.
+void MicrogridNode::Measure() {
+  const std::uint64_t k = plant_.sample();
+  lcm_player_.Apply(static_cast<double>(k) * ts_, plant_.plant().grid());
+  ApplyBreakerRequests(k);
+  const plant::NetworkMeasurements m = plant_.Measure();
+  std::uint32_t aux = 0;
+  if (!m.breaker_closed) aux |= io::plant_status::kGridBreakerOpen;
+  if (plant_.resync_requested()) aux |= io::plant_status::kResyncRequest;
+  for (std::size_t b = 0; b < ports_.size(); ++b) {
+    Port& p = ports_[b];
+    const plant::PlantMeasurements& pm = m.branch[b];
+    io::Measurement meas;
+    meas.sample = pm.sample;
+    meas.t_s = pm.t_s;
+    meas.values() = pm.values();
+    if (!m.breaker_closed) meas.v_grid_v = m.v_grid_side_v;
+    meas.board_status = p.guard.BoardStatus(pm.i_inv_a) | aux;
+    io::ToLcm(meas, 0, &p.msg);
+  }
+}
+
+void MicrogridNode::Publish(Port& p) {
+  p.msg.seq = p.meas_seq++;
+  p.msg.utime = io::UtimeNow();
+  if (!meas_tx_->Publish(p.chan.measurement.c_str(), p.msg)) ++sum_.publish_errors;
+}
+
+void MicrogridNode::PublishStatus(std::int8_t state) {
+  if (!ops_) return;
+  svoc_lcm::status_t st{};
+  st.utime = io::UtimeNow();
+  st.seq = status_seq_++;
+  st.role = svoc_lcm::status_t::ROLE_PLANT;
+  st.state = state;
+  st.degraded = static_cast<std::int32_t>(sum_.degraded);
+  st.clock = svoc_lcm::status_t::CLOCK_LOCKSTEP;
+  st.sample = static_cast<std::int64_t>(plant_.sample());
+  st.t_s = static_cast<double>(plant_.sample()) * ts_;
+  st.cycles = static_cast<std::int64_t>(sum_.steps);
+  st.rx = static_cast<std::int64_t>(sum_.steps);
+  st.duplicates = static_cast<std::int64_t>(sum_.retransmits);
+  st.decode_errors = static_cast<std::int64_t>(sum_.decode_errors);
+  st.grid_events_applied = static_cast<std::int64_t>(sum_.grid_events_applied);
+  st.grid_events_rejected = static_cast<std::int64_t>(sum_.grid_events_rejected);
+  st.auth_rejected_unauthenticated = static_cast<std::int64_t>(sum_.auth.unauthenticated);
+  st.auth_rejected_bad_mac = static_cast<std::int64_t>(sum_.auth.bad_mac);
+  st.auth_rejected_replayed = static_cast<std::int64_t>(sum_.auth.replayed);
+  st.auth_rejected_stale = static_cast<std::int64_t>(sum_.auth.stale);
+  std::uint64_t rejected = 0;
+  bool tripped = false;
+  for (const Port& p : ports_) {
+    rejected += p.guard.rejected();
+    tripped = tripped || p.guard.latched();
+  }
+  st.commands_rejected = static_cast<std::int64_t>(rejected);
+  st.tripped = tripped;
+  st.lcm_fragments_dropped = static_cast<std::int64_t>(bus_rx_->stats().fragments_dropped +
+                                                       (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0));
+  st.stop_cause = static_cast<std::int8_t>(sum_.stop);
+  st.stop_signal = sum_.stop_signal;
+  const rt::MemoryUse mu = rt::ReadMemoryUse();
+  st.rss_kb = mu.rss_kb;
+  st.rss_peak_kb = mu.rss_peak_kb;
+  if (signer_) signer_->Sign(ch::kStatusPlant, &st);
+  ops_->publish(ch::kStatusPlant, &st);
+}
+
+void MicrogridNode::End(app::StopCause cause, const std::string& why) {
+  sum_.stop = cause;
+  if (cause == app::StopCause::kSignal && signal_) sum_.stop_signal = signal_->load();
+  sum_.ok = cause == app::StopCause::kEnd;
+  if (!sum_.ok) sum_.error = why;
+  for (const Port& p : ports_) {
+    sum_.commands_rejected += p.guard.rejected();
+    sum_.oc_trips += p.guard.trips();
+  }
+  sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
+  sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? svoc_lcm::status_t::STATE_FINISHED : svoc_lcm::status_t::STATE_FAILED);
+}
+
+std::string MicrogridNode::Judge(std::uint64_t k, std::int64_t now, std::int64_t waited_since, app::StopCause* cause) const {
+  const std::int64_t retransmit_ns = o_.retransmit_ms * 1'000'000;
+  const std::string where = " (sample " + std::to_string(k) + " of " + std::to_string(n_) + ")";
+  for (const Port& p : ports_) {
+    // An inverter that announced its end answers nothing more, unless it already had answered k.
+    if (!p.have_cmd && p.peer_ended && (p.peer_sample < static_cast<std::int64_t>(k) || now - waited_since > retransmit_ns)) {
+      *cause = app::StopCause::kPeer;
+      return p.peer_why + " before the scenario's end" + where + ": the run is stopped, every inverter's gates off";
+    }
+  }
+  if (now - waited_since <= static_cast<std::int64_t>(o_.give_up_s * 1e9)) return "";
+  std::string silent;
+  for (const Port& p : ports_) {
+    if (!p.have_cmd) silent += (silent.empty() ? "" : ", ") + p.Name();
+  }
+  *cause = app::StopCause::kPeerSilent;
+  char b[64];
+  std::snprintf(b, sizeof b, "%g", o_.give_up_s);
+  return silent + " did not answer sample " + std::to_string(k) + " for " + b + " s" + where +
+         ": the run is stopped, every inverter's gates off";
+}
+
+void MicrogridNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* signal) {
+  wall0_ = std::chrono::steady_clock::now();
+  signal_ = signal;
+  PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
+  const std::int64_t retransmit_ns = o_.retransmit_ms * 1'000'000;
+  std::int64_t next_status_ns = rt::MonotonicNs();
+  plant::NetworkInputs in{};
+  while (plant_.sample() < n_) {
+    const std::uint64_t k = plant_.sample();
+    waiting_for_ = k;
+    next_free_sample_ = k + 1;
+    for (Port& p : ports_) p.have_cmd = false;
+    Measure();
+    for (Port& p : ports_) Publish(p);
+    const std::int64_t waited_since = rt::MonotonicNs();
+    std::int64_t resend_at = waited_since + retransmit_ns;
+    while (!AllAnswered()) {
+      if (stop && stop->load()) return End(app::StopCause::kSignal, "");
+      const std::int64_t now = rt::MonotonicNs();
+      app::StopCause cause = app::StopCause::kNone;
+      if (const std::string why = Judge(k, now, waited_since, &cause); !why.empty()) return End(cause, why);
+      if (now >= resend_at) {
+        ++sum_.retransmits;
+        for (Port& p : ports_) {
+          if (!p.have_cmd) Publish(p);  // the same sample again
+        }
+        resend_at = now + retransmit_ns;
+      }
+      Pump(static_cast<int>(std::clamp<std::int64_t>((resend_at - now) / 1'000'000, 1, 10)));
+    }
+    for (std::size_t b = 0; b < ports_.size(); ++b) {
+      Port& p = ports_[b];
+      in.branch[b] = plant::PlantInputs{p.cmd.v_inv_ref_v, p.guard.Gate(p.cmd.gates_enabled)};
+    }
+    const plant::StepStatus st = plant_.Step(in);
+    if (st != plant::StepStatus::kOk) {
+      return End(app::StopCause::kFailed, "t=" + std::to_string(static_cast<double>(k) * ts_) +
+                                              " s: plant step failed: " + plant::ToString(st));
+    }
+    ++sum_.steps;
+    if ((sum_.steps & 255) == 0) {
+      const std::int64_t now = rt::MonotonicNs();
+      if (now >= next_status_ns) {
+        PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
+        next_status_ns = now + 100'000'000;
+      }
+    }
+  }
+  End(app::StopCause::kEnd, "");
+}
+
+}  // namespace
+
+PlantSummary RunMicrogridPlantNode(const sim::Scenario& sc, const plant::PlantConfig& pc, const PlantNodeOptions& o,
+                                   const std::atomic<bool>* stop, const std::atomic<int>* signal) {
+  if (!o.lockstep) throw config::ConfigError("svoc-plant: a microgrid scenario runs on the lock-step clock only (--clock lockstep)");
+  rt::RtSetupOptions so;
+  so.lock_memory = o.fifo_priority > 0;
+  so.fifo_priority = o.fifo_priority;
+  so.cpus = o.cpus;
+  const std::uint32_t degraded = rt::SetupProcess(so, "svoc-plant").degraded | rt::SetupThread(so, "svoc-plant").degraded;
+  MicrogridNode node(sc, pc, o);
+  node.summary().degraded = degraded;
+  node.summary().inverters = static_cast<int>(sc.microgrid.inverters.size());
+  if (!node.Open()) return node.summary();
+  node.Run(stop, signal);
+  return node.summary();
+}
+
+}  // namespace svoc::plant_app

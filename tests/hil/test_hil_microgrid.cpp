@@ -1,0 +1,256 @@
+// The microgrid over real LCM udpm (run inside scripts/netns.sh): one svoc-plant and N svoc-rt
+// processes (svoc-rt --inverter k, each on its own channels) in lock-step. The recorded time series of
+// every inverter must equal the in-process microgrid run's (svoc-sim's RunMicrogrid, same controllers,
+// same ARKODE network) BIT FOR BIT; one svoc-rt ending early stops the run, naming that inverter; the
+// operator's island / reconnect (svoc-fault) reach the plant's breaker, signed, answered, and a
+// reconnection is refused while the synchronism check is outside its windows.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+#include <svoc_lcm/telemetry_batch_t.hpp>
+#include <svoc_lcm/telemetry_t.hpp>
+
+#include "auth_test_util.hpp"
+#include "config/controller_config.hpp"
+#include "hil_test_util.hpp"
+#include "io_drivers/lcm/lcm_channels.hpp"
+#include "model/plant_config.hpp"
+#include "sim/metrics.hpp"
+#include "sim/microgrid_runner.hpp"
+
+namespace svoc::test {
+namespace {
+
+const std::string kRoot = SVOC_SOURCE_DIR;
+
+struct Params {
+  control::ControllerParams cp;
+  plant::PlantConfig pc;
+};
+Params Load() {
+  Params p;
+  const std::string path = kRoot + "/config/svoc.toml";
+  const toml::table root = config::ParseFile(path);
+  config::TableReader r(root, path);
+  config::TableReader c = r.Table("controller");
+  p.cp = config::LoadControllerParams(c);
+  config::TableReader pt = r.Table("plant");
+  p.pc = plant::LoadPlantConfig(pt);
+  return p;
+}
+
+std::vector<svoc_lcm::telemetry_t> ReadTelemetry(const std::string& log, const std::string& channel) {
+  std::vector<svoc_lcm::telemetry_t> v;
+  for (const auto& raw : ReadLog(log, channel)) {
+    auto b = std::make_unique<svoc_lcm::telemetry_batch_t>();
+    if (b->decode(raw.data(), 0, static_cast<int>(raw.size())) < 0) continue;
+    for (int i = 0; i < b->count; ++i) v.push_back(b->samples[i]);
+  }
+  return v;
+}
+
+struct MicrogridRun {
+  int rc_plant = -1;
+  std::vector<int> rc_rt;
+  std::string plant_out;
+  std::vector<std::string> rt_out;
+};
+
+// svoc-plant and one svoc-rt per inverter; rt_extra[k]: more arguments for inverter k + 1.
+MicrogridRun RunProcesses(const std::string& scenario, const std::string& dir, int n,
+                          const std::vector<std::vector<std::string>>& rt_extra = {}) {
+  MicrogridRun h;
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-s", scenario, "--solver", "arkode"}, dir + "/plant.out");
+  std::vector<Child> rts;
+  for (int k = 1; k <= n; ++k) {
+    std::vector<std::string> a{SVOC_RT_BIN, "-q", "-s", scenario, "--inverter", std::to_string(k), "--log",
+                               dir + "/rt_" + std::to_string(k) + ".lcmlog"};
+    if (static_cast<std::size_t>(k) <= rt_extra.size()) a.insert(a.end(), rt_extra[k - 1].begin(), rt_extra[k - 1].end());
+    rts.push_back(Spawn(a, dir + "/rt_" + std::to_string(k) + ".out"));
+  }
+  for (const Child& c : rts) {
+    h.rc_rt.push_back(Wait(c));
+    h.rt_out.push_back(Slurp(c.log));
+  }
+  h.rc_plant = Wait(plant);
+  h.plant_out = Slurp(plant.log);
+  return h;
+}
+
+// Every inverter's log against the in-process run: every sample once, in order, and its one-cycle P,
+// Q, I (functions of the measured v_pcc, i_inv of every sample) equal bit for bit.
+void ExpectEqualsInProcess(const std::string& path, const std::string& dir, int n) {
+  const Params p = Load();
+  const sim::Scenario sc = sim::LoadScenario(path);
+  ASSERT_EQ(static_cast<int>(sc.microgrid.inverters.size()), n);
+  sim::RunOptions opt;
+  opt.solver = plant::PlantSolverKind::kArkode;
+  opt.keep_trace = true;
+  const sim::MicrogridRunResult ref = sim::RunMicrogrid(sc, p.cp, p.pc, opt);
+  ASSERT_TRUE(ref.completed);
+  const auto samples = static_cast<std::size_t>(std::llround(sc.duration_s / p.cp.ts_s));
+  for (int k = 1; k <= n; ++k) {
+    const std::string channel = io::lcm_channels::ChannelsOf(k, n).telemetry_full;
+    const auto telem = ReadTelemetry(dir + "/rt_" + std::to_string(k) + ".lcmlog", channel);
+    ASSERT_EQ(telem.size(), samples) << "inverter " << k << " (" << channel << ")";
+    sim::MetricsAccumulator acc(sc, p.cp.ts_s, p.cp.f_n_hz, p.cp.v_n_rms);
+    for (std::size_t s = 0; s < samples; ++s) {
+      ASSERT_EQ(telem[s].seq, static_cast<std::int64_t>(s));
+      ASSERT_EQ(telem[s].sample, static_cast<std::int64_t>(s));
+      const auto& t = telem[s];
+      acc.Add(static_cast<double>(t.sample) * p.cp.ts_s, {t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]},
+              {t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]}, t.freq_hz, {t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]});
+    }
+    const sim::Trace& tr = ref.inverters[static_cast<std::size_t>(k - 1)].trace;
+    ASSERT_EQ(tr.p_w.size(), samples);
+    std::size_t diff = 0, first = samples;
+    for (std::size_t s = 0; s < samples; ++s) {
+      const bool d = acc.p_w()[s] != tr.p_w[s] || acc.q_var()[s] != tr.q_var[s] || acc.i_rms_a()[s] != tr.i_rms_a[s];
+      if (d && first == samples) first = s;
+      diff += d;
+    }
+    EXPECT_EQ(diff, 0u) << "inverter " << k << ": samples whose one-cycle P/Q/I differ from svoc-sim, first " << first;
+  }
+}
+
+TEST(HilMicrogrid, TwoInverterProcessesInLockStepEqualTheInProcessMicrogridBitForBit) {
+  const std::string path = kRoot + "/scenarios/microgrid/island_two_equal.toml";
+  const std::string dir = TmpDir("mg2");
+  UseTestKey(dir);
+  const MicrogridRun h = RunProcesses(path, dir, 2);
+  ASSERT_EQ(h.rc_plant, 0) << h.plant_out;
+  for (int k = 0; k < 2; ++k) ASSERT_EQ(h.rc_rt[k], 0) << "inverter " << k + 1 << ": " << h.rt_out[k];
+  EXPECT_NE(h.plant_out.find("inverters=2"), std::string::npos) << h.plant_out;
+  ExpectEqualsInProcess(path, dir, 2);
+  std::filesystem::remove_all(dir);
+}
+
+// N = 1: the single-inverter channel names (SVOC_MEAS, SVOC_CMD, SVOC_TELEM_FULL ...), bit for bit too.
+TEST(HilMicrogrid, OneInverterMicrogridKeepsTheSingleInverterChannelsAndEqualsTheInProcessRun) {
+  const std::string path = kRoot + "/scenarios/microgrid/island_load_step.toml";
+  const std::string dir = TmpDir("mg1");
+  UseTestKey(dir);
+  const MicrogridRun h = RunProcesses(path, dir, 1);
+  ASSERT_EQ(h.rc_plant, 0) << h.plant_out;
+  ASSERT_EQ(h.rc_rt[0], 0) << h.rt_out[0];
+  EXPECT_EQ(io::lcm_channels::ChannelsOf(1, 1).telemetry_full, "SVOC_TELEM_FULL");
+  ExpectEqualsInProcess(path, dir, 1);
+  std::filesystem::remove_all(dir);
+}
+
+// Inverter 2 ends its run after 4000 samples (its signed end-of-run status): the plant stops the
+// run at once (failed, nothing stepped any more: every inverter's gates off), naming inverter 2 and
+// its channel; inverter 1's svoc-rt ends on the plant's announcement, not ok.
+TEST(HilMicrogrid, OneInverterProcessEndingEarlyStopsTheRunAndTheMessageNamesIt) {
+  const std::string path = kRoot + "/scenarios/microgrid/island_two_equal.toml";
+  const std::string dir = TmpDir("mgstop");
+  UseTestKey(dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  const MicrogridRun h = RunProcesses(path, dir, 2, {{}, {"--steps", "4000"}});
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(h.rc_plant, 1) << h.plant_out;
+  EXPECT_NE(h.plant_out.find("svoc-rt of inverter 2 (SVOC_CMD_2)"), std::string::npos) << h.plant_out;
+  EXPECT_NE(h.plant_out.find("before the scenario's end"), std::string::npos) << h.plant_out;
+  EXPECT_EQ(h.rc_rt[1], 0) << h.rt_out[1];  // it did what it was told: 4000 samples
+  EXPECT_NE(h.rc_rt[0], 0) << h.rt_out[0];
+  EXPECT_NE(h.rt_out[0].find("svoc-plant announced the end of its run"), std::string::npos) << h.rt_out[0];
+  EXPECT_LT(wall, 8.0) << "the end was announced, not waited out (give_up_s)";
+  std::filesystem::remove_all(dir);
+}
+
+// svoc-fault against a running microgrid plant; returns its exit code, its output in *out.
+int Fault(const std::string& dir, const std::vector<std::string>& args, std::string* out) {
+  std::vector<std::string> a{SVOC_FAULT_BIN};
+  a.insert(a.end(), args.begin(), args.end());
+  const Child c = Spawn(a, dir + "/fault.out");
+  const int rc = Wait(c);
+  *out = Slurp(c.log);
+  return rc;
+}
+
+struct BreakerRun {
+  Child plant, rt;
+  std::string dir;
+};
+BreakerRun StartBreakerRun(const std::string& scenario, const std::string& name, const std::string& steps) {
+  BreakerRun b;
+  b.dir = TmpDir(name);
+  UseTestKey(b.dir);
+  b.plant = Spawn({SVOC_PLANT_BIN, "-s", scenario, "--steps", steps}, b.dir + "/plant.out");
+  b.rt = Spawn({SVOC_RT_BIN, "-q", "-s", scenario, "--steps", steps}, b.dir + "/rt.out");
+  return b;
+}
+
+// island, then reconnect 2 cycles later (plant time): the island carries its own load, so the two
+// sides stay within the windows and the reconnection closes the breaker; both acknowledged.
+TEST(HilMicrogrid, IslandAndReconnectFromSvocFaultAreSignedAppliedAndAcknowledged) {
+  const std::string path = kRoot + "/scenarios/hil/microgrid_breaker.toml";
+  BreakerRun b = StartBreakerRun(path, "mgbrk", "40000");
+  std::string out;
+  const int rc_island = Fault(b.dir, {"island", "--at", "+0.5s"}, &out);
+  EXPECT_EQ(rc_island, 0) << out;
+  EXPECT_NE(out.find("island acknowledged by svoc-plant"), std::string::npos) << out;
+  EXPECT_NE(out.find("breaker open"), std::string::npos) << out;
+  const int rc_re = Fault(b.dir, {"reconnect", "--at", "+40ms"}, &out);
+  EXPECT_EQ(rc_re, 0) << out;
+  EXPECT_NE(out.find("reconnect acknowledged by svoc-plant"), std::string::npos) << out;
+  EXPECT_NE(out.find("closed: sync check"), std::string::npos) << out;
+  EXPECT_NE(out.find("breaker closed"), std::string::npos) << out;
+  EXPECT_EQ(Wait(b.rt), 0) << Slurp(b.rt.log);
+  EXPECT_EQ(Wait(b.plant), 0) << Slurp(b.plant.log);
+  const std::string plant_out = Slurp(b.plant.log);
+  EXPECT_NE(plant_out.find("grid_events=2 rejected=0"), std::string::npos) << plant_out;
+  std::filesystem::remove_all(b.dir);
+}
+
+// Without the run's key: svoc-fault sends nothing without a key (require_auth); signed with another
+// key, the plant rejects the island (bad MAC, error 5), the breaker stays as it was.
+TEST(HilMicrogrid, IslandWithoutTheKeyIsRefusedAndChangesNothing) {
+  const std::string path = kRoot + "/scenarios/hil/microgrid_breaker.toml";
+  BreakerRun b = StartBreakerRun(path, "mgkey", "30000");
+  std::string out;
+  EXPECT_EQ(Fault(b.dir, {"island", "--key-file", b.dir + "/no_such.key"}, &out), 2) << out;
+  EXPECT_NE(out.find("nothing sent"), std::string::npos) << out;
+  const std::string other = b.dir + "/other.key";
+  std::string kg;
+  ASSERT_EQ(Fault(b.dir, {"keygen", other}, &kg), 0) << kg;
+  EXPECT_EQ(Fault(b.dir, {"island", "--key-file", other}, &out), 1) << out;
+  EXPECT_NE(out.find("REFUSED the island"), std::string::npos) << out;
+  EXPECT_NE(out.find("bad MAC"), std::string::npos) << out;
+  EXPECT_EQ(Wait(b.rt), 0) << Slurp(b.rt.log);
+  EXPECT_EQ(Wait(b.plant), 0) << Slurp(b.plant.log);
+  const std::string plant_out = Slurp(b.plant.log);
+  EXPECT_NE(plant_out.find("grid_events=0"), std::string::npos) << plant_out;
+  EXPECT_NE(plant_out.find("auth_rejected=1"), std::string::npos) << plant_out;
+  std::filesystem::remove_all(b.dir);
+}
+
+// grid_loss_reconnect: the grid is lost at 0.5 s with 300 W of export surplus; the island's frequency
+// leaves the grid's, and a reconnection at 1.2 s (before the scenario's own resynchronisation) is
+// refused with the reason (which window fails), on svoc-fault's stderr and the plant's; the breaker
+// stays open.
+TEST(HilMicrogrid, ReconnectIsRefusedWithTheReasonWhileOutOfSync) {
+  const std::string path = kRoot + "/scenarios/microgrid/grid_loss_reconnect.toml";
+  BreakerRun b = StartBreakerRun(path, "mgsync", "30000");
+  std::string out;
+  const int rc = Fault(b.dir, {"reconnect", "--at", "+1.2s"}, &out);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("REFUSED the reconnect"), std::string::npos) << out;
+  EXPECT_NE(out.find("refused: sync check:"), std::string::npos) << out;
+  EXPECT_TRUE(out.find("Hz > 0.100 Hz") != std::string::npos || out.find("deg > 10.0 deg") != std::string::npos ||
+              out.find("% > 5.0 %") != std::string::npos)
+      << out;
+  EXPECT_EQ(Wait(b.rt), 0) << Slurp(b.rt.log);
+  EXPECT_EQ(Wait(b.plant), 0) << Slurp(b.plant.log);
+  const std::string plant_out = Slurp(b.plant.log);
+  EXPECT_NE(plant_out.find("reconnect seq"), std::string::npos) << plant_out;
+  EXPECT_NE(plant_out.find("refused: sync check"), std::string::npos) << plant_out;
+  std::filesystem::remove_all(b.dir);
+}
+
+}  // namespace
+}  // namespace svoc::test
