@@ -43,6 +43,11 @@ bool LcmFrontEnd::Open(std::string* error) {
     receiver_.reset();
     return false;
   }
+  if (!opt_.drop_in_kernel.empty() && !receiver_->DropInKernel(opt_.drop_in_kernel, error)) {
+    sender_.reset();
+    receiver_.reset();
+    return false;
+  }
   receiver_->Subscribe(opt_.measurement_channel,
                        [this](const std::uint8_t* d, std::size_t n, std::string_view) { OnMeasurement(d, n); });
   if (opt_.inline_io) return true;

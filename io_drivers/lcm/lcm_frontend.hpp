@@ -44,6 +44,9 @@ struct LcmFrontEndOptions {
   int io_fifo_priority = 0;   // SCHED_FIFO priority of the I/O thread; 0 = leave SCHED_OTHER
   std::vector<int> io_cpus;   // pin the I/O thread; empty = don't
   bool inline_io = false;     // true: no I/O thread, the RT thread receives and sends (see above)
+  // Channels the kernel drops before they reach the socket (UdpmReceiver::DropInKernel): a microgrid
+  // run's svoc-rt does not wake for the other inverters' exchange nor for the commands. Empty: none.
+  std::vector<std::string> drop_in_kernel;
 };
 
 class LcmFrontEnd final : public FrontEnd {

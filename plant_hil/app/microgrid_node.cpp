@@ -125,6 +125,13 @@ bool MicrogridNode::Open() {
     sum_.error = "LCM: cannot open " + control.text + " (no multicast route? run under scripts/netns.sh) " + why;
     return false;
   }
+  // Its own N measurements per step come back on the group: the kernel drops them before the socket.
+  std::vector<std::string> own;
+  for (const Port& p : ports_) own.push_back(p.chan.measurement);
+  if (!bus_rx_->DropInKernel(own, &why)) {
+    sum_.error = why;
+    return false;
+  }
   if (!o_.ops_url.empty()) {
     if (!io::ParseLcmUrl(o_.ops_url, &ops, &why)) {
       sum_.error = "ops bus \"" + o_.ops_url + "\": " + why;

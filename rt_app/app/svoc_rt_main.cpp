@@ -333,6 +333,14 @@ std::unique_ptr<io::FrontEnd> MakeFrontEnd(const Args& a, const Tables& t, app::
     lo.url = t.hil.control_url;
     lo.measurement_channel = o->channels.measurement;
     lo.command_channel = o->channels.command;
+    if (o->microgrid) {  // the other inverters' measurements and every command: dropped by the kernel
+      const int n = static_cast<int>(t.sc.microgrid.inverters.size());
+      for (int k = 1; k <= n; ++k) {
+        const io::lcm_channels::InverterChannels c = io::lcm_channels::ChannelsOf(k, n);
+        if (c.measurement != o->channels.measurement) lo.drop_in_kernel.push_back(c.measurement);
+        lo.drop_in_kernel.push_back(c.command);
+      }
+    }
     lo.io_fifo_priority = o->rt.io_fifo_priority;
     lo.io_cpus = o->rt.io_cpus;
     lo.inline_io = app::LcmIoInline(o->rt);
