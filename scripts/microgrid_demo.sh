@@ -2,15 +2,16 @@
 # The microgrid as HIL: one svoc-plant (the N-branch network, its breaker and sync-check relay) and N
 # svoc-rt processes (svoc-rt --inverter k, each on its own LCM channels SVOC_MEAS_k / SVOC_CMD_k / ...)
 # in lock-step over LCM udpm in a private network namespace (scripts/netns.sh).
-#   scripts/microgrid_demo.sh [OUT_DIR] [--scenario FILE ...] [--runs N] [--no-throughput] [--build DIR]
+#   scripts/microgrid_demo.sh [OUT_DIR] [--scenario FILE ...] [--runs N] [--no-throughput]
+#                             [--placement "default free"] [--build DIR]
 # (default OUT_DIR out/microgrid_demo; scenarios island_two_equal and grid_loss_reconnect; 3 runs)
 # Per scenario: the HIL run (every svoc-rt's lossless --log), svoc-log-report --inverter k per
 # inverter (timeseries.csv, metrics.json, plots by scripts/plot_run.py), the same scenario in process
 # (svoc-sim --inverter-timeseries: inverter_k.csv in the same format) and the check that every
 # inverter's HIL time series equals the in-process one; then the lock-step throughput for N = 1, 2, 4
 # (scenarios/hil/microgrid_throughput_N.toml, median of --runs) next to the single-inverter HIL
-# (scenarios/hil/throughput_10s.toml over the same 2 s), default placement ([rt] / [hil]: lock-step
-# all on CPU 0). Writes OUT_DIR/report.md. Exit 0 only if every run ended ok, every verdict passed and
+# (scenarios/hil/throughput_10s.toml over the same 2 s), placements default ([rt] / [hil]: lock-step
+# all on CPU 0) and free (no pinning). Writes OUT_DIR/report.md. Exit 0 only if every run ended ok, every verdict passed and
 # every time series is identical; otherwise 1, naming what failed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,14 +19,16 @@ OUT=out/microgrid_demo
 BUILD=build
 RUNS=3
 THROUGHPUT=1
+PLACEMENTS="default free"
 SCENARIOS=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) SCENARIOS+=("$2"); shift 2 ;;
     --runs) RUNS=$2; shift 2 ;;
     --no-throughput) THROUGHPUT=0; shift ;;
+    --placement) PLACEMENTS=$2; shift 2 ;;
     --build) BUILD=$2; shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     -*) echo "unknown option $1" >&2; exit 2 ;;
     *) OUT=$1; shift ;;
   esac
@@ -47,18 +50,17 @@ export SVOC_KEY_FILE=${SVOC_KEY_FILE:-$OUT/ops.key}
 FAILED=()
 inverters() { grep -c '^\[\[microgrid.inverter\]\]' "$1"; }
 
-# One HIL run of scenario $1 with N = $2 inverter processes into folder $3 (logs with --log), extra
-# arguments of every process in $4; prints the plant's and every svoc-rt's summary lines.
+# One HIL run of scenario $1 with N = $2 inverter processes into folder $3: every svoc-rt with --log
+# unless $5 = 0; more arguments for svoc-rt in $4, for svoc-plant in $6.
 hil_run() {
-  local sc=$1 n=$2 d=$3 extra=${4:-} logs=${5:-1} cmd="" k
+  local sc=$1 n=$2 d=$3 rt_extra=${4:-} logs=${5:-1} plant_extra=${6:-} cmd="" waits="" k
   for ((k = 1; k <= n; k++)); do
     local lg=""
     ((logs)) && lg="--log '$d/rt_$k.lcmlog'"
-    cmd+="$RT -q -s '$sc' --inverter $k $lg $extra > '$d/rt_$k.out' 2>&1 & r$k=\$!; "
+    cmd+="$RT -q -s '$sc' --inverter $k $lg $rt_extra > '$d/rt_$k.out' 2>&1 & r$k=\$!; "
+    waits+="wait \$r$k || rc=1; "
   done
-  local waits="" 
-  for ((k = 1; k <= n; k++)); do waits+="wait \$r$k || rc=1; "; done
-  scripts/netns.sh sh -c "$PLANT -q -s '$sc' $extra > '$d/plant.out' 2>&1 & p=\$!; $cmd rc=0; $waits wait \$p || rc=1; exit \$rc"
+  scripts/netns.sh sh -c "$PLANT -q -s '$sc' $plant_extra > '$d/plant.out' 2>&1 & p=\$!; $cmd rc=0; $waits wait \$p || rc=1; exit \$rc"
 }
 
 REPORT_MD=()
@@ -98,25 +100,36 @@ if ((THROUGHPUT)); then
   median() { printf "%s\n" "$@" | sort -n | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
   tdir=$OUT/throughput
   rm -rf "$tdir" && mkdir -p "$tdir"
+  # Placements: default ([rt] / [hil]: lock-step, every process on CPU 0, SCHED_OTHER) and free (no
+  # pinning: the scheduler spreads the N + 1 processes over the cores).
+  place_args() {  # placement -> RT_P, PLANT_P
+    case "$1" in
+      default) RT_P=""; PLANT_P="" ;;
+      free) RT_P="--cpus none --io-cpus none"; PLANT_P="--cpus none" ;;
+    esac
+  }
   one_single() {
-    scripts/netns.sh sh -c "$PLANT -q -s scenarios/hil/throughput_10s.toml --steps 40000 > '$tdir/plant.out' 2>&1 & p=\$!; \
-      $RT -q -s scenarios/hil/throughput_10s.toml --steps 40000 > '$tdir/rt.out' 2>&1; rc=\$?; wait \$p || rc=1; exit \$rc" \
+    scripts/netns.sh sh -c "$PLANT -q -s scenarios/hil/throughput_10s.toml --steps 40000 $PLANT_P > '$tdir/plant.out' 2>&1 & p=\$!; \
+      $RT -q -s scenarios/hil/throughput_10s.toml --steps 40000 $RT_P > '$tdir/rt.out' 2>&1; rc=\$?; wait \$p || rc=1; exit \$rc" \
       || { echo 0; return; }
     sed -nE 's/^svoc-plant: summary .*steps_per_s=([0-9]+).*/\1/p' "$tdir/plant.out"
   }
   one_mg() {
-    hil_run "scenarios/hil/microgrid_throughput_$1.toml" "$1" "$tdir" "" 0 > /dev/null || { echo 0; return; }
+    hil_run "scenarios/hil/microgrid_throughput_$1.toml" "$1" "$tdir" "$RT_P" 0 "$PLANT_P" > /dev/null || { echo 0; return; }
     sed -nE 's/^svoc-plant: summary .*steps_per_s=([0-9]+).*/\1/p' "$tdir/plant.out"
   }
-  for what in single 1 2 4; do
-    vals=()
-    for ((i = 0; i < RUNS; i++)); do
-      if [[ $what == single ]]; then vals+=("$(one_single)"); else vals+=("$(one_mg "$what")"); fi
+  for pl in $PLACEMENTS; do
+    place_args "$pl"
+    for what in single 1 2 4; do
+      vals=()
+      for ((i = 0; i < RUNS; i++)); do
+        if [[ $what == single ]]; then vals+=("$(one_single)"); else vals+=("$(one_mg "$what")"); fi
+      done
+      med=$(median "${vals[@]}")
+      [[ $med -gt 0 ]] || FAILED+=("throughput $what ($pl): a run failed")
+      THR+=("$pl|$what|${vals[*]}|$med")
+      echo "throughput $pl $what: runs ${vals[*]} steps/s, median $med"
     done
-    med=$(median "${vals[@]}")
-    [[ $med -gt 0 ]] || FAILED+=("throughput $what: a run failed")
-    THR+=("$what|${vals[*]}|$med")
-    echo "throughput $what: runs ${vals[*]} steps/s, median $med"
   done
 fi
 
@@ -161,12 +174,12 @@ for r in runs:
         L.append(f"  ![currents]({name}/inverter_{k}/currents.png) ![power]({name}/inverter_{k}/power.png) ![voltages]({name}/inverter_{k}/voltages.png)")
     L.append("")
 if thr:
-    L += ["## Lock-step throughput", "", "steps/s of the plant (summary line), default placement, 2 s of simulated time per run.", "",
-          "| processes | runs (steps/s) | median | x real time |", "|---|---|---|---|"]
+    L += ["## Lock-step throughput", "", "steps/s of the plant (summary line), 2 s of simulated time per run (default: every process on CPU 0; free: no pinning).", "",
+          "| placement | processes | runs (steps/s) | median | x real time |", "|---|---|---|---|---|"]
     for t in thr:
-        what, vals, med = t.split("|")
+        pl, what, vals, med = t.split("|")
         label = "single-inverter HIL (1 svoc-rt, throughput_10s)" if what == "single" else f"microgrid, {what} svoc-rt"
-        L.append(f"| {label} | {vals} | {med} | {int(med) * 50e-6:.2f}x |")
+        L.append(f"| {pl} | {label} | {vals} | {med} | {int(med) * 50e-6:.2f}x |")
     L.append("")
 L += ["## Result", "", "ALL OK" if not failed else "FAILED:"] + [f"* {f}" for f in failed]
 open(os.path.join(out, "report.md"), "w").write("\n".join(L) + "\n")

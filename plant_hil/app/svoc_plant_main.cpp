@@ -116,10 +116,12 @@ int Main(int argc, char** argv) {
                 (unsigned long long)s.fragments_dropped, (unsigned long long)s.publish_errors,
                 o.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode", rt::DescribeDegraded(s.degraded).c_str(),
                 s.ok ? "" : " error=", s.error.c_str());
-    std::printf("svoc-plant: command latency (measurement published -> its command received) n=%llu p50=%.0f "
-                "p99=%.0f p999=%.0f max=%.1f us\n",
-                (unsigned long long)s.latency.count, s.latency.p50_us, s.latency.p99_us, s.latency.p999_us,
-                s.latency.max_us);
+    if (!sc.microgrid.present) {  // (the microgrid node does not measure it)
+      std::printf("svoc-plant: command latency (measurement published -> its command received) n=%llu p50=%.0f "
+                  "p99=%.0f p999=%.0f max=%.1f us\n",
+                  (unsigned long long)s.latency.count, s.latency.p50_us, s.latency.p99_us, s.latency.p999_us,
+                  s.latency.max_us);
+    }
     return s.ok ? 0 : 1;
   } catch (const config::ConfigError& e) {
     std::cerr << "svoc-plant: " << e.what() << "\n";

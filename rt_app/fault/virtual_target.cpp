@@ -72,7 +72,7 @@ const char* GridError(int e) {
     case 2: return "value out of range / not finite";
     case 3: return "queue full";
     case 8: return "svoc-plant has no grid breaker (it runs a single-inverter scenario)";
-    case 9: return "refused by the synchronism check";
+    case 9: return "out of synchronism";
     default: return AuthRejection(e);
   }
 }

@@ -153,6 +153,7 @@ svoc_target_options(test_hil_microgrid)
 foreach(case TwoInverterProcessesInLockStepEqualTheInProcessMicrogridBitForBit
              OneInverterMicrogridKeepsTheSingleInverterChannelsAndEqualsTheInProcessRun
              OneInverterProcessEndingEarlyStopsTheRunAndTheMessageNamesIt
+             AKilledInverterProcessStopsTheRunAfterTheGiveUpTimeNamingIt
              IslandAndReconnectFromSvocFaultAreSignedAppliedAndAcknowledged
              IslandWithoutTheKeyIsRefusedAndChangesNothing
              ReconnectIsRefusedWithTheReasonWhileOutOfSync)

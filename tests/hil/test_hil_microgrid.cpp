@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <svoc_lcm/telemetry_batch_t.hpp>
@@ -159,6 +160,40 @@ TEST(HilMicrogrid, OneInverterProcessEndingEarlyStopsTheRunAndTheMessageNamesIt)
   EXPECT_NE(h.rc_rt[0], 0) << h.rt_out[0];
   EXPECT_NE(h.rt_out[0].find("svoc-plant announced the end of its run"), std::string::npos) << h.rt_out[0];
   EXPECT_LT(wall, 8.0) << "the end was announced, not waited out (give_up_s)";
+  std::filesystem::remove_all(dir);
+}
+
+// Inverter 2's svoc-rt killed (SIGKILL: no announcement) mid-run: the plant stops the run once it has
+// waited plant_give_up_s (2 s here) for that inverter's answer, naming it; inverter 1's svoc-rt ends on
+// the plant's announcement.
+TEST(HilMicrogrid, AKilledInverterProcessStopsTheRunAfterTheGiveUpTimeNamingIt) {
+  const std::string path = kRoot + "/scenarios/microgrid/island_two_equal.toml";
+  const std::string dir = TmpDir("mgkill");
+  UseTestKey(dir);
+  std::string cfg = Slurp(kRoot + "/config/svoc.toml");
+  const std::size_t at = cfg.find("plant_give_up_s = 10.0");
+  ASSERT_NE(at, std::string::npos);
+  cfg.replace(at, std::string("plant_give_up_s = 10.0").size(), "plant_give_up_s = 2.0");
+  {
+    std::ofstream(dir + "/svoc.toml") << cfg;
+  }
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-c", dir + "/svoc.toml", "-s", path}, dir + "/plant.out");
+  Child rt1 = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--inverter", "1"}, dir + "/rt_1.out");
+  Child rt2 = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--inverter", "2"}, dir + "/rt_2.out");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(rt2.pid, SIGKILL);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(Wait(rt2), 128 + SIGKILL);
+  const int rc_plant = Wait(plant);
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const int rc_rt1 = Wait(rt1);
+  const std::string out = Slurp(plant.log);
+  EXPECT_EQ(rc_plant, 1) << out;
+  EXPECT_NE(out.find("svoc-rt of inverter 2 (SVOC_CMD_2) did not answer sample"), std::string::npos) << out;
+  EXPECT_EQ(out.find("inverter 1 (SVOC_CMD_1) did not answer"), std::string::npos) << out;
+  EXPECT_LT(waited, 8.0);
+  EXPECT_NE(rc_rt1, 0) << Slurp(rt1.log);
+  EXPECT_NE(Slurp(rt1.log).find("svoc-plant announced the end of its run"), std::string::npos) << Slurp(rt1.log);
   std::filesystem::remove_all(dir);
 }
 
