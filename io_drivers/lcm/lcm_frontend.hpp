@@ -30,7 +30,7 @@
 
 #include "io_drivers/frontend.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
-#include "runtime/spsc_queue.hpp"
+#include "rt_app/runtime/spsc_queue.hpp"
 
 namespace svoc::io {
 
@@ -71,7 +71,6 @@ class LcmFrontEnd final : public FrontEnd {
   void OnMeasurement(const std::uint8_t* data, std::size_t size);
   void PublishQueued();
   bool Send(const Command& c) noexcept;
-  bool WaitInline(std::int64_t timeout_ns) noexcept;
 
   LcmFrontEndOptions opt_;
   std::unique_ptr<UdpmSender> sender_;      // SVOC_CMD

@@ -16,13 +16,15 @@
 // at their sample and answered then on SVOC_GRID_EVENT_ACK (refused with the check's reading while
 // |df|, |dphi| or |dV| is outside the scenario's [microgrid.sync_check] windows).
 // NOT real-time safe as a whole (LCM publishes allocate), as the single-inverter node.
+// The body is rt_app/sim/microgrid_plant_node.cpp (library svoc_microgrid_plant_node), beside the
+// microgrid playback it runs: plant_hil/ does not include the simulator's folder.
 #pragma once
 
 #include <atomic>
 
-#include "model/plant_config.hpp"
+#include "plant_hil/model/plant_config.hpp"
 #include "plant_hil/app/plant_node.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::plant_app {
 

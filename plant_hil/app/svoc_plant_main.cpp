@@ -8,15 +8,15 @@
 #include <cstdio>
 #include <iostream>
 
-#include "app/data_dir.hpp"
-#include "app/param_table.hpp"
-#include "config/config_reader.hpp"
-#include "model/plant_config.hpp"
 #include "plant_hil/app/microgrid_node.hpp"
-#include "plant_node.hpp"
-#include "runtime/process_setup.hpp"
-#include "security/auth_config.hpp"
-#include "sim/scenario.hpp"
+#include "plant_hil/app/plant_node.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/config/data_dir.hpp"
+#include "rt_app/param_table/param_table.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/scenario/scenario.hpp"
+#include "rt_app/security/auth_config.hpp"
 
 namespace {
 using namespace svoc;
@@ -121,6 +121,13 @@ int Main(int argc, char** argv) {
                   "p99=%.0f p999=%.0f max=%.1f us\n",
                   (unsigned long long)s.latency.count, s.latency.p50_us, s.latency.p99_us, s.latency.p999_us,
                   s.latency.max_us);
+    }
+    if (!o.lockstep) {
+      std::printf("svoc-plant: wall clock: overruns=%llu missed_deadlines=%llu wake-up latency n=%llu p50=%.0f "
+                  "p99=%.0f p999=%.0f max=%.1f us\n",
+                  (unsigned long long)s.overruns, (unsigned long long)s.missed_deadlines,
+                  (unsigned long long)s.wake_latency.count, s.wake_latency.p50_us, s.wake_latency.p99_us,
+                  s.wake_latency.p999_us, s.wake_latency.max_us);
     }
     return s.ok ? 0 : 1;
   } catch (const config::ConfigError& e) {

@@ -1,4 +1,4 @@
-#include "app/control_cycle.hpp"
+#include "rt_app/app/control_cycle.hpp"
 
 #include <time.h>
 
@@ -7,7 +7,7 @@
 #include <svoc_lcm/reset_ack_t.hpp>
 #include <climits>
 
-#include "sim/setpoint_player.hpp"
+#include "rt_app/sim/setpoint_player.hpp"
 
 namespace svoc::app {
 
@@ -152,7 +152,8 @@ void ControlCycle::Idle(const io::Measurement& m, rt::CycleContext& ctx) noexcep
 
 // The stepped sample's command, the end of the run, counters and telemetry.
 void ControlCycle::Finish(const io::Command& c, const io::Measurement& m, rt::CycleContext& ctx) noexcept {
-  if (end_hook_ && cfg_.stop_after != 0 && samples_ + 1 >= cfg_.stop_after) end_hook_(end_arg_);
+  const bool last = cfg_.stop_after != 0 && samples_ + 1 >= cfg_.stop_after;  // this sample ends the run
+  if (last && end_hook_) end_hook_(end_arg_);
   Send(c);
   sup_.OnStepped(m.sample);
   sh_->last_sample.store(static_cast<std::int64_t>(m.sample), std::memory_order_relaxed);
@@ -160,7 +161,7 @@ void ControlCycle::Finish(const io::Command& c, const io::Measurement& m, rt::Cy
   ++samples_;
   PushTelemetry(m, ctx);
   sh_->fe.Store(fe_->stats());
-  ctx.stop = cfg_.stop_after != 0 && samples_ >= cfg_.stop_after;
+  ctx.stop = last;
 }
 
 void ControlCycle::PushTelemetry(const io::Measurement& m, const rt::CycleContext& ctx) noexcept {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "control/controller.hpp"
-#include "sim/scenario.hpp"
+#include "rt_app/control/controller.hpp"
+#include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 
