@@ -1,3 +1,6 @@
+# The board's portable core (gate logic, watchdog, trips, heartbeat; the split's inner loop).
+add_subdirectory(core)
+
 # The board protocol (docs/BOARD_PROTOCOL.md): pure codecs shared by the front ends and the board
 # emulator, and the bus budget.
 add_library(svoc_board_codec STATIC can_codec.cpp serial_codec.cpp bus_budget.cpp)
@@ -16,5 +19,5 @@ svoc_target_options(svoc_bus_budget)
 # board's safety logic BoardLogic, used by the board emulator over either transport).
 add_library(svoc_board_session STATIC host_session.cpp board_session.cpp board_logic.cpp)
 target_include_directories(svoc_board_session PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(svoc_board_session PUBLIC svoc_board_codec)
+target_link_libraries(svoc_board_session PUBLIC svoc_board_codec svoc_board_core)
 svoc_target_options(svoc_board_session)

@@ -4,126 +4,100 @@
 
 namespace svoc::board {
 
-void BoardLogic::Trip(FaultCode code, std::uint16_t bits) noexcept {
-  const bool new_bits = (trip_bits_ | bits) != trip_bits_;
-  trip_bits_ = static_cast<std::uint16_t>(trip_bits_ | bits);
-  if (!new_bits) return;
-  ++stats_.trips;
-  latched_ = true;
-  armed_ = false;
-  saw_disable_ = false;
-  fault_ = FaultPayload{code, static_cast<std::uint16_t>(status_ | bits | status::kTripLatched),
-                        static_cast<std::uint32_t>(sample_)};
-  fault_pending_ = true;
-  next_fault_repeat_s_ = now_s_ + cfg_.fault_repeat_s;
+namespace {
+// The core's constants are the protocol's.
+static_assert(core::status::kGatesEnabled == status::kGatesEnabled && core::status::kTripOcA == status::kTripOcA &&
+              core::status::kTripOcB == status::kTripOcB && core::status::kTripOcC == status::kTripOcC &&
+              core::status::kTripDcOv == status::kTripDcOv && core::status::kTripDcUv == status::kTripDcUv &&
+              core::status::kTripCmdTimeout == status::kTripCmdTimeout &&
+              core::status::kTripHbTimeout == status::kTripHbTimeout && core::status::kCmdMissed == status::kCmdMissed &&
+              core::status::kCmdRejected == status::kCmdRejected &&
+              core::status::kRefSaturated == status::kRefSaturated && core::status::kTripLatched == status::kTripLatched);
+static_assert(static_cast<int>(core::Fault::kOvercurrent) == static_cast<int>(FaultCode::kOvercurrent) &&
+              static_cast<int>(core::Fault::kDcOvervoltage) == static_cast<int>(FaultCode::kDcOvervoltage) &&
+              static_cast<int>(core::Fault::kCmdTimeout) == static_cast<int>(FaultCode::kCmdTimeout) &&
+              static_cast<int>(core::Fault::kHbTimeout) == static_cast<int>(FaultCode::kHbTimeout));
+static_assert(static_cast<int>(core::State::kFault) == static_cast<int>(NodeState::kFault) &&
+              static_cast<int>(core::State::kRunning) == static_cast<int>(NodeState::kRunning) &&
+              static_cast<int>(core::State::kStandby) == static_cast<int>(NodeState::kStandby));
+static_assert(core::kModulationRawMax == scale::kModulationRawMax);
+static_assert(static_cast<double>(core::kVoltPerLsb) == static_cast<float>(scale::kVoltageV) &&
+              static_cast<double>(core::kModulationPerLsb) == static_cast<float>(scale::kModulation));
+
+// A duration in samples: T / T_x, an integer when T is one up to rounding.
+std::uint32_t Samples(double t_s, double ts_s) noexcept {
+  const double n = t_s / ts_s;
+  return static_cast<std::uint32_t>(std::floor(n + 1e-6));
+}
+
+// The raw value the decoder read (its physical value is raw * factor, so this is exact for a decoded
+// command); a value from elsewhere is rounded to the protocol's resolution and saturated.
+std::int16_t Raw(double value, double factor) noexcept {
+  if (!std::isfinite(value)) return 0;
+  const double r = std::nearbyint(value / factor);
+  return static_cast<std::int16_t>(r > 32767.0 ? 32767.0 : r < -32767.0 ? -32767.0 : r);
+}
+}  // namespace
+
+core::Config ToCoreConfig(const BoardLogicConfig& cfg, double heartbeat_period_s) noexcept {
+  core::Config c;
+  c.sample_period_ns = static_cast<std::uint32_t>(std::llround(cfg.sample_period_s * 1e9));
+  c.cmd_miss_limit = cfg.cmd_miss_limit;
+  c.hb_timeout_samples = Samples(cfg.heartbeat_timeout_s, cfg.sample_period_s);
+  c.hb_period_samples = Samples(heartbeat_period_s, cfg.sample_period_s);
+  c.fault_repeat_samples = Samples(cfg.fault_repeat_s, cfg.sample_period_s);
+  c.trip_current_a = static_cast<float>(cfg.trip_current_a);
+  c.dc_overvoltage_v = static_cast<float>(cfg.dc_overvoltage_v);
+  c.dc_undervoltage_v = static_cast<float>(cfg.dc_undervoltage_v);
+  return c;
 }
 
 std::uint16_t BoardLogic::BeginSample(std::uint64_t sample, const std::array<double, 3>& i, double v_dc_v) noexcept {
-  sample_ = sample;
-  if (!cmd_watchdog_.armed()) cmd_watchdog_.Arm(sample);
-  now_s_ = static_cast<double>(sample) * cfg_.sample_period_s;
   v_dc_v_ = v_dc_v;
-  have_cmd_ = false;
-  rejected_this_sample_ = false;
-  // Hardware protections, evaluated on this sample's ADC values.
-  const std::uint16_t oc_bits[3] = {status::kTripOcA, status::kTripOcB, status::kTripOcC};
-  for (int k = 0; k < 3; ++k) {
-    if (std::fabs(i[static_cast<std::size_t>(k)]) > cfg_.trip_current_a) Trip(FaultCode::kOvercurrent, oc_bits[k]);
-  }
-  if (v_dc_v > cfg_.dc_overvoltage_v) Trip(FaultCode::kDcOvervoltage, status::kTripDcOv);
-  // Heartbeat: measured from the first one (or from start-up).
-  if (now_s_ - last_hb_s_ > cfg_.heartbeat_timeout_s) Trip(FaultCode::kHbTimeout, status::kTripHbTimeout);
-  std::uint16_t s = trip_bits_;
-  if (v_dc_v < cfg_.dc_undervoltage_v) s = static_cast<std::uint16_t>(s | status::kTripDcUv);
-  if (latched_) s = static_cast<std::uint16_t>(s | status::kTripLatched);
-  if (missed_last_) s = static_cast<std::uint16_t>(s | status::kCmdMissed);
-  // GATES_ENABLED / REF_SATURATED describe what is being applied now (the previous EndSample).
-  s = static_cast<std::uint16_t>(s | (status_ & (status::kGatesEnabled | status::kRefSaturated | status::kCmdRejected)));
-  status_ = s;
-  return s;
-}
-
-void BoardLogic::OnRejectedFrame() noexcept {
-  ++stats_.frames_rejected;
-  rejected_this_sample_ = true;
+  const float fi[3] = {static_cast<float>(i[0]), static_cast<float>(i[1]), static_cast<float>(i[2])};
+  return core_.BeginSample(sample, fi, static_cast<float>(v_dc_v));
 }
 
 void BoardLogic::OnCommand(const CommandPayload& c) noexcept {
-  const std::uint64_t mask = c.sample_bits >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << c.sample_bits) - 1);
-  if ((static_cast<std::uint64_t>(c.sample) & mask) != (sample_ & mask) || have_cmd_) {
-    ++stats_.commands_late;  // for another sample (late), or a second one for this sample
-    rejected_this_sample_ = true;
-    return;
-  }
-  cmd_ = c;
-  have_cmd_ = true;
-  ++stats_.commands_ok;
-  // Re-arm: GATE_ENABLE 0 then 1 once the causes are gone.
-  if (!c.gate_enable) saw_disable_ = true;
+  core::Command k;
+  k.sample = c.sample;
+  k.sample_bits = c.sample_bits;
+  const bool mod = c.mode == RefMode::kModulation;
+  k.mode = mod ? core::RefMode::kModulation : core::RefMode::kVoltage;
+  for (std::size_t x = 0; x < 3; ++x) k.ref_raw[x] = Raw(c.ref[x], mod ? scale::kModulation : scale::kVoltageV);
+  k.gate_enable = c.gate_enable;
+  if (core_.OnCommand(k)) cmd_ = c;
 }
 
 BoardOutput BoardLogic::EndSample() noexcept {
+  const core::Output& o = core_.EndSample();
   BoardOutput out;
-  if (have_cmd_) {
-    cmd_watchdog_.OnCommand(sample_);
-    missed_last_ = false;
-    last_ = cmd_;
-    have_last_ = true;
-  } else {
-    ++stats_.missed;
-    missed_last_ = true;
-    if (cmd_watchdog_.Expired(sample_)) Trip(FaultCode::kCmdTimeout, status::kTripCmdTimeout);
-  }
-  // Re-arm a latched trip: cause gone + a valid GATE_ENABLE 0 -> 1 edge.
-  if (latched_ && have_cmd_ && cmd_.gate_enable && saw_disable_) {
-    const bool hb_fresh = now_s_ - last_hb_s_ <= cfg_.heartbeat_timeout_s && hb_seen_;
-    const bool dc_ok = v_dc_v_ <= cfg_.dc_overvoltage_v;
-    if (hb_fresh && dc_ok) {
-      latched_ = false;
-      trip_bits_ = 0;
-      armed_ = true;
-    }
-  }
-  bool sat = false;
-  if (have_last_) {
+  if (o.have_ref) {
     const double half = v_dc_v_ / 2.0;
+    const bool mod = o.mode == core::RefMode::kModulation;
     for (std::size_t k = 0; k < 3; ++k) {
-      double u = last_.mode == RefMode::kModulation ? last_.ref[k] * half : last_.ref[k];
-      if (u > half) {
-        u = half;
-        sat = true;
-      } else if (u < -half) {
-        u = -half;
-        sat = true;
-      }
-      out.u_leg_v[k] = u;
+      // The decoder's value of the raw reference (GetI16(...) * factor), then the core's clamp.
+      const double ref = o.ref_raw[k] * (mod ? scale::kModulation : scale::kVoltageV);
+      const double u = mod ? ref * half : ref;
+      out.u_leg_v[k] = o.clamp[k] > 0 ? half : o.clamp[k] < 0 ? -half : u;
     }
   }
-  if (sat) ++stats_.saturated;
-  out.gates_enabled = have_last_ && last_.gate_enable && !latched_ && armed_ && v_dc_v_ >= cfg_.dc_undervoltage_v;
-  std::uint16_t s = static_cast<std::uint16_t>(status_ & ~(status::kGatesEnabled | status::kRefSaturated | status::kCmdRejected));
-  if (out.gates_enabled) s = static_cast<std::uint16_t>(s | status::kGatesEnabled);
-  if (sat) s = static_cast<std::uint16_t>(s | status::kRefSaturated);
-  if (rejected_this_sample_) s = static_cast<std::uint16_t>(s | status::kCmdRejected);
-  status_ = s;
-  if (latched_ && now_s_ >= next_fault_repeat_s_ && !fault_pending_) {
-    fault_pending_ = true;
-    fault_.status = status_;
-    next_fault_repeat_s_ = now_s_ + cfg_.fault_repeat_s;
-  }
+  out.gates_enabled = o.gates_enabled;
   return out;
 }
 
-bool BoardLogic::TakeFaultReport(FaultPayload* out) noexcept {
-  if (!fault_pending_) return false;
-  fault_pending_ = false;
-  *out = fault_;
+bool BoardLogic::TakeHeartbeat(HeartbeatPayload* out) noexcept {
+  core::Heartbeat h;
+  if (!core_.HeartbeatDue(&h)) return false;
+  *out = HeartbeatPayload{static_cast<NodeState>(h.state), kProtocolVersion, h.uptime_ms, h.rx_errors};
   return true;
 }
 
-NodeState BoardLogic::state() const noexcept {
-  if (latched_) return NodeState::kFault;
-  return (status_ & status::kGatesEnabled) ? NodeState::kRunning : NodeState::kStandby;
+bool BoardLogic::TakeFaultReport(FaultPayload* out) noexcept {
+  core::FaultReport f;
+  if (!core_.TakeFaultReport(&f)) return false;
+  *out = FaultPayload{static_cast<FaultCode>(f.code), f.status, f.sample};
+  return true;
 }
 
 }  // namespace svoc::board

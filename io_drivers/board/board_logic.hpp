@@ -1,6 +1,12 @@
-// The gate-driver board's safety and command logic (docs/BOARD_PROTOCOL.md section 5), apart from
-// any transport or plant: which reference is applied each sample, when the gates are disabled
-// (missing commands, heartbeat timeout, overcurrent, dc-link limits) and how they are re-armed.
+// The gate-driver board's safety and command logic (docs/BOARD_PROTOCOL.md section 5) for the board
+// emulator: an adapter of the portable board core (io_drivers/board/core/board_core.hpp, the code a
+// board's MCU runs) to the protocol's payloads in physical units. Every decision (which reference is
+// applied each sample, when the gates are disabled: missing commands, heartbeat timeout,
+// overcurrent, dc-link limits, how they are re-armed; heartbeat and fault-report timing) is the
+// core's, made in float32 on the sample counter. The values pass through unchanged: a command's
+// reference is kept in the protocol's representation (int16 raw) and the leg voltage given to the
+// plant is computed from it in double exactly as the decoder computes it (raw * scale, times V_dc/2
+// in modulation mode), or +-V_dc/2 where the core clamps the leg.
 // Pure, allocation-free, noexcept after construction. Time is board time (sample * period), so it
 // runs lock-step with the controller on simulated time.
 //
@@ -13,7 +19,7 @@
 #include <cstdint>
 
 #include "board_protocol.hpp"
-#include "command_watchdog.hpp"
+#include "io_drivers/board/core/board_core.hpp"
 
 namespace svoc::board {
 
@@ -32,63 +38,43 @@ struct BoardOutput {
   bool gates_enabled = false;
 };
 
-struct BoardLogicStats {
-  std::uint64_t commands_ok = 0;
-  std::uint64_t commands_late = 0;      // valid frame, but for another sample
-  std::uint64_t frames_rejected = 0;    // decoder rejections reported by the transport
-  std::uint64_t missed = 0;             // exchanges without a valid command
-  std::uint64_t trips = 0;
-  std::uint64_t saturated = 0;
-};
+using BoardLogicStats = core::Counters;  // commands_ok, commands_late, frames_rejected, missed, trips, saturated
+
+// The core's configuration from the emulator's (times in seconds -> sample counts).
+core::Config ToCoreConfig(const BoardLogicConfig& cfg, double heartbeat_period_s = kHeartbeatPeriodS) noexcept;
 
 class BoardLogic {
  public:
-  explicit BoardLogic(const BoardLogicConfig& cfg = {}) : cfg_(cfg), cmd_watchdog_(cfg.cmd_miss_limit) {}
+  explicit BoardLogic(const BoardLogicConfig& cfg = {}, double heartbeat_period_s = kHeartbeatPeriodS) noexcept
+      : cfg_(cfg), core_(ToCoreConfig(cfg, heartbeat_period_s)) {}
 
   std::uint16_t BeginSample(std::uint64_t sample, const std::array<double, 3>& i_inv_a, double v_dc_v) noexcept;
   void OnCommand(const CommandPayload& c) noexcept;
-  void OnControllerHeartbeat() noexcept { last_hb_s_ = now_s_; hb_seen_ = true; }
-  void OnRejectedFrame() noexcept;
+  void OnControllerHeartbeat() noexcept { core_.OnControllerHeartbeat(); }
+  void OnRejectedFrame() noexcept { core_.OnRejectedFrame(); }
   BoardOutput EndSample() noexcept;
 
+  // After BeginSample: the board heartbeat when it is due with this measurement.
+  bool TakeHeartbeat(HeartbeatPayload* out) noexcept;
   // A new trip, or the periodic repeat while latched: true once per report.
   bool TakeFaultReport(FaultPayload* out) noexcept;
-  NodeState state() const noexcept;
-  std::uint16_t status() const noexcept { return status_; }
-  bool latched() const noexcept { return latched_; }
-  bool has_command() const noexcept { return have_cmd_; }
-  // The valid command accepted for the present sample (meaningful while has_command()).
+  NodeState state() const noexcept { return static_cast<NodeState>(core_.state()); }
+  std::uint16_t status() const noexcept { return core_.status(); }
+  bool latched() const noexcept { return core_.latched(); }
+  bool has_command() const noexcept { return core_.has_command(); }
+  // The valid command accepted for the present sample, as decoded (meaningful while has_command()).
   const CommandPayload& command() const noexcept { return cmd_; }
-  double now_s() const noexcept { return now_s_; }
-  std::uint8_t rx_errors() const noexcept {
-    return static_cast<std::uint8_t>(stats_.frames_rejected > 255 ? 255 : stats_.frames_rejected);
-  }
-  const BoardLogicStats& stats() const noexcept { return stats_; }
+  double now_s() const noexcept { return static_cast<double>(core_.sample()) * cfg_.sample_period_s; }
+  std::uint8_t rx_errors() const noexcept { return core_.rx_errors(); }
+  const BoardLogicStats& stats() const noexcept { return core_.counters(); }
   const BoardLogicConfig& config() const noexcept { return cfg_; }
+  const core::BoardCore& core() const noexcept { return core_; }
 
  private:
-  void Trip(FaultCode code, std::uint16_t bits) noexcept;
   BoardLogicConfig cfg_;
-  std::uint64_t sample_ = 0;
-  double now_s_ = 0.0;
-  double v_dc_v_ = 0.0;
-  double last_hb_s_ = 0.0;
-  bool hb_seen_ = false;
-  std::uint16_t status_ = 0;
-  std::uint16_t trip_bits_ = 0;
-  bool latched_ = false;
-  bool armed_ = true;               // false after a trip until GATE_ENABLE 0 -> 1
-  bool saw_disable_ = false;
-  bool have_cmd_ = false;           // a valid command for the present sample
-  bool have_last_ = false;          // a valid command ever (for the hold)
-  CommandPayload cmd_{}, last_{};
-  CommandWatchdog cmd_watchdog_;  // armed at the first sample
-  bool rejected_this_sample_ = false;
-  bool missed_last_ = false;
-  bool fault_pending_ = false;
-  double next_fault_repeat_s_ = 0.0;
-  FaultPayload fault_{};
-  BoardLogicStats stats_;
+  core::BoardCore core_;
+  double v_dc_v_ = 0.0;     // this sample's dc link as measured (the clamp value)
+  CommandPayload cmd_{};
 };
 
 }  // namespace svoc::board

@@ -16,12 +16,9 @@ BoardTx BoardSession::BeginSample(const SampleValues& v) noexcept {
   tx.meas.sample = static_cast<std::uint32_t>(sample_);
   tx.meas.values() = v;
   tx.meas.status = logic_.BeginSample(sample_, v.i_inv_a, v.v_dc_v);
-  if (logic_.now_s() >= next_hb_s_) {
+  if (logic_.TakeHeartbeat(&tx.hb)) {  // due every heartbeat period of board time (the core's timing)
     tx.heartbeat = true;
-    tx.hb = HeartbeatPayload{logic_.state(), kProtocolVersion, static_cast<std::uint32_t>(logic_.now_s() * 1000.0),
-                             logic_.rx_errors()};
     ++stats_.heartbeats_tx;
-    next_hb_s_ = logic_.now_s() + cfg_.heartbeat_period_s;
   }
   if (logic_.TakeFaultReport(&tx.fault_report)) {
     tx.fault = true;

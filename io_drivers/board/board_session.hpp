@@ -42,7 +42,8 @@ struct BoardSessionStats {
 
 class BoardSession {
  public:
-  explicit BoardSession(const BoardSessionConfig& cfg = {}) noexcept : cfg_(cfg), logic_(cfg.logic) {}
+  explicit BoardSession(const BoardSessionConfig& cfg = {}) noexcept
+      : cfg_(cfg), logic_(cfg.logic, cfg.heartbeat_period_s) {}
 
   // A frame the decoder accepted: commands and controller heartbeats go to BoardLogic; frames for
   // the other side are ignored.
@@ -69,7 +70,6 @@ class BoardSession {
   BoardSessionStats stats_;
   BoardOutput out_{};
   std::uint64_t sample_ = 0;
-  double next_hb_s_ = 0.0;
 };
 
 }  // namespace svoc::board

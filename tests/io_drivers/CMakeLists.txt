@@ -111,3 +111,9 @@ foreach(case CanCorruptionIsAnErrorFrameAndALostFrame CanIsolatedDropsDuplicates
   add_test(NAME LinkFaults.${case} COMMAND test_link_faults --gtest_filter=LinkFaults.${case})
   set_tests_properties(LinkFaults.${case} PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
 endforeach()
+
+# The board's portable core (io_drivers/board/core): the per-sample mode's logic on a fake sample
+# clock, and the split's inner loop against the controller's double-precision inner loop.
+svoc_add_test(test_board_core LABELS unit
+  SOURCES test_board_core.cpp test_board_split_loop.cpp
+  LIBS svoc_board_core svoc_control svoc_malloc_guard)

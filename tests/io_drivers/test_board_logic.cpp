@@ -2,7 +2,10 @@
 // (docs/BOARD_PROTOCOL.md section 5), on simulated board time.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "board_logic.hpp"
+#include "can_codec.hpp"
 
 namespace svoc::board {
 namespace {
@@ -145,6 +148,41 @@ TEST(BoardLogic, ModulationIndexAndClampToHalfTheDcLink) {
   EXPECT_DOUBLE_EQ(o.u_leg_v[0], 100.0);
   EXPECT_DOUBLE_EQ(o.u_leg_v[1], -100.0);
   EXPECT_TRUE(h.logic.status() & status::kRefSaturated);
+}
+
+// The board emulator gives the plant the decoded reference bit for bit (the core decides, the value
+// passes through): voltage and modulation commands through the FD codec, 2000 random ones, none
+// beyond V_dc/2, each leg voltage == the decoded value (times V_dc/2 in modulation mode), exactly.
+TEST(BoardLogic, TheLegVoltageIsTheDecodedReferenceBitForBit) {
+  Harness h;
+  CanEncoder enc;
+  CanDecoder dec;
+  std::mt19937 g(11);
+  std::uniform_real_distribution<double> v(-99.0, 99.0), m(-1.0, 1.0), vdc(198.0, 202.0);
+  for (int k = 0; k < 2000; ++k) {
+    const bool mod = k % 2 == 1;
+    h.vdc = vdc(g);
+    h.logic.BeginSample(h.n, h.i, h.vdc);
+    h.logic.OnControllerHeartbeat();
+    CommandPayload c;
+    c.sample = static_cast<std::uint32_t>(h.n);
+    c.mode = mod ? RefMode::kModulation : RefMode::kVoltage;
+    for (double& r : c.ref) r = mod ? m(g) : v(g);
+    c.gate_enable = true;
+    CanFrame f;
+    enc.EncodeCommand(c, Variant::kFd, &f);
+    Decoded d;
+    ASSERT_EQ(dec.Decode(f, &d), DecodeResult::kOk);
+    h.logic.OnCommand(d.cmd);
+    ++h.n;
+    const BoardOutput o = h.logic.EndSample();
+    ASSERT_TRUE(o.gates_enabled);
+    for (std::size_t x = 0; x < 3; ++x) {
+      const double expect = mod ? d.cmd.ref[x] * (h.vdc / 2.0) : d.cmd.ref[x];
+      ASSERT_EQ(o.u_leg_v[x], expect) << k << " " << x;
+    }
+  }
+  EXPECT_EQ(h.logic.stats().saturated, 0u);
 }
 
 }  // namespace
