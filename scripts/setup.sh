@@ -23,6 +23,7 @@ PKGS=(
   xvfb xauth imagemagick liblcm-java libjchart2d-java default-jdk-headless  # lcm-spy (Java LCM; javac for the types) under Xvfb, screenshot with import
   clang-14 libclang-rt-14-dev        # fuzzing (scripts/fuzz.sh): clang + libFuzzer/ASan/UBSan runtimes
   libomp-14-dev                      # ... and OpenMP for clang (SUNDIALS' CMake config asks for it)
+  gcc-arm-none-eabi qemu-system-arm  # the board core's Cortex-M4F cross build and its instruction count under QEMU
 )
 
 SUDO=

@@ -117,3 +117,15 @@ endforeach()
 svoc_add_test(test_board_core LABELS unit
   SOURCES test_board_core.cpp test_board_split_loop.cpp
   LIBS svoc_board_core svoc_control svoc_malloc_guard)
+
+# The board core cross-compiled for a Cortex-M4F with arm-none-eabi-g++, freestanding, linked
+# -nostdlib (fails on any dependency beyond a start-up's memcpy / memset, on heap / exception / RTTI /
+# double-precision symbols), its size printed; and its per-sample cost: an instruction trace under
+# qemu-system-arm (mps2-an386) weighted with the Cortex-M4 timings, failing above 25 % of the 50 us
+# sample at 168 MHz (2100 cycles). Deterministic (instruction counts, not time).
+add_test(NAME BoardCoreM4.CompilesFreestandingForTheCortexM4FAndPrintsItsSize
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board_core_m4.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_core_m4)
+set_tests_properties(BoardCoreM4.CompilesFreestandingForTheCortexM4FAndPrintsItsSize PROPERTIES LABELS lint TIMEOUT 120)
+add_test(NAME BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt168MHz
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board_core_m4.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_core_m4_cost --cost)
+set_tests_properties(BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt168MHz PROPERTIES LABELS lint TIMEOUT 600)

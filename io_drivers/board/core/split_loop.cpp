@@ -7,9 +7,10 @@ inline float Clamp(float x, float lo, float hi) noexcept { return x > hi ? hi : 
 }  // namespace
 
 bool SplitLoop::OnReference(const SplitReference& r) noexcept {
-  const uint64_t newest = have_pending_ ? pending_.valid_from : active_ ? cur_.valid_from : 0;
+  SplitReference& pending = buf_[cur_ ^ 1];
+  const uint64_t newest = have_pending_ ? pending.valid_from : active_ ? buf_[cur_].valid_from : 0;
   if ((have_pending_ || active_) && r.valid_from < newest) return false;
-  pending_ = r;
+  pending = r;
   have_pending_ = true;
   ++references_;
   return true;
@@ -18,18 +19,18 @@ bool SplitLoop::OnReference(const SplitReference& r) noexcept {
 // e^{j theta}, theta = omega T_x (|theta| <~ 0.03 rad at 50 us): cos and sin by their Taylor series to
 // theta^6 / theta^7, whose remainders (theta^8/8!, theta^9/9! < 1e-16) are far below float32's epsilon.
 void SplitLoop::Activate() noexcept {
-  cur_ = pending_;
+  cur_ = static_cast<uint8_t>(cur_ ^ 1);
   have_pending_ = false;
   active_ = true;
-  at_ = cur_.valid_from;
-  const float t = cur_.omega_rad_s * cfg_.ts_s;
+  at_ = buf_[cur_].valid_from;
+  const float t = buf_[cur_].omega_rad_s * cfg_.ts_s;
   const float t2 = t * t;
   rot_re_ = 1.0f - t2 * (0.5f - t2 * (1.0f / 24.0f - t2 * (1.0f / 720.0f)));
   rot_im_ = t * (1.0f - t2 * (1.0f / 6.0f - t2 * (1.0f / 120.0f - t2 * (1.0f / 5040.0f))));
 }
 
 void SplitLoop::Rotate() noexcept {
-  for (PhaseReference& p : cur_.ph) {
+  for (PhaseReference& p : buf_[cur_].ph) {
     const float vr = p.v_re * rot_re_ - p.v_im * rot_im_;
     const float vi = p.v_re * rot_im_ + p.v_im * rot_re_;
     const float ar = p.a_re * rot_re_ - p.a_im * rot_im_;
@@ -43,11 +44,12 @@ void SplitLoop::Rotate() noexcept {
 }
 
 const SplitOutput& SplitLoop::Step(uint64_t sample, const float i[3], const float v_pcc[3], float v_dc) noexcept {
-  if (have_pending_ && pending_.valid_from <= sample) Activate();
+  if (have_pending_ && buf_[cur_ ^ 1].valid_from <= sample) Activate();
+  const SplitReference& cur = buf_[cur_];
   // To this sample: one rotation per sample; more after a late reference or a skipped sample
   // (bounded by the hold limit, beyond which the reference is stale anyway).
-  while (active_ && at_ < sample && sample - cur_.valid_from <= cfg_.max_hold_samples) Rotate();
-  stale_ = !active_ || sample - cur_.valid_from > cfg_.max_hold_samples || at_ != sample;
+  while (active_ && at_ < sample && sample - cur.valid_from <= cfg_.max_hold_samples) Rotate();
+  stale_ = !active_ || sample - cur.valid_from > cfg_.max_hold_samples || at_ != sample;
   if (stale_) {
     ++stale_samples_;
     out_ = SplitOutput{};
@@ -56,7 +58,7 @@ const SplitOutput& SplitLoop::Step(uint64_t sample, const float i[3], const floa
   const float half = 0.5f * v_dc;
   const float inv_half = half > 1.0f ? 1.0f / half : 0.0f;
   for (int x = 0; x < 3; ++x) {
-    const PhaseReference& p = cur_.ph[x];
+    const PhaseReference& p = cur.ph[x];
     const float i_ref = Clamp(p.kp_v_s * (p.v_re - v_pcc[x]) + p.a_re, -cfg_.i_max_pk_a, cfg_.i_max_pk_a);
     const float v = v_pcc[x] + cfg_.kp_i * (i_ref - i[x]);
     const float m = Clamp(v * inv_half, -1.0f, 1.0f);
@@ -65,7 +67,7 @@ const SplitOutput& SplitLoop::Step(uint64_t sample, const float i[3], const floa
     out_.u_leg_v[x] = m * half;
     out_.duty[x] = 0.5f + 0.5f * m;
   }
-  out_.gate_request = cur_.gate_enable && inv_half > 0.0f;
+  out_.gate_request = cur.gate_enable && inv_half > 0.0f;
   return out_;
 }
 

@@ -69,14 +69,15 @@ class SplitLoop {
   const SplitOutput& output() const noexcept { return out_; }
   const SplitConfig& config() const noexcept { return cfg_; }
   // The phasors in force (at the last Step's sample), for tests and telemetry.
-  const PhaseReference& phase(int x) const noexcept { return cur_.ph[x]; }
+  const PhaseReference& phase(int x) const noexcept { return buf_[cur_].ph[x]; }
 
  private:
   void Activate() noexcept;
   void Rotate() noexcept;
 
   SplitConfig cfg_;
-  SplitReference pending_{}, cur_{};
+  SplitReference buf_[2]{};      // the reference in force (buf_[cur_]) and the pending one: no copy to take over
+  uint8_t cur_ = 0;
   bool have_pending_ = false;
   bool active_ = false;
   bool stale_ = false;

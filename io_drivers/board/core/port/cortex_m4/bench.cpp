@@ -1,0 +1,93 @@
+// The core's per-sample work on a Cortex-M4F, as the board's PWM interrupt would run it, for an
+// instruction count under QEMU (tests/io_drivers/board_core_m4.sh): 2000 samples of the per-sample
+// mode (trips, watchdog, a command every sample, heartbeats) and 2000 of the split (trips, a
+// reference every 17 samples as at 1145 Hz, the inner loops and the modulator). BenchBegin() /
+// BenchEnd() bracket each sample's work; the measurement inputs are made outside the brackets.
+#include <stdint.h>
+
+#include "io_drivers/board/core/board_core.hpp"
+#include "io_drivers/board/core/split_loop.hpp"
+
+using namespace svoc::board::core;
+
+extern "C" void SemihostWrite(const char* s);
+
+namespace {
+constinit BoardCore g_core{Config{}};
+constinit BoardCore g_split_core{Config{}};
+constinit SplitLoop g_split{SplitConfig{}};
+volatile uint32_t g_sink;
+
+// The bracket functions: their entry addresses delimit each sample in QEMU's trace.
+extern "C" __attribute__((noinline, used)) void BenchBegin(uint32_t mode) { g_sink = mode; }
+extern "C" __attribute__((noinline, used)) void BenchEnd(uint32_t mode) { g_sink = mode; }
+
+struct Inputs {  // a 50 Hz three-phase set from a recursive oscillator (outside the brackets)
+  float c = 1.0f, s = 0.0f;
+  float i[3], v[3], vdc = 200.0f;
+  void Next() {
+    const float rc = 0.99995065f, rs = 0.0031415874f;  // e^{j 2 pi 50 * 50 us}
+    const float c2 = c * rc - s * rs, s2 = c * rs + s * rc;
+    c = c2;
+    s = s2;
+    const float b = -0.5f * c + 0.8660254f * s, cc = -0.5f * c - 0.8660254f * s;
+    v[0] = 70.7f * c; v[1] = 70.7f * b; v[2] = 70.7f * cc;
+    i[0] = 8.0f * s; i[1] = 8.0f * (-0.5f * s - 0.8660254f * c); i[2] = 8.0f * (-0.5f * s + 0.8660254f * c);
+  }
+};
+
+void PerSample(uint32_t n, const Inputs& in) {
+  g_core.BeginSample(n, in.i, in.vdc);
+  Heartbeat hb;
+  FaultReport f;
+  if (g_core.HeartbeatDue(&hb)) g_sink = hb.uptime_ms;
+  if (g_core.TakeFaultReport(&f)) g_sink = f.sample;
+  if (n % 200 == 0) g_core.OnControllerHeartbeat();
+  Command c;
+  c.sample = n;
+  c.ref_raw[0] = static_cast<int16_t>(in.v[0] * 100.0f);
+  c.ref_raw[1] = static_cast<int16_t>(in.v[1] * 100.0f);
+  c.ref_raw[2] = static_cast<int16_t>(in.v[2] * 100.0f);
+  c.gate_enable = true;
+  g_core.OnCommand(c);
+  const Output& o = g_core.EndSample();
+  g_sink = o.gates_enabled ? static_cast<uint32_t>(o.duty[0] * 1000.0f) : 0u;
+}
+
+void Split(uint32_t n, const Inputs& in, const SplitReference& ref) {
+  g_split_core.BeginSample(n, in.i, in.vdc);
+  Heartbeat hb;
+  FaultReport f;
+  if (g_split_core.HeartbeatDue(&hb)) g_sink = hb.uptime_ms;
+  if (g_split_core.TakeFaultReport(&f)) g_sink = f.sample;
+  if (n % 200 == 0) g_split_core.OnControllerHeartbeat();
+  if (n % 17 == 0) g_split.OnReference(ref);
+  const SplitOutput& o = g_split.Step(n, in.i, in.v, in.vdc);
+  const bool gates = o.gate_request && g_split_core.gates_allowed();
+  g_sink = gates ? static_cast<uint32_t>(o.duty[0] * 1000.0f) : 0u;
+}
+}  // namespace
+
+int main() {
+  Inputs in;
+  for (uint32_t n = 0; n < 2000; ++n) {
+    in.Next();
+    BenchBegin(1);
+    PerSample(n, in);
+    BenchEnd(1);
+  }
+  in = Inputs{};
+  SplitReference ref;
+  ref.omega_rad_s = 314.159f;
+  ref.gate_enable = true;
+  for (int x = 0; x < 3; ++x) ref.ph[x] = PhaseReference{70.7f, 0.0f, 5.0f, 1.0f, 0.25f};
+  for (uint32_t n = 0; n < 2000; ++n) {
+    in.Next();
+    ref.valid_from = n;
+    BenchBegin(2);
+    Split(n, in, ref);
+    BenchEnd(2);
+  }
+  SemihostWrite(g_core.latched() || g_split_core.latched() || g_split.stale() ? "bench: tripped\n" : "bench: ok\n");
+  return g_core.latched() || g_split_core.latched() || g_split.stale() ? 1 : 0;
+}
