@@ -115,7 +115,7 @@ endforeach()
 # The board's portable core (io_drivers/board/core): the per-sample mode's logic on a fake sample
 # clock, and the split's inner loop against the controller's double-precision inner loop.
 svoc_add_test(test_board_core LABELS unit
-  SOURCES test_board_core.cpp test_board_split_loop.cpp
+  SOURCES test_board_core.cpp test_board_split_loop.cpp test_board_qsg.cpp
   LIBS svoc_board_core svoc_control svoc_malloc_guard)
 
 # The board core cross-compiled for a Cortex-M4F with arm-none-eabi-g++, freestanding, linked

@@ -6,7 +6,8 @@ Usage: board_core_cycles.py TRACE DISASSEMBLY BUDGET_CYCLES
          "Trace 0: 0x... [cs_base/PC/flags/cflags] symbol")
   DISASSEMBLY: arm-none-eabi-objdump -d of the same image (PC -> instruction and its size)
 Each sample is the instructions executed between BenchBegin's return and the call of BenchEnd (bench.cpp);
-the first half of the samples is the per-sample mode, the second half the split. Cycles: every
+the first half of the samples is the per-sample mode, the second half the split; RetuneBegin / RetuneEnd
+bracket the QSG retune the main loop runs (reported as its own cost and as load, not as a sample). Cycles: every
 instruction weighted with the Cortex-M4 / FPv4-SP timings (ARM Cortex-M4 TRM, instruction set
 summary and FPU instruction timings), pessimistically: every load / store 2 cycles (no pipelining of
 successive loads), a taken branch 1 + 3 (pipeline refill, the worst P), IT 1 (no folding), LDM / STM /
@@ -90,16 +91,18 @@ def main():
             if m:
                 pcs.append(int(m.group(1), 16))
                 syms.append(m.group(2))
-    samples = []  # (instructions, cycles, [mnemonics])
+    segments = {"Bench": [], "Retune": []}  # (instructions, cycles) between <name>Begin and <name>End
     k, n = 0, len(pcs)
     while k < n:
-        if syms[k] != "BenchBegin":
+        name = syms[k][:-5] if syms[k].endswith("Begin") else None
+        if name not in segments:
             k += 1
             continue
-        while k < n and syms[k] == "BenchBegin":
+        begin = syms[k]
+        while k < n and syms[k] == begin:
             k += 1
         count, cyc, unknown = 0, 0, 0
-        while k < n and syms[k] != "BenchEnd":
+        while k < n and syms[k] != name + "End":
             pc = pcs[k]
             if pc not in ins:
                 unknown += 1
@@ -113,7 +116,8 @@ def main():
         if unknown:
             print(f"board_core_cycles: {unknown} traced PCs not in the disassembly")
             return 1
-        samples.append((count - BRACKET, cyc - BRACKET))
+        segments[name].append((count - BRACKET, cyc - BRACKET))
+    samples = segments["Bench"]
     if len(samples) < 2 or len(samples) % 2:
         print(f"board_core_cycles: {len(samples)} bracketed samples in the trace (expected an even number > 0)")
         return 1
@@ -121,7 +125,7 @@ def main():
     ok = True
     total = sum(1 for _ in pcs)
     print(f"board_core_cycles: {total} instructions traced, {len(samples)} samples")
-    for name, part in (("per-sample mode", samples[:half]), ("split (inner loops + modulator)", samples[half:])):
+    for name, part in (("per-sample mode", samples[:half]), ("split (9 QSGs, inner loops, modulator)", samples[half:])):
         ins_n = [s[0] for s in part]
         cyc_n = [s[1] for s in part]
         worst = max(cyc_n) + IRQ_OVERHEAD
@@ -136,6 +140,15 @@ def main():
         print(f"    median {typical} cycles; the costliest samples (index: instructions / cycles): " +
               ", ".join(f"{j}: {ins_n[j]} / {cyc_n[j]}" for j in top))
         ok = ok and worst <= budget
+    rt = segments["Retune"]
+    if rt:
+        split = samples[half:]
+        mean_split = sum(s[1] for s in split) / len(split)
+        per_ref = max(s[1] for s in rt)
+        load = (mean_split + IRQ_OVERHEAD + per_ref / 17.0) / 8400.0 * 100.0
+        print(f"  QSG retune (main loop, per reference whose omega moved): {len(rt)} runs, max {max(s[0] for s in rt)} "
+              f"instructions / {per_ref} weighted cycles; split CPU load with a retune at every reference "
+              f"(every 17 samples): {load:.1f} % (mean sample + interrupt + retune / 17)")
     return 0 if ok else 1
 
 

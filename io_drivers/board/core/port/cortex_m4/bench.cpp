@@ -1,11 +1,13 @@
 // The core's per-sample work on a Cortex-M4F, as the board's PWM interrupt would run it, for an
 // instruction count under QEMU (tests/io_drivers/board_core_m4.sh): 2000 samples of the per-sample
 // mode (trips, watchdog, a command every sample, heartbeats) and 2000 of the split (trips, a
-// reference every 17 samples as at 1145 Hz, the inner loops and the modulator). BenchBegin() /
+// reference every 17 samples, the nine QSGs, the inner loops and the modulator), and the QSG retune
+// the main loop does for every reference (the worst case: the reference's omega moves each time). BenchBegin() /
 // BenchEnd() bracket each sample's work; the measurement inputs are made outside the brackets.
 #include <stdint.h>
 
 #include "io_drivers/board/core/board_core.hpp"
+#include "io_drivers/board/core/board_qsg.hpp"
 #include "io_drivers/board/core/split_loop.hpp"
 
 using namespace svoc::board::core;
@@ -16,11 +18,15 @@ namespace {
 constinit BoardCore g_core{Config{}};
 constinit BoardCore g_split_core{Config{}};
 constinit SplitLoop g_split{SplitConfig{}};
+constinit BoardQsg g_qsg{QsgConfig{}};
 volatile uint32_t g_sink;
 
 // The bracket functions: their entry addresses delimit each sample in QEMU's trace.
 extern "C" __attribute__((noinline, used)) void BenchBegin(uint32_t mode) { g_sink = mode; }
 extern "C" __attribute__((noinline, used)) void BenchEnd(uint32_t mode) { g_sink = mode; }
+// The same around the QSG retune, which runs outside the sample interrupt (board_qsg.hpp).
+extern "C" __attribute__((noinline, used)) void RetuneBegin(uint32_t mode) { g_sink = mode; }
+extern "C" __attribute__((noinline, used)) void RetuneEnd(uint32_t mode) { g_sink = mode; }
 
 struct Inputs {  // a 50 Hz three-phase set from a recursive oscillator (outside the brackets)
   float c = 1.0f, s = 0.0f;
@@ -62,7 +68,9 @@ void Split(uint32_t n, const Inputs& in, const SplitReference& ref) {
   if (g_split_core.TakeFaultReport(&f)) g_sink = f.sample;
   if (n % 200 == 0) g_split_core.OnControllerHeartbeat();
   if (n % 17 == 0) g_split.OnReference(ref);
+  g_qsg.Step(in.i, in.v, in.v);  // v_grid: the PCC voltages stand in
   const SplitOutput& o = g_split.Step(n, in.i, in.v, in.vdc);
+  if (n % 17 == 0) g_sink = static_cast<uint32_t>(g_qsg.phasor(3).re);  // the exchange's phasors
   const bool gates = o.gate_request && g_split_core.gates_allowed();
   g_sink = gates ? static_cast<uint32_t>(o.duty[0] * 1000.0f) : 0u;
 }
@@ -84,6 +92,12 @@ int main() {
   for (uint32_t n = 0; n < 2000; ++n) {
     in.Next();
     ref.valid_from = n;
+    if (n % 17 == 0) ref.omega_rad_s = (n / 17) % 2 ? 314.0f : 314.3f;  // a retune at every reference
+    if (g_qsg.NeedsRetune(ref.omega_rad_s)) {  // the main loop's work when a reference moved omega
+      RetuneBegin(3);
+      g_qsg.Retune(ref.omega_rad_s);
+      RetuneEnd(3);
+    }
     BenchBegin(2);
     Split(n, in, ref);
     BenchEnd(2);

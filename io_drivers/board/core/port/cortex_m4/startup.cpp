@@ -9,16 +9,13 @@ extern "C" {
 extern uint32_t __bss_start, __bss_end, __stack_top;
 int main();
 
-// Word-wise when aligned (as a C library's is): the core's struct copies are.
+// Word-wise while both are aligned, then the tail bytes (as a C library's does).
 void* memcpy(void* d, const void* s, size_t n) {
-  if (((reinterpret_cast<uintptr_t>(d) | reinterpret_cast<uintptr_t>(s) | n) & 3u) == 0) {
-    auto* dw = static_cast<uint32_t*>(d);
-    const auto* sw = static_cast<const uint32_t*>(s);
-    for (size_t k = 0; k < n / 4; ++k) dw[k] = sw[k];
-    return d;
-  }
   auto* dp = static_cast<uint8_t*>(d);
   const auto* sp = static_cast<const uint8_t*>(s);
+  if (((reinterpret_cast<uintptr_t>(d) | reinterpret_cast<uintptr_t>(s)) & 3u) == 0) {
+    for (; n >= 4; n -= 4, dp += 4, sp += 4) *reinterpret_cast<uint32_t*>(dp) = *reinterpret_cast<const uint32_t*>(sp);
+  }
   while (n--) *dp++ = *sp++;
   return d;
 }
