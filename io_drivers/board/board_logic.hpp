@@ -18,7 +18,7 @@
 #include <array>
 #include <cstdint>
 
-#include "board_protocol.hpp"
+#include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/board/core/board_core.hpp"
 
 namespace svoc::board {

@@ -8,14 +8,14 @@
 #include <cstdio>
 #include <iostream>
 
-#include "app/data_dir.hpp"
-#include "app/param_table.hpp"
-#include "config/config_reader.hpp"
-#include "model/plant_config.hpp"
-#include "plant_node.hpp"
-#include "runtime/process_setup.hpp"
-#include "security/auth_config.hpp"
-#include "sim/scenario.hpp"
+#include "plant_hil/app/plant_node.hpp"
+#include "plant_hil/model/plant_config.hpp"
+#include "rt_app/config/config_reader.hpp"
+#include "rt_app/config/data_dir.hpp"
+#include "rt_app/param_table/param_table.hpp"
+#include "rt_app/runtime/process_setup.hpp"
+#include "rt_app/scenario/scenario.hpp"
+#include "rt_app/security/auth_config.hpp"
 
 namespace {
 using namespace svoc;

@@ -1,5 +1,5 @@
 // The core's per-sample work on a Cortex-M4F, as the board's PWM interrupt would run it, for an
-// instruction count under QEMU (tests/io_drivers/board_core_m4.sh): 2000 samples of the per-sample
+// instruction count under QEMU (tests/io_drivers/board/board_core_m4.sh): 2000 samples of the per-sample
 // mode (trips, watchdog, a command every sample, heartbeats) and 2000 of the split (trips, a
 // reference every 17 samples, the nine QSGs, the inner loops and the modulator), and the QSG retune
 // the main loop does for every reference (the worst case: the reference's omega moves each time). BenchBegin() /

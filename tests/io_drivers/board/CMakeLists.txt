@@ -1,0 +1,33 @@
+# Gate-driver board link (docs/BOARD_PROTOCOL.md). Label unit: pure codecs, bus budget, serial over a pty pair.
+# Label vcan: needs SocketCAN (vcan0/vcan1) - run inside the VM: scripts/vmrun.sh -- ctest -L vcan.
+svoc_add_test(test_board_codec LABELS unit
+  SOURCES test_board_codec.cpp test_bus_budget.cpp test_serial_codec.cpp
+  LIBS svoc_board_codec svoc_malloc_guard)
+
+# The board's safety logic (missing / late commands, heartbeat timeout, overcurrent, re-arm).
+svoc_add_test(test_board_logic LABELS unit
+  SOURCES test_board_logic.cpp
+  LIBS svoc_board_session)
+
+# The link's session, controller side and board side, on a fake clock (no transport).
+svoc_add_test(test_board_session LABELS unit
+  SOURCES test_board_session.cpp
+  LIBS svoc_board_session svoc_malloc_guard)
+
+# The board's portable core (io_drivers/board/core): the per-sample mode's logic on a fake sample
+# clock, the split's inner loop and QSGs against the controller's double-precision code.
+svoc_add_test(test_board_core LABELS unit
+  SOURCES test_board_core.cpp test_board_split_loop.cpp test_board_qsg.cpp
+  LIBS svoc_board_core svoc_control svoc_malloc_guard)
+
+# The board core cross-compiled for a Cortex-M4F with arm-none-eabi-g++, freestanding, linked
+# -nostdlib (fails on any dependency beyond a start-up's memcpy / memset, on heap / exception / RTTI /
+# double-precision symbols), its size printed; and its per-sample cost: an instruction trace under
+# qemu-system-arm (mps2-an386) weighted with the Cortex-M4 timings, failing above 25 % of the 50 us
+# sample at 168 MHz (2100 cycles). Deterministic (instruction counts, not time).
+add_test(NAME BoardCoreM4.CompilesFreestandingForTheCortexM4FAndPrintsItsSize
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board_core_m4.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_core_m4)
+set_tests_properties(BoardCoreM4.CompilesFreestandingForTheCortexM4FAndPrintsItsSize PROPERTIES LABELS lint TIMEOUT 120)
+add_test(NAME BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt168MHz
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board_core_m4.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_core_m4_cost --cost)
+set_tests_properties(BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt168MHz PROPERTIES LABELS lint TIMEOUT 600)
