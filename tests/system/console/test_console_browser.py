@@ -22,7 +22,7 @@ import unittest
 import urllib.error
 import urllib.request
 
-REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
 BUILD = os.path.abspath(os.environ.get("SVOC_BUILD", os.path.join(REPO, "build")))
 ARTIFACTS = os.environ.get("SVOC_CONSOLE_ARTIFACTS", os.path.join(BUILD, "tests", "system", "console", "artifacts"))
 ASSETS = os.environ.get("SVOC_CONSOLE_ASSETS", os.path.join(REPO, "build", "console_web", "node_modules", "uplot", "dist"))
