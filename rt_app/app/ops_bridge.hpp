@@ -17,6 +17,7 @@
 #include <svoc_lcm/telemetry_batch_t.hpp>
 #include <svoc_lcm/telemetry_t.hpp>
 
+#include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "rt_app/app/log_writer.hpp"
@@ -87,6 +88,7 @@ struct OpsBridgeOptions {
   double status_hz = 10.0;
   bool quiet = false;
   bool plant_status = false;  // receive SVOC_STATUS_PLANT (the front end is the LCM plant)
+  io::lcm_channels::InverterChannels ch;  // this inverter's channels (a microgrid run: suffixed)
 };
 
 class OpsBridge {

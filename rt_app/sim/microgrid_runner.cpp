@@ -15,6 +15,7 @@
 #include "rt_app/output/stop_signal.hpp"
 #include "rt_app/sim/run_loop.hpp"
 #include "rt_app/sim/setpoint_player.hpp"
+#include "rt_app/sim/timeseries.hpp"
 
 namespace svoc::sim {
 
@@ -30,6 +31,13 @@ control::ControllerParams ControllerForRating(const control::ControllerParams& c
   p.protection.oc_trip_a = cp.protection.oc_trip_a * r;
   p.ramp_w_per_s = cp.ramp_w_per_s * r;
   p.island.virtual_l_h = cp.island.virtual_l_h / r;  // the same virtual reactance in per unit of its rating
+  return p;
+}
+
+control::ControllerParams ControllerForInverter(const control::ControllerParams& cp, const MicrogridInverter& inv) {
+  control::ControllerParams p = ControllerForRating(cp, inv.rating_va);
+  if (inv.ldc_r_ohm) p.island.ldc_r_ohm = *inv.ldc_r_ohm;
+  if (inv.ldc_l_h) p.island.ldc_l_h = *inv.ldc_l_h;
   return p;
 }
 
@@ -356,9 +364,7 @@ std::vector<InverterSlot> MakeInverters(const Scenario& sc, const control::Contr
   std::vector<InverterSlot> v(sc.microgrid.inverters.size());
   for (std::size_t k = 0; k < v.size(); ++k) {
     const MicrogridInverter& inv = sc.microgrid.inverters[k];
-    v[k].cp = ControllerForRating(cp, inv.rating_va);
-    if (inv.ldc_r_ohm) v[k].cp.island.ldc_r_ohm = *inv.ldc_r_ohm;
-    if (inv.ldc_l_h) v[k].cp.island.ldc_l_h = *inv.ldc_l_h;
+    v[k].cp = ControllerForInverter(cp, inv);
     v[k].ctrl = control::MakeController(opt.controller, v[k].cp);
     v[k].setpoints = std::make_unique<SetpointPlayer>(sc);
     v[k].start_k = static_cast<std::uint64_t>(std::llround(inv.start_s / cp.ts_s));
@@ -391,6 +397,22 @@ void StepInverter(InverterSlot& s, std::uint64_t k, double t, const plant::Netwo
   *cmd = plant::PlantInputs{s.out.v_inv_ref_v, s.out.gates_enabled};
 }
 
+// Inverter b's row of its single-inverter CSV (RunOptions::inverter_csv): its branch with the grid
+// voltage its controller is given (the grid side of the open breaker), as svoc-rt logs it.
+void WriteInverterRow(TimeseriesWriter& w, double t, const plant::NetworkMeasurements& m, int b, const CycleMeter& cm,
+                      const control::Telemetry& tel, const plant::PlantInputs& cmd) {
+  const plant::PlantMeasurements& pm = m.branch[b];
+  TimeseriesRow row{t, pm.v_pcc_v, pm.i_inv_a, m.breaker_closed ? pm.v_grid_v : m.v_grid_side_v, cm.p_w(), cm.q_var(),
+                    cm.i_rms_a(), tel.setpoint_target.p_w, tel.freq_hz, {}, 0, 0, static_cast<int>(tel.estimator),
+                    cmd.gates_enabled};
+  for (int x = 0; x < 3; ++x) {
+    row.v_ref_v[x] = tel.v_ref[x].real();
+    row.limiting |= tel.limiting[x] << x;
+    row.faulty |= tel.faulty[x] << x;
+  }
+  w.Write(row);
+}
+
 void Finish(const Scenario& sc, const plant::PlantConfig& pc, const RunOptions& opt, MicrogridScenarioPlant& plant,
             std::vector<InverterSlot>& inv, std::vector<MetricsAccumulator>& acc, const BusSeries& bus,
             MicrogridRunResult* res) {
@@ -403,6 +425,7 @@ void Finish(const Scenario& sc, const plant::PlantConfig& pc, const RunOptions& 
     r.rejected_setpoints = inv[k].ctrl->telemetry().rejected_setpoints;
     if (inv[k].ctrl->telemetry().trip.tripped()) r.trips.push_back(MakeTripRecord(inv[k].ctrl->telemetry().trip, ts));
     JudgeRun(acc[k], inv[k].cp, control::ControllerKindName(opt.controller), &r);
+    if (opt.keep_trace) r.trace = {acc[k].t_s(), acc[k].p_w(), acc[k].q_var(), acc[k].i_rms_a()};
     for (const std::string& f : FailureLines(r)) res->failures.push_back("inverter " + std::to_string(k + 1) + ": " + f);
     res->ok = res->ok && r.ok;
     res->inverters.push_back(std::move(r));
@@ -471,6 +494,9 @@ MicrogridRunResult RunMicrogrid(const Scenario& sc, const control::ControllerPar
     tels.push_back(&inv[b].ctrl->telemetry());
   }
   res.limiting_samples.assign(inv.size(), 0);
+  std::vector<std::unique_ptr<TimeseriesWriter>> inv_csv;
+  for (std::size_t b = 0; b < inv.size() && b < opt.inverter_csv.size(); ++b)
+    inv_csv.push_back(std::make_unique<TimeseriesWriter>(opt.inverter_csv[b]));
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * cp.ts_s;
@@ -496,11 +522,15 @@ MicrogridRunResult RunMicrogrid(const Scenario& sc, const control::ControllerPar
       if (t >= kStartupS && (lim[0] || lim[1] || lim[2])) ++res.limiting_samples[b];
     }
     if (csv) csv->Add(k, t, bus.vrms_.back(), bus.f_.back(), m.breaker_closed, meters, tels, cmd);
+    for (std::size_t b = 0; b < inv_csv.size(); ++b) {
+      if (k % static_cast<std::uint64_t>(std::max(opt.csv_decimate, 1)) == 0) WriteInverterRow(*inv_csv[b], t, m, static_cast<int>(b), acc[b].meter(), *tels[b], cmd.branch[b]);
+    }
     if (!StepPlantOrStop(plant, cmd, t, &res)) break;
   }
   RecordWallTime(wall0, cp.ts_s, &res);
   Finish(sc, pc, opt, plant, inv, acc, bus, &res);
   if (csv) out::WriteWholeFile(opt.timeseries_csv, csv->text());
+  for (auto& w : inv_csv) w->Close();
   return res;
 }
 

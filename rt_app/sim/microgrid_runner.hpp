@@ -25,6 +25,10 @@ namespace svoc::sim {
 // scale with rating / controller.s_rated_va; the loop gains, which act on physical volts and amps
 // through the same LC filter, do not).
 control::ControllerParams ControllerForRating(const control::ControllerParams& cp, double rating_va);
+// The controller of a scenario's inverter: ControllerForRating of its rating, with its own line-drop
+// compensation settings (ldc_r_ohm, ldc_l_h) where the scenario gives them. svoc-sim, svoc-rt
+// --inverter k and svoc-log-report --inverter k all build inverter k's controller with this.
+control::ControllerParams ControllerForInverter(const control::ControllerParams& cp, const MicrogridInverter& inv);
 
 struct BusWindowMetrics {
   std::string name;
