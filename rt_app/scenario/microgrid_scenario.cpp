@@ -49,6 +49,13 @@ MicrogridInverter ReadInverter(TableReader& t, double duration) {
   }
   if (t.Has("ldc_r_ohm")) inv.ldc_r_ohm = t.Number("ldc_r_ohm", 0.0, 10.0, "ohm");
   if (t.Has("ldc_l_h")) inv.ldc_l_h = t.Number("ldc_l_h", 0.0, 0.1, "H");
+  // Not given for an inverter behind a feeder: its compensation is commissioned to the feeder this
+  // scenario describes (a lab measures it; a setting off by e leaves about e x the uncompensated
+  // sharing error). Explicit values (0 = off) say otherwise.
+  if (inv.line_l_h > 0.0) {
+    if (!inv.ldc_r_ohm) inv.ldc_r_ohm = inv.line_r_ohm;
+    if (!inv.ldc_l_h) inv.ldc_l_h = inv.line_l_h;
+  }
   inv.start_s = t.NumberOr("start_s", 0.0, 0.0, duration, "s (0 .. duration_s)");
   if (t.Has("p_total_w") || t.Has("q_total_var") || t.Has("p_w") || t.Has("q_var")) inv.initial = ReadSetpoint(t);
   t.Finish();

@@ -58,5 +58,44 @@ TEST(MicrogridQSharing, ALineDropSettingTenPercentOffTheFeedersStillSharesWithin
   }
 }
 
+// Feeders other than the shipped ones, and no ldc_* keys (each compensation commissioned to its
+// feeder as the scenario describes it): two equal inverters behind 0.5 mH / 0.05 ohm and 2.5 mH /
+// 0.2 ohm, and a 2:1 pair behind 2 mH / 0.15 ohm (the large one) and 0.7 mH / 0.1 ohm, each with the
+// shipped balanced load, share P and Q by rating within +-5 %.
+TEST(MicrogridQSharing, OtherFeedersWithoutLineDropKeysShareByRatingWithin5Pct) {
+  const char* head = R"(name = "feeders"
+duration_s = 2.5
+[load]
+r_ohm = 11.65
+l_h = 10e-3
+[initial]
+p_total_w = 0.0
+[[breaker]]
+t_s = 0.5
+action = "open"
+interrupt = "forced"
+[[window]]
+name = "island"
+t0_s = 1.5
+t1_s = 2.5
+[microgrid]
+bus_c_f = 10e-6
+)";
+  const char* pairs[] = {
+      "[[microgrid.inverter]]\nrating_va = 1000.0\nline_r_ohm = 0.05\nline_l_h = 0.5e-3\n"
+      "[[microgrid.inverter]]\nrating_va = 1000.0\nline_r_ohm = 0.2\nline_l_h = 2.5e-3\n",
+      "[[microgrid.inverter]]\nrating_va = 1000.0\nline_r_ohm = 0.15\nline_l_h = 2e-3\n"
+      "[[microgrid.inverter]]\nrating_va = 500.0\nline_r_ohm = 0.1\nline_l_h = 0.7e-3\n"};
+  for (const char* inv : pairs) {
+    SCOPED_TRACE(inv);
+    const sim::Scenario sc = sim::ParseScenario(std::string(head) + inv, "feeders.toml");
+    sim::RunOptions opt;
+    opt.solver = plant::PlantSolverKind::kExact;
+    const sim::MicrogridRunResult r = sim::RunMicrogrid(sc, test::ShippedConfig().cp, test::ShippedConfig().pc, opt);
+    for (double e : test::BusWindow(r, "island").q_share_err_pct) EXPECT_LE(std::abs(e), 5.0);
+    for (double e : test::BusWindow(r, "island").p_share_err_pct) EXPECT_LE(std::abs(e), 5.0);
+  }
+}
+
 }  // namespace
 }  // namespace svoc

@@ -235,11 +235,25 @@ ldc_r_ohm = 0.09
 ldc_l_h = 1.1e-3
 [[microgrid.inverter]]
 rating_va = 1000.0
+[[microgrid.inverter]]
+rating_va = 1000.0
+line_r_ohm = 0.2
+line_l_h = 2e-3
+[[microgrid.inverter]]
+rating_va = 1000.0
+line_r_ohm = 0.2
+line_l_h = 2e-3
+ldc_r_ohm = 0.0
+ldc_l_h = 0.0
 )"), "s.toml");
-  ASSERT_EQ(sc.microgrid.inverters.size(), 2u);
+  ASSERT_EQ(sc.microgrid.inverters.size(), 4u);
   EXPECT_EQ(*sc.microgrid.inverters[0].ldc_r_ohm, 0.09);
   EXPECT_EQ(*sc.microgrid.inverters[0].ldc_l_h, 1.1e-3);
-  EXPECT_FALSE(sc.microgrid.inverters[1].ldc_r_ohm.has_value());
+  EXPECT_FALSE(sc.microgrid.inverters[1].ldc_r_ohm.has_value());  // no feeder: [controller.island]
+  EXPECT_EQ(*sc.microgrid.inverters[2].ldc_r_ohm, 0.2);  // not given: commissioned to its feeder
+  EXPECT_EQ(*sc.microgrid.inverters[2].ldc_l_h, 2e-3);
+  EXPECT_EQ(*sc.microgrid.inverters[3].ldc_r_ohm, 0.0);  // explicitly off
+  EXPECT_EQ(*sc.microgrid.inverters[3].ldc_l_h, 0.0);
   const std::string err = test::ScenarioError(With("[microgrid]\n[[microgrid.inverter]]\nrating_va = 1e3\nldc_l_h = 0.5\n"));
   EXPECT_NE(err.find("ldc_l_h"), std::string::npos) << err;
   EXPECT_NE(err.find("0.5"), std::string::npos) << err;
