@@ -683,7 +683,9 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   island->footer(kExitCodes);
   island->add_option("--at", o.at, "when: now, or an offset in plant time +2s / +500ms / +10cycles")->capture_default_str();
   auto* reconnect = app.add_subcommand("reconnect", "close the grid breaker through svoc-plant's synchronism check (ANSI "
-                                      "25): refused, with the reading, while |df|, |dphi| or |dV| is outside its window");
+                                      "25): the inverters resynchronise and the breaker closes once |df|, |dphi| and "
+                                      "|dV| have held inside their windows; refused, with the reading, if not within "
+                                      "the scenario's operator_timeout_s");
   reconnect->footer(kExitCodes);
   reconnect->add_option("--at", o.at, "when: now, or an offset in plant time +2s")->capture_default_str();
   auto* keygen = app.add_subcommand("keygen", "write a new random command-authentication key (hex, mode 0600); never "

@@ -86,6 +86,7 @@ SyncCheckSpec ReadSyncCheck(TableReader& t) {
   s.max_dphi_deg = t.NumberOr("max_dphi_deg", s.max_dphi_deg, 0.1, 90.0, "deg");
   s.max_dv_pct = t.NumberOr("max_dv_pct", s.max_dv_pct, 0.1, 50.0, "% of nominal");
   s.hold_s = t.NumberOr("hold_s", s.hold_s, 0.0, 10.0, "s");
+  s.operator_timeout_s = t.NumberOr("operator_timeout_s", s.operator_timeout_s, 0.02, 600.0, "s");
   t.Finish();
   return s;
 }

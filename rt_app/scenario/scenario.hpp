@@ -104,6 +104,10 @@ struct LoadStepEvent {
 struct SyncCheckSpec {     // the ANSI 25 relay's settings (reconnect events)
   double max_df_hz = 0.1, max_dphi_deg = 10.0, max_dv_pct = 5.0;
   double hold_s = 0.02;    // all three inside their windows for this long before the close command
+  // An operator's reconnection (svoc-fault reconnect, over LCM) asks the controllers to resynchronise
+  // and waits this long for the check to hold hold_s before it is refused (a scenario's reconnect
+  // event has its own timeout_s).
+  double operator_timeout_s = 10.0;
 };
 
 struct MicrogridSpec {

@@ -61,7 +61,7 @@ struct BreakerRequest {
 class MicrogridNode {
  public:
   MicrogridNode(const sim::Scenario& sc, const plant::PlantConfig& pc, const PlantNodeOptions& o)
-      : o_(o), plant_(sc, pc, o.solver, o.preroll_s), lcm_player_(lcm_sc_), ts_(pc.params.ts_s) {
+      : o_(o), plant_(sc, pc, o.solver, o.preroll_s), lcm_player_(lcm_sc_), ts_(pc.params.ts_s), sc_sync_(sc.microgrid.sync) {
     n_ = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts_));
     const int n = static_cast<int>(sc.microgrid.inverters.size());
     ports_.resize(static_cast<std::size_t>(n));
@@ -79,6 +79,7 @@ class MicrogridNode {
   void OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel);
   void OnRtStatus(Port& p, const std::uint8_t* data, std::size_t size, std::string_view channel);
   void ApplyBreakerRequests(std::uint64_t k);
+  void AnswerOperatorReconnect(std::uint64_t k);
   void Pump(int timeout_ms);
   void Measure();
   void Publish(Port& p);
@@ -98,6 +99,8 @@ class MicrogridNode {
   std::uint64_t n_ = 0;
   std::vector<Port> ports_;
   std::deque<BreakerRequest> breaker_q_;
+  std::int64_t pending_reconnect_seq_ = -1;  // the operator's reconnection the relay is working on
+  sim::SyncCheckSpec sc_sync_;
   std::unique_ptr<lcm::LCM> bus_, ops_;
   std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
   std::unique_ptr<io::UdpmSender> meas_tx_;
@@ -252,18 +255,23 @@ void MicrogridNode::ApplyBreakerRequests(std::uint64_t k) {
     const bool closed = mg.Measure().breaker_closed;
     const char* what = r.action == svoc_lcm::grid_event_t::BREAKER_OPEN ? "island" : "reconnect";
     if (r.action == svoc_lcm::grid_event_t::BREAKER_OPEN) {
+      plant_.CancelOperatorReconnect("cancelled: the operator opened the breaker (island seq " + std::to_string(r.seq) + ")");
+      AnswerOperatorReconnect(k);
       ack.accepted = true;
       ack.reason = mg.OpenBreaker() ? "opened (each pole at its current zero)" : "unchanged: the breaker was open";
     } else if (closed) {
       ack.accepted = true;
       ack.reason = "unchanged: the breaker was closed";
-    } else if (sync.InWindow()) {
-      mg.CloseBreaker();
-      ack.accepted = true;
-      ack.reason = "closed: " + sync.Describe();
+    } else if (plant_.RequestReconnect()) {
+      pending_reconnect_seq_ = r.seq;
+      std::fprintf(stderr, "svoc-plant: reconnect seq %lld at sample %llu: the inverters resynchronise; the breaker closes "
+                   "when the sync check has held for %g s, the request is refused after %g s\n",
+                   static_cast<long long>(r.seq), static_cast<unsigned long long>(k), sc_sync_.hold_s,
+                   sc_sync_.operator_timeout_s);
+      continue;  // answered when the relay decides (AnswerOperatorReconnect)
     } else {
       ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_SYNC;
-      ack.reason = "refused: " + sync.Describe();
+      ack.reason = "refused: a reconnection is already pending (seq " + std::to_string(pending_reconnect_seq_) + ")";
     }
     ack.breaker_closed = mg.Measure().breaker_closed;
     if (ack.accepted) {
@@ -275,6 +283,38 @@ void MicrogridNode::ApplyBreakerRequests(std::uint64_t k) {
                  static_cast<unsigned long long>(k), ack.t_s, ack.reason.c_str());
     bus_->publish(ch::kGridEventAck, &ack);
   }
+}
+
+// The operator's reconnection once the relay (or a cancellation) has decided it: its ack, the reason
+// also on stderr.
+void MicrogridNode::AnswerOperatorReconnect(std::uint64_t k) {
+  const std::optional<sim::OperatorReconnectOutcome> o = plant_.TakeOperatorOutcome();
+  if (!o) return;
+  svoc_lcm::grid_event_ack_t ack{};
+  ack.utime = io::UtimeNow();
+  ack.seq = pending_reconnect_seq_;
+  ack.sample = static_cast<std::int64_t>(k);
+  ack.t_s = static_cast<double>(k) * ts_;
+  ack.sync_valid = o->sync.valid;
+  ack.df_hz = o->sync.df_hz;
+  ack.dphi_deg = o->sync.dphi_deg;
+  ack.dv_pct = o->sync.dv_pct;
+  ack.accepted = o->closed;
+  if (o->closed) {
+    ack.reason = "closed after resynchronisation: " + o->detail;
+    ++sum_.grid_events_applied;
+  } else {
+    ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_SYNC;
+    char within[64];
+    std::snprintf(within, sizeof within, "refused: not in sync within %g s: ", sc_sync_.operator_timeout_s);
+    const bool cancelled = o->detail.rfind("cancelled", 0) == 0 || o->detail.rfind("refused", 0) == 0;
+    ack.reason = cancelled ? o->detail : within + o->detail;
+    ++sum_.grid_events_rejected;
+  }
+  ack.breaker_closed = plant_.plant().Measure().breaker_closed;
+  std::fprintf(stderr, "svoc-plant: reconnect seq %lld at sample %llu (t = %.4f s): %s\n", static_cast<long long>(ack.seq),
+               static_cast<unsigned long long>(k), ack.t_s, ack.reason.c_str());
+  bus_->publish(ch::kGridEventAck, &ack);
 }
 
 void MicrogridNode::OnRtStatus(Port& p, const std::uint8_t* data, std::size_t size, std::string_view channel) {
@@ -310,6 +350,7 @@ void MicrogridNode::Measure() {
   lcm_player_.Apply(static_cast<double>(k) * ts_, plant_.plant().grid());
   ApplyBreakerRequests(k);
   const plant::NetworkMeasurements m = plant_.Measure();
+  AnswerOperatorReconnect(k);
   std::uint32_t aux = 0;
   if (!m.breaker_closed) aux |= io::plant_status::kGridBreakerOpen;
   if (plant_.resync_requested()) aux |= io::plant_status::kResyncRequest;
@@ -373,6 +414,8 @@ void MicrogridNode::PublishStatus(std::int8_t state) {
 }
 
 void MicrogridNode::End(app::StopCause cause, const std::string& why) {
+  plant_.CancelOperatorReconnect("refused: the run ended before the sync check held (" + plant_.sync_check().Describe() + ")");
+  AnswerOperatorReconnect(plant_.sample());
   sum_.stop = cause;
   if (cause == app::StopCause::kSignal && signal_) sum_.stop_signal = signal_->load();
   sum_.ok = cause == app::StopCause::kEnd;

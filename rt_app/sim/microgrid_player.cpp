@@ -64,6 +64,10 @@ void MicrogridScenarioPlant::ApplyBreaker(const BreakerEvent& e, double t) {
   r.t_s = e.t_s;
   r.action = e.action;
   r.t_done_s = t;
+  if (by_operator_ && e.action != BreakerAction::kClose) {
+    CancelOperatorReconnect(std::string("cancelled: the scenario's ") + (e.action == BreakerAction::kOpen ? "open" : "reconnect") +
+                            " event at t = " + std::to_string(t) + " s");
+  }
   if (e.action == BreakerAction::kOpen) {
     armed_ = false;  // an open cancels a pending reconnection
     const bool changed = plant_->OpenBreaker(e.forced ? plant::Interrupt::kForced : plant::Interrupt::kAtCurrentZero);
@@ -89,10 +93,30 @@ void MicrogridScenarioPlant::ApplyBreaker(const BreakerEvent& e, double t) {
   records_.push_back(r);
 }
 
+bool MicrogridScenarioPlant::RequestReconnect() {
+  if (armed_ || plant_->Measure().breaker_closed) return false;
+  armed_ = armed_resync_ = by_operator_ = true;
+  armed_deadline_ = static_cast<double>(k_) * ts_ + sc_.microgrid.sync.operator_timeout_s;
+  in_window_since_ = -1.0;
+  operator_outcome_.reset();
+  return true;
+}
+
+void MicrogridScenarioPlant::CancelOperatorReconnect(const std::string& why) {
+  if (!operator_pending()) return;
+  operator_outcome_ = OperatorReconnectOutcome{false, why, sync_.reading()};
+  armed_ = by_operator_ = false;
+}
+
+std::optional<OperatorReconnectOutcome> MicrogridScenarioPlant::TakeOperatorOutcome() {
+  std::optional<OperatorReconnectOutcome> o;
+  o.swap(operator_outcome_);
+  return o;
+}
+
 void MicrogridScenarioPlant::UpdateRelay(const plant::NetworkMeasurements& m, double t) {
   sync_.Add(m.v_bus_v, m.v_grid_side_v);
   if (!armed_) return;
-  BreakerRecord& r = records_[armed_record_];
   if (sync_.InWindow()) {
     if (in_window_since_ < 0.0) in_window_since_ = t;
   } else {
@@ -100,6 +124,13 @@ void MicrogridScenarioPlant::UpdateRelay(const plant::NetworkMeasurements& m, do
   }
   const bool close = in_window_since_ >= 0.0 && t - in_window_since_ >= sc_.microgrid.sync.hold_s - 1e-12;
   if (!close && t < armed_deadline_) return;
+  if (by_operator_) {
+    if (close) plant_->CloseBreaker();
+    operator_outcome_ = OperatorReconnectOutcome{close, sync_.Describe(), sync_.reading()};
+    armed_ = by_operator_ = false;
+    return;
+  }
+  BreakerRecord& r = records_[armed_record_];
   r.t_done_s = t;
   r.sync = sync_.reading();
   r.detail = sync_.Describe();

@@ -8,11 +8,15 @@
 //              the breaker closes at the first sample after the check has held for hold_s, or the
 //              reconnection is refused with the check's reading once timeout_s has passed. While it is
 //              armed with resync = true, resync_requested() asks the controllers to resynchronise.
+// An operator's reconnection (RequestReconnect: svoc-fault reconnect through svoc-plant) is armed like a
+// scenario's reconnect with resync = true and [microgrid.sync_check] operator_timeout_s; its outcome is
+// taken once (TakeOperatorOutcome), not recorded among the scenario's events.
 // Every event's outcome is recorded (records()). Measurements carry the scenario's sample counter and
 // time (k, k * Ts). NOT real-time safe (records and messages allocate).
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +51,12 @@ struct LoadStepRecord {
 // initial state. Throws config::ConfigError if the plant refuses the network (naming the reason).
 plant::NetworkParams MicrogridNetwork(const Scenario& sc, const plant::PlantConfig& pc);
 
+struct OperatorReconnectOutcome {
+  bool closed = false;
+  std::string detail;  // the sync check's reading at the decision, or why it was cancelled
+  SyncReading sync;
+};
+
 class MicrogridScenarioPlant {
  public:
   MicrogridScenarioPlant(const Scenario& sc, const plant::PlantConfig& pc, plant::PlantSolverKind solver,
@@ -56,6 +66,14 @@ class MicrogridScenarioPlant {
   plant::StepStatus Step(const plant::NetworkInputs& in) noexcept;
   std::uint64_t sample() const noexcept { return k_; }
   bool resync_requested() const noexcept { return armed_ && armed_resync_; }
+  // Arms an operator's reconnection from the next measurement on; false (nothing armed) while the
+  // breaker is closed or a reconnection is already armed.
+  bool RequestReconnect();
+  // Ends a pending operator reconnection as refused (e.g. the operator opened the breaker).
+  void CancelOperatorReconnect(const std::string& why);
+  bool operator_pending() const noexcept { return armed_ && by_operator_; }
+  // The operator's reconnection once decided (closed, or refused with the reading); then empty again.
+  std::optional<OperatorReconnectOutcome> TakeOperatorOutcome();
   const std::vector<BreakerRecord>& records() const { return records_; }
   const std::vector<LoadStepRecord>& load_records() const { return load_records_; }
   plant::MicrogridPlant& plant() noexcept { return *plant_; }
@@ -73,7 +91,8 @@ class MicrogridScenarioPlant {
   double ts_;
   std::uint64_t k_ = 0;
   std::size_t next_breaker_ = 0, next_load_ = 0;
-  bool armed_ = false, armed_resync_ = false;
+  bool armed_ = false, armed_resync_ = false, by_operator_ = false;
+  std::optional<OperatorReconnectOutcome> operator_outcome_;
   double armed_deadline_ = 0.0, in_window_since_ = -1.0;
   std::size_t armed_record_ = 0;
   std::vector<BreakerRecord> records_;

@@ -233,7 +233,7 @@ TEST(HilMicrogrid, IslandAndReconnectFromSvocFaultAreSignedAppliedAndAcknowledge
   const int rc_re = Fault(b.dir, {"reconnect", "--at", "+40ms"}, &out);
   EXPECT_EQ(rc_re, 0) << out;
   EXPECT_NE(out.find("reconnect acknowledged by svoc-plant"), std::string::npos) << out;
-  EXPECT_NE(out.find("closed: sync check"), std::string::npos) << out;
+  EXPECT_NE(out.find("closed after resynchronisation: sync check"), std::string::npos) << out;
   EXPECT_NE(out.find("breaker closed"), std::string::npos) << out;
   EXPECT_EQ(Wait(b.rt), 0) << Slurp(b.rt.log);
   EXPECT_EQ(Wait(b.plant), 0) << Slurp(b.plant.log);
@@ -268,14 +268,27 @@ TEST(HilMicrogrid, IslandWithoutTheKeyIsRefusedAndChangesNothing) {
 // leaves the grid's, and a reconnection at 1.2 s (before the scenario's own resynchronisation) is
 // refused with the reason (which window fails), on svoc-fault's stderr and the plant's; the breaker
 // stays open.
+// The island after a grid loss at 600 W export (grid_loss_reconnect.toml) with the operator's
+// reconnection timeout cut to 0.1 s: the inverter cannot resynchronise that fast, so the relay refuses
+// the reconnect at the timeout, with the reading that kept it open, and the breaker stays open.
 TEST(HilMicrogrid, ReconnectIsRefusedWithTheReasonWhileOutOfSync) {
-  const std::string path = kRoot + "/scenarios/microgrid/grid_loss_reconnect.toml";
+  const std::string dir0 = TmpDir("mgsync_sc");
+  const std::string path = dir0 + "/grid_loss_short_timeout.toml";
+  {
+    std::string text = Slurp(kRoot + "/scenarios/microgrid/grid_loss_reconnect.toml");
+    const std::string head = "[microgrid.sync_check]";
+    const std::size_t at = text.find(head);
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t eol = text.find('\n', at);
+    text.insert(eol + 1, "operator_timeout_s = 0.1\n");
+    std::ofstream(path) << text;
+  }
   BreakerRun b = StartBreakerRun(path, "mgsync", "30000");
   std::string out;
   const int rc = Fault(b.dir, {"reconnect", "--at", "+1.2s"}, &out);
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find("REFUSED the reconnect"), std::string::npos) << out;
-  EXPECT_NE(out.find("refused: sync check:"), std::string::npos) << out;
+  EXPECT_NE(out.find("refused: not in sync within 0.1 s: sync check:"), std::string::npos) << out;
   EXPECT_TRUE(out.find("Hz > 0.100 Hz") != std::string::npos || out.find("deg > 10.0 deg") != std::string::npos ||
               out.find("% > 5.0 %") != std::string::npos)
       << out;
@@ -283,7 +296,29 @@ TEST(HilMicrogrid, ReconnectIsRefusedWithTheReasonWhileOutOfSync) {
   EXPECT_EQ(Wait(b.plant), 0) << Slurp(b.plant.log);
   const std::string plant_out = Slurp(b.plant.log);
   EXPECT_NE(plant_out.find("reconnect seq"), std::string::npos) << plant_out;
-  EXPECT_NE(plant_out.find("refused: sync check"), std::string::npos) << plant_out;
+  EXPECT_NE(plant_out.find("refused: not in sync"), std::string::npos) << plant_out;
+  std::filesystem::remove_all(b.dir);
+  std::filesystem::remove_all(dir0);
+}
+
+// A drifted island (600 W export: its P-f droop holds it below 50 Hz, well outside the 0.1 Hz window)
+// and nothing in the scenario closes the breaker: the operator's reconnect asks the inverter to
+// resynchronise, the relay closes once the windows have held, and nothing trips.
+TEST(HilMicrogrid, AnOperatorReconnectOfADriftedIslandResynchronisesAndCloses) {
+  const std::string path = kRoot + "/scenarios/hil/microgrid_island_reconnect.toml";
+  BreakerRun b = StartBreakerRun(path, "mgresync", "140000");
+  std::string out;
+  const int rc = Fault(b.dir, {"reconnect", "--at", "+1.5s"}, &out);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("reconnect acknowledged by svoc-plant"), std::string::npos) << out;
+  EXPECT_NE(out.find("closed after resynchronisation: sync check"), std::string::npos) << out;
+  EXPECT_NE(out.find("breaker closed"), std::string::npos) << out;
+  EXPECT_EQ(Wait(b.rt), 0) << Slurp(b.rt.log);
+  EXPECT_EQ(Wait(b.plant), 0) << Slurp(b.plant.log);
+  const std::string plant_out = Slurp(b.plant.log);
+  EXPECT_NE(plant_out.find("the inverters resynchronise"), std::string::npos) << plant_out;
+  EXPECT_NE(plant_out.find("grid_events=1 rejected=0"), std::string::npos) << plant_out;
+  EXPECT_NE(plant_out.find("oc_trips=0"), std::string::npos) << plant_out;
   std::filesystem::remove_all(b.dir);
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 
 #include "rt_app/sim/microgrid_player.hpp"
 #include "rt_app/sim/sync_check.hpp"
@@ -350,6 +351,65 @@ load_a = { r_ohm = 25.0, l_h = 2e-3 }
   EXPECT_NEAR(p.records()[1].t_done_s, 0.07, 1e-9);
   EXPECT_TRUE(p.records()[1].ok);  // expected
   EXPECT_NE(p.records()[1].detail.find("no valid reading"), std::string::npos) << p.records()[1].detail;
+}
+
+// An operator's reconnection (svoc-fault reconnect through svoc-plant) on the sample clock: not armed
+// while the breaker is closed; armed once it is open (resync requested); with a dead island (gates
+// off, no valid reading) refused exactly at operator_timeout_s with the reading, taken once, and
+// never among the scenario's records; a second request while one is pending is not armed; a
+// cancellation refuses it with its reason.
+TEST(MicrogridScenarioPlant, AnOperatorReconnectIsArmedWhileOpenAndRefusedAtItsTimeoutOrWhenCancelled) {
+  const sim::Scenario sc = sim::ParseScenario(With(R"(
+[microgrid]
+[[microgrid.inverter]]
+rating_va = 1000.0
+[microgrid.sync_check]
+operator_timeout_s = 0.03
+[[breaker]]
+t_s = 0.01
+action = "open"
+interrupt = "forced"
+)"), "s.toml");
+  EXPECT_DOUBLE_EQ(sc.microgrid.sync.operator_timeout_s, 0.03);
+  sim::MicrogridScenarioPlant p(sc, test::ShippedConfig().pc, plant::PlantSolverKind::kExact, 0.0);
+  plant::NetworkInputs off{};
+  for (auto& b : off.branch) b.gates_enabled = false;
+  const auto step_to = [&](int k_end) {
+    while (static_cast<int>(p.sample()) < k_end) {
+      p.Measure();
+      ASSERT_EQ(p.Step(off), plant::StepStatus::kOk);
+    }
+  };
+  EXPECT_FALSE(p.RequestReconnect());  // closed: nothing to reconnect
+  step_to(400);                        // opened at sample 200
+  ASSERT_TRUE(p.RequestReconnect());   // armed at sample 400 (t = 0.02 s)
+  EXPECT_TRUE(p.operator_pending());
+  EXPECT_TRUE(p.resync_requested());
+  EXPECT_FALSE(p.RequestReconnect());  // one at a time
+  std::optional<sim::OperatorReconnectOutcome> o;
+  int decided_at = -1;
+  for (int k = 400; k < 1500 && !o; ++k) {
+    p.Measure();
+    o = p.TakeOperatorOutcome();
+    if (o) decided_at = k;
+    ASSERT_EQ(p.Step(off), plant::StepStatus::kOk);
+  }
+  ASSERT_TRUE(o.has_value());
+  EXPECT_NEAR(decided_at, 1000, 1);  // 0.02 s + 0.03 s = 0.05 s = sample 1000 (+-1: the deadline in floating point)
+  EXPECT_FALSE(o->closed);
+  EXPECT_NE(o->detail.find("no valid reading"), std::string::npos) << o->detail;
+  EXPECT_FALSE(p.TakeOperatorOutcome().has_value());  // taken once
+  EXPECT_FALSE(p.operator_pending());
+  EXPECT_FALSE(p.resync_requested());
+  EXPECT_FALSE(p.plant().Measure().breaker_closed);
+  ASSERT_EQ(p.records().size(), 1u);  // the scenario's open only
+  ASSERT_TRUE(p.RequestReconnect());
+  p.CancelOperatorReconnect("cancelled: the operator opened the breaker");
+  o = p.TakeOperatorOutcome();
+  ASSERT_TRUE(o.has_value());
+  EXPECT_FALSE(o->closed);
+  EXPECT_EQ(o->detail, "cancelled: the operator opened the breaker");
+  EXPECT_FALSE(p.operator_pending());
 }
 
 }  // namespace
