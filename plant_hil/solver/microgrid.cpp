@@ -131,6 +131,14 @@ PlantMeasurements MicrogridPlant::MeasureBranch(int k) const noexcept {
   return out;
 }
 
+bool MicrogridPlant::BreakerClosed() const noexcept {
+  const NetworkModel& m = model();
+  for (int ph = 0; ph < kPhases; ++ph) {
+    if (m.breaker(ph) != PoleState::kClosed) return false;
+  }
+  return true;
+}
+
 NetworkMeasurements MicrogridPlant::Measure() const noexcept {
   NetworkMeasurements out;
   const NetworkLayout& lay = layout();

@@ -48,6 +48,8 @@ class MicrogridPlant {
 
   StepStatus Step(const NetworkInputs& in) noexcept;
   NetworkMeasurements Measure() const noexcept;
+  // Every pole closed (Measure().breaker_closed, without computing the rest of the measurement).
+  bool BreakerClosed() const noexcept;
   // k in 0..n_branches-1; another k gives only sample and t_s (everything else 0, v_dc_v = 0).
   PlantMeasurements MeasureBranch(int k) const noexcept;
 

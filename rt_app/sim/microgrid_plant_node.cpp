@@ -252,7 +252,7 @@ void MicrogridNode::ApplyBreakerRequests(std::uint64_t k) {
     ack.dphi_deg = sync.reading().dphi_deg;
     ack.dv_pct = sync.reading().dv_pct;
     plant::MicrogridPlant& mg = plant_.plant();
-    const bool closed = mg.Measure().breaker_closed;
+    const bool closed = mg.BreakerClosed();
     const char* what = r.action == svoc_lcm::grid_event_t::BREAKER_OPEN ? "island" : "reconnect";
     if (r.action == svoc_lcm::grid_event_t::BREAKER_OPEN) {
       plant_.CancelOperatorReconnect("cancelled: the operator opened the breaker (island seq " + std::to_string(r.seq) + ")");
@@ -273,7 +273,7 @@ void MicrogridNode::ApplyBreakerRequests(std::uint64_t k) {
       ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_SYNC;
       ack.reason = "refused: a reconnection is already pending (seq " + std::to_string(pending_reconnect_seq_) + ")";
     }
-    ack.breaker_closed = mg.Measure().breaker_closed;
+    ack.breaker_closed = mg.BreakerClosed();
     if (ack.accepted) {
       ++sum_.grid_events_applied;
     } else {
@@ -311,7 +311,7 @@ void MicrogridNode::AnswerOperatorReconnect(std::uint64_t k) {
     ack.reason = cancelled ? o->detail : within + o->detail;
     ++sum_.grid_events_rejected;
   }
-  ack.breaker_closed = plant_.plant().Measure().breaker_closed;
+  ack.breaker_closed = plant_.plant().BreakerClosed();
   std::fprintf(stderr, "svoc-plant: reconnect seq %lld at sample %llu (t = %.4f s): %s\n", static_cast<long long>(ack.seq),
                static_cast<unsigned long long>(k), ack.t_s, ack.reason.c_str());
   bus_->publish(ch::kGridEventAck, &ack);

@@ -78,7 +78,7 @@ void MicrogridScenarioPlant::ApplyBreaker(const BreakerEvent& e, double t) {
     r.outcome = plant_->CloseBreaker() ? "closed" : "unchanged";
   } else {
     r.expect_closed = e.expect_closed;
-    if (plant_->Measure().breaker_closed) {
+    if (plant_->BreakerClosed()) {
       r.outcome = "unchanged";
       r.ok = e.expect_closed;
     } else {
@@ -94,7 +94,7 @@ void MicrogridScenarioPlant::ApplyBreaker(const BreakerEvent& e, double t) {
 }
 
 bool MicrogridScenarioPlant::RequestReconnect() {
-  if (armed_ || plant_->Measure().breaker_closed) return false;
+  if (armed_ || plant_->BreakerClosed()) return false;
   armed_ = armed_resync_ = by_operator_ = true;
   armed_deadline_ = static_cast<double>(k_) * ts_ + sc_.microgrid.sync.operator_timeout_s;
   in_window_since_ = -1.0;
@@ -168,7 +168,7 @@ plant::NetworkMeasurements MicrogridScenarioPlant::Measure() {
     ApplyBreaker(mg.breaker[next_breaker_++], t);
   plant::NetworkMeasurements m = plant_->Measure();
   UpdateRelay(m, t);
-  if (m.breaker_closed != plant_->Measure().breaker_closed) m = plant_->Measure();  // the relay closed it
+  if (m.breaker_closed != plant_->BreakerClosed()) m = plant_->Measure();  // the relay closed it
   m.sample = k_;
   m.t_s = t;
   for (int b = 0; b < m.n_branches; ++b) {
