@@ -43,9 +43,9 @@ svoc_target_options(svoc_microgrid_plant_node)
 
 # The in-process lock-step runner, setpoint playback and metrics (offline simulator; not real-time).
 add_library(svoc_sim STATIC sim/setpoint_player.cpp sim/runner.cpp
-                             sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp sim/microgrid_runner.cpp)
+                             sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp sim/microgrid_runner.cpp sim/split_bench.cpp)
 target_link_libraries(svoc_sim PUBLIC svoc_microgrid_playback svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
-                      svoc_plant_solver svoc_output PRIVATE nlohmann_json::nlohmann_json)
+                      svoc_plant_solver svoc_output svoc_board_split PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)
 
 # Real-time machinery: process setup, SPSC queues, cyclic runner.

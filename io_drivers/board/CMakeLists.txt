@@ -19,3 +19,9 @@ svoc_target_options(svoc_bus_budget)
 add_library(svoc_board_session STATIC host_session.cpp board_session.cpp board_logic.cpp)
 target_link_libraries(svoc_board_session PUBLIC svoc_board_codec svoc_board_core)
 svoc_target_options(svoc_board_session)
+
+# The split control's link (split_budget.hpp): the exchange rate and delay from the bus budget, the
+# link specification, the wire's quantisation of the split messages.
+add_library(svoc_board_split STATIC split_budget.cpp)
+target_link_libraries(svoc_board_split PUBLIC svoc_board_codec svoc_board_core)
+svoc_target_options(svoc_board_split)

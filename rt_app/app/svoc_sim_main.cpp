@@ -12,11 +12,13 @@
 // previous complete set; metrics.json is moved in last.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <map>
 #include <memory>
 
+#include "io_drivers/board/split_budget.hpp"
 #include "rt_app/app/program_util.hpp"
 #include "rt_app/config/data_dir.hpp"
 #include "rt_app/output/output_set.hpp"
@@ -40,6 +42,15 @@ void PrintRun(const sim::Scenario& sc, const sim::RunResult& r, const std::strin
               const std::string& dir, bool quiet) {
   for (const auto& m : r.messages) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
   for (const auto& m : sim::FailureLines(r)) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
+  if (r.split) {
+    const sim::SplitStats& l = *r.split;
+    std::printf("%-28s link %s: split, exchange %.1f Hz (20 kHz / %d), D = %d samples (%.0f us), bus load %.1f %%, "
+                "%llu exchanges, lost %llu board->host / %llu host->board, %llu stale samples, %llu board trips\n",
+                sc.name.c_str(), l.link.c_str(), l.rate_hz, l.divider, l.delay_samples, l.latency_s * 1e6, l.load * 100.0,
+                static_cast<unsigned long long>(l.exchanges), static_cast<unsigned long long>(l.lost_up),
+                static_cast<unsigned long long>(l.lost_down), static_cast<unsigned long long>(l.stale_samples),
+                static_cast<unsigned long long>(l.board_trips));
+  }
   if (quiet) return;
   const char* outcome = !r.completed ? "INCOMPLETE" : (r.ok ? "passed" : "FAILED");
   std::printf("%-28s %-10s %7.3f s simulated in %6.3f s (%5.1fx real time) %s%s%s\n", sc.name.c_str(),
@@ -77,6 +88,50 @@ std::vector<std::string> InverterCsvPaths(const sim::Scenario& sc, const out::Ou
   return v;
 }
 
+// The link model (--link, --link-loss*, --link-seed, --link-hold): none = the per-sample mode.
+struct LinkArgs {
+  std::string link = "per-sample";
+  double loss = -1.0, loss_up = -1.0, loss_down = -1.0;
+  std::uint64_t seed = 1;
+  int hold = 3;
+};
+
+void AddLinkOptions(CLI::App& app, LinkArgs* a) {
+  app.add_option("--link", a->link, std::string("the link between controller and board: ") + board::kLinkForms +
+                 "; can / canfd run the split control (docs/CONTROL_DESIGN.md section 13) at the highest exchange "
+                 "rate the bus allows")->capture_default_str();
+  app.add_option("--link-loss", a->loss, "split: probability of losing a frame set in either direction (0..0.5)")
+      ->check(CLI::Range(0.0, 0.5));
+  app.add_option("--link-loss-up", a->loss_up, "split: the same, board -> host only (0..0.5)")->check(CLI::Range(0.0, 0.5));
+  app.add_option("--link-loss-down", a->loss_down, "split: the same, host -> board only (0..0.5)")->check(CLI::Range(0.0, 0.5));
+  app.add_option("--link-seed", a->seed, "split: seed of the frame-loss draws")->capture_default_str();
+  app.add_option("--link-hold", a->hold, "split: the board holds a reference this many exchanges before it goes stale "
+                 "(gates off)")->check(CLI::Range(1, 100))->capture_default_str();
+}
+
+// False (the message printed, exit 2) for a bad --link or loss options without a split link.
+bool ResolveLink(const LinkArgs& a, sim::RunOptions* opt) {
+  board::LinkSpec spec;
+  std::string err;
+  if (!board::ParseLinkSpec(a.link, &spec, &err)) {
+    std::cerr << "svoc-sim: --link " << err << "\n";
+    return false;
+  }
+  const bool lossy = a.loss >= 0.0 || a.loss_up >= 0.0 || a.loss_down >= 0.0;
+  if (!spec.split) {
+    if (lossy) std::cerr << "svoc-sim: --link-loss*: needs a split link (--link can:... or canfd:...), not per-sample\n";
+    return !lossy;
+  }
+  sim::SplitLinkOptions so;
+  so.link = spec;
+  so.loss_up = a.loss_up >= 0.0 ? a.loss_up : std::max(0.0, a.loss);
+  so.loss_down = a.loss_down >= 0.0 ? a.loss_down : std::max(0.0, a.loss);
+  so.seed = a.seed;
+  so.hold_exchanges = a.hold;
+  opt->split = so;
+  return true;
+}
+
 int ExitCode(bool incomplete, bool failed) {
   if (incomplete) return sim::kExitIncomplete;
   return failed ? sim::kExitFailed : sim::kExitOk;
@@ -109,6 +164,8 @@ int Main(int argc, char** argv) {
   std::string out_dir;
   int decimate = 1;
   bool no_timeseries = false, check = false, quiet = false, plots = false, inverter_csv = false;
+  LinkArgs link;
+  AddLinkOptions(app, &link);
   app.add_option("-s,--scenario", scenarios, "scenario file(s) (TOML, see scenarios/README.md)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -162,6 +219,7 @@ int Main(int argc, char** argv) {
   if (!solver.empty()) pc.solver.kind = solver == "exact" ? plant::PlantSolverKind::kExact : plant::PlantSolverKind::kArkode;
 
   sim::RunOptions opt;
+  if (!ResolveLink(link, &opt)) return sim::kExitBadInput;
   control::ParseControllerKind(controller, &opt.controller);
   opt.solver = pc.solver.kind;
   opt.csv_decimate = decimate;
@@ -194,6 +252,11 @@ int Main(int argc, char** argv) {
     opt.timeseries_csv = (set && !no_timeseries) ? set->Path("timeseries.csv") : "";
     opt.inverter_csv = inverter_csv ? InverterCsvPaths(sc, set) : std::vector<std::string>{};
     try {
+      if (sc.microgrid.present && opt.split) {
+        std::cerr << "svoc-sim: --link " << opt.split->link.text << ": " << out::Printable(sc.file)
+                  << " is a microgrid scenario; the split link model runs single-inverter scenarios (--link per-sample here)\n";
+        return sim::kExitBadInput;
+      }
       if (sc.microgrid.present) {
         const sim::MicrogridRunResult r = RunMicrogridScenario(sc, cp, pc, opt, set, controller, quiet);
         sim_total += static_cast<double>(r.steps) * cp.ts_s;

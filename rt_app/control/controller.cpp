@@ -18,6 +18,16 @@ bool Finite(const ControllerInputs& in) noexcept {
   return ok;
 }
 
+bool FinitePhasors(const PhasorInputs& in) noexcept {
+  bool ok = std::isfinite(in.v_dc_v) && std::isfinite(in.t_s);
+  for (int x = 0; x < 3; ++x) {
+    ok = ok && std::isfinite(in.v_pcc[x].real()) && std::isfinite(in.v_pcc[x].imag()) &&
+         std::isfinite(in.i_inv[x].real()) && std::isfinite(in.i_inv[x].imag()) &&
+         std::isfinite(in.v_grid[x].real()) && std::isfinite(in.v_grid[x].imag());
+  }
+  return ok;
+}
+
 // What every controller shares: measurement QSGs and P/Q, the setpoint ramp, synchronisation,
 // the current loops and the modulator.
 class ControllerBase : public Controller {
@@ -90,27 +100,12 @@ class ControllerBase : public Controller {
     }
     // Sample sequencing and finiteness: a repeated / out-of-order sample holds the last outputs, a
     // non-finite one gives the safe state; both count towards "stale measurements".
-    const bool out_of_order = have_last_ && in.sample <= last_sample_;
-    if (out_of_order || !Finite(in)) {
-      ++tel_.bad_input_samples;
-      if (++consecutive_bad_ >= p_.protection.max_bad_samples) {
-        Trip(TripCause::kStaleMeasurements, -1, double(consecutive_bad_), double(p_.protection.max_bad_samples), in.sample);
-        tel_.trip.reached = true;  // max_bad_samples in a row trip: 3 of 3, not "3 > 2"
-        SafeOutputs(out);
-      } else if (out_of_order) {
-        *out = last_out_;
-      } else {
-        SafeOutputs(out);
-      }
+    const Admission adm = Admit(in.sample, Finite(in));
+    if (adm != Admission::kStep) {
+      if (adm == Admission::kHold) *out = last_out_;
+      else SafeOutputs(out);
       return;
     }
-    if (have_last_ && in.sample > last_sample_ + 1) {  // saturating: a sender's jump must not wrap the count
-      const std::uint64_t gap = in.sample - last_sample_ - 1;
-      tel_.lost_samples = gap > UINT64_MAX - tel_.lost_samples ? UINT64_MAX : tel_.lost_samples + gap;
-    }
-    consecutive_bad_ = 0;
-    last_sample_ = in.sample;
-    have_last_ = true;
     tel_.islanded = !in.grid_breaker_closed;
     if (CheckInstantaneous(in)) {
       SafeOutputs(out);
@@ -121,30 +116,12 @@ class ControllerBase : public Controller {
       zv_[x] = qsg_v_[x].Step(in.v_pcc_v[x], omega);
       zi_[x] = qsg_i_[x].Step(in.i_inv_a[x], omega);
       zg_[x] = qsg_g_[x].Step(in.v_grid_v[x], omega);
-      const Complex s = 0.5 * zv_[x] * std::conj(zi_[x]);
-      tel_.p_w[x] = s.real();
-      tel_.q_var[x] = s.imag();
-      tel_.v_pcc_rms_v[x] = Mag(zv_[x]) / kSqrt2;
-      tel_.i_inv_rms_a[x] = Mag(zi_[x]) / kSqrt2;
+      PhasorTelemetry(x);
     }
-    if (tel_.mode == ControllerMode::kSynchronising) {
-      if (++samples_ < n_sync_) {
-        SafeOutputs(out);
-        return;
-      }
-      // Start on the PCC's positive-sequence phasor at nominal amplitude.
-      const Sequences s = SymmetricalComponents(zv_);
-      const double m = std::abs(s.pos);
-      Start(m > 1e-3 ? kSqrt2 * p_.v_n_rms * s.pos / m : Complex{kSqrt2 * p_.v_n_rms, 0.0});
-      ramp_.ResetApplied({});
-      tel_.mode = ControllerMode::kRunning;
-    }
-    if (CheckSlow(in.sample)) {
+    if (!Prepare(in.sample)) {
       SafeOutputs(out);
       return;
     }
-    ramp_.Step();
-    tel_.setpoint_applied = ramp_.applied();
     Abc i_ref{};
     Control(in, &i_ref);
     const double half_dc = 0.5 * in.v_dc_v;
@@ -157,6 +134,45 @@ class ControllerBase : public Controller {
     out->gates_enabled = true;
     tel_.freq_hz = Omega() / (2.0 * kPi);
     last_out_ = *out;
+  }
+
+  // The split's host half: the same sequence as Step on the board's phasors (no QSG of its own, no
+  // instantaneous path: the board runs it and its overcurrent trip), with Ts = the exchange period.
+  bool StepPhasors(const PhasorInputs& in, PhasorOutputs* out) noexcept final {
+    if (tel_.trip.tripped()) {
+      SafePhasors(out);
+      return true;
+    }
+    const Admission adm = Admit(in.sample, FinitePhasors(in));
+    if (adm != Admission::kStep) {
+      if (adm == Admission::kHold) *out = last_ph_;
+      else SafePhasors(out);
+      return true;
+    }
+    tel_.islanded = !in.grid_breaker_closed;
+    if (CheckDc(in.v_dc_v, in.sample)) {
+      SafePhasors(out);
+      return true;
+    }
+    for (int x = 0; x < 3; ++x) {
+      zv_[x] = in.v_pcc[x];
+      zi_[x] = in.i_inv[x];
+      zg_[x] = in.v_grid[x];
+      PhasorTelemetry(x);
+    }
+    if (!Prepare(in.sample)) {
+      SafePhasors(out);
+      return true;
+    }
+    if (!ControlPhasors(out)) {
+      SafePhasors(out);
+      return false;
+    }
+    out->omega_rad_s = Omega();
+    out->gates_enabled = true;
+    tel_.freq_hz = Omega() / (2.0 * kPi);
+    last_ph_ = *out;
+    return true;
   }
 
  protected:
@@ -175,6 +191,69 @@ class ControllerBase : public Controller {
     last_out_ = *out;
   }
 
+  void SafePhasors(PhasorOutputs* out) noexcept {
+    *out = PhasorOutputs{};
+    out->omega_rad_s = Omega();
+    last_ph_ = *out;
+  }
+
+  // The host half's instantaneous part (split): none; a controller without a host half says so.
+  virtual bool ControlPhasors(PhasorOutputs* out) noexcept {
+    (void)out;
+    return false;
+  }
+
+  enum class Admission : std::uint8_t { kStep, kHold, kSafe };
+  // Sequencing and finiteness of sample `sample` (repeated / out of order: hold; non-finite: safe;
+  // max_bad_samples of either in a row trip), the count of lost samples.
+  Admission Admit(std::uint64_t sample, bool finite) noexcept {
+    const bool out_of_order = have_last_ && sample <= last_sample_;
+    if (out_of_order || !finite) {
+      ++tel_.bad_input_samples;
+      if (++consecutive_bad_ >= p_.protection.max_bad_samples) {
+        Trip(TripCause::kStaleMeasurements, -1, double(consecutive_bad_), double(p_.protection.max_bad_samples), sample);
+        tel_.trip.reached = true;  // max_bad_samples in a row trip: 3 of 3, not "3 > 2"
+        return Admission::kSafe;
+      }
+      return out_of_order ? Admission::kHold : Admission::kSafe;
+    }
+    if (have_last_ && sample > last_sample_ + 1) {  // saturating: a sender's jump must not wrap the count
+      const std::uint64_t gap = sample - last_sample_ - 1;
+      tel_.lost_samples = gap > UINT64_MAX - tel_.lost_samples ? UINT64_MAX : tel_.lost_samples + gap;
+    }
+    consecutive_bad_ = 0;
+    last_sample_ = sample;
+    have_last_ = true;
+    return Admission::kStep;
+  }
+
+  // Per-phase P, Q and amplitudes from the phasors zv_, zi_.
+  void PhasorTelemetry(int x) noexcept {
+    const Complex s = 0.5 * zv_[x] * std::conj(zi_[x]);
+    tel_.p_w[x] = s.real();
+    tel_.q_var[x] = s.imag();
+    tel_.v_pcc_rms_v[x] = Mag(zv_[x]) / kSqrt2;
+    tel_.i_inv_rms_a[x] = Mag(zi_[x]) / kSqrt2;
+  }
+
+  // With this sample's phasors in zv_, zi_, zg_: synchronisation (start on the PCC's positive
+  // sequence), the slow protection, the setpoint ramp. False: the outputs are the safe state.
+  bool Prepare(std::uint64_t sample) noexcept {
+    if (tel_.mode == ControllerMode::kSynchronising) {
+      if (++samples_ < n_sync_) return false;
+      // Start on the PCC's positive-sequence phasor at nominal amplitude.
+      const Sequences s = SymmetricalComponents(zv_);
+      const double m = std::abs(s.pos);
+      Start(m > 1e-3 ? kSqrt2 * p_.v_n_rms * s.pos / m : Complex{kSqrt2 * p_.v_n_rms, 0.0});
+      ramp_.ResetApplied({});
+      tel_.mode = ControllerMode::kRunning;
+    }
+    if (CheckSlow(sample)) return false;
+    ramp_.Step();
+    tel_.setpoint_applied = ramp_.applied();
+    return true;
+  }
+
   void Trip(TripCause c, int phase, double value, double limit, std::uint64_t sample) noexcept {
     tel_.trip = {c, phase, value, limit, sample};
     tel_.mode = ControllerMode::kTripped;
@@ -189,12 +268,17 @@ class ControllerBase : public Controller {
         return true;
       }
     }
-    if (in.v_dc_v < pr.vdc_min_v) {
-      Trip(TripCause::kDcUndervoltage, -1, in.v_dc_v, pr.vdc_min_v, in.sample);
+    return CheckDc(in.v_dc_v, in.sample);
+  }
+
+  bool CheckDc(double v_dc_v, std::uint64_t sample) noexcept {
+    const ProtectionParams& pr = p_.protection;
+    if (v_dc_v < pr.vdc_min_v) {
+      Trip(TripCause::kDcUndervoltage, -1, v_dc_v, pr.vdc_min_v, sample);
       return true;
     }
-    if (in.v_dc_v > pr.vdc_max_v) {
-      Trip(TripCause::kDcOvervoltage, -1, in.v_dc_v, pr.vdc_max_v, in.sample);
+    if (v_dc_v > pr.vdc_max_v) {
+      Trip(TripCause::kDcOvervoltage, -1, v_dc_v, pr.vdc_max_v, sample);
       return true;
     }
     return false;
@@ -277,6 +361,7 @@ class ControllerBase : public Controller {
   std::uint64_t last_sample_ = 0;
   int consecutive_bad_ = 0;
   ControllerOutputs last_out_{};
+  PhasorOutputs last_ph_{};
   Telemetry tel_{};
 };
 
@@ -321,6 +406,33 @@ class SvocController final : public ControllerBase {
   }
 
   void Control(const ControllerInputs& in, Abc* i_ref) noexcept override {
+    const AbcZ v_ref = References();
+    VoltageLoops(in, v_ref, i_ref);
+  }
+
+  // The split's host half: the references and the slow part of the voltage loops (section 13.2).
+  bool ControlPhasors(PhasorOutputs* out) noexcept override {
+    const AbcZ v_ref = References();
+    const double w = ref_.omega();
+    for (int x = 0; x < 3; ++x) {
+      const double vm = Mag(v_ref[x]);
+      const Complex u = UnitReference(v_ref[x]);
+      const Complex e_dq = Complex{vm, 0.0} - ToSync(zv_[x], u);
+      const Complex i_ff{0.0, w * p_.loop.c_ff_f * vm};
+      const VoltageRegulator::Result r = reg_[x].Step(e_dq, i_ff);
+      out->v_ref[x] = v_ref[x];
+      out->a[x] = r.scale * FromSync(r.i_slow_dq, u);
+      out->scale[x] = r.scale;
+      tel_.i_ref_a[x] = r.scale * reg_[x].kp() * (v_ref[x].real() - zv_[x].real()) + out->a[x].real();
+      tel_.i_ref_dq_pk_a[x] = Mag(r.i_tot_dq);
+      tel_.limiting[x] = r.limiting;
+    }
+    return true;
+  }
+
+  // The sample's voltage references v*_x (analytic): setpoints, fault detector, Q trim, island
+  // impedances, feedback and estimator, then the oscillators and the centre frequency advance.
+  AbcZ References() noexcept {
     // Setpoints for eq. (17): P*_eff (droop, rating) and Q*, divided by the Q-tracking trim so that i*
     // delivers them at the trimmed reference.
     const PowerSetpoint sp = IslandSetpoint(ramp_.applied());
@@ -372,7 +484,7 @@ class SvocController final : public ControllerBase {
     tel_.v_ref = v_ref;
     tel_.v_seq = ref_.v_seq();
     tel_.i_fb_seq = ref_.feedback();
-    VoltageLoops(in, v_ref, i_ref);
+    return v_ref;
   }
 
  private:

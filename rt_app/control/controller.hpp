@@ -63,6 +63,30 @@ struct ControllerOutputs {
   bool gates_enabled = false;
 };
 
+// The split control's host half (split_host.hpp, docs/CONTROL_DESIGN.md section 13): instead of the
+// instantaneous samples, the board's per-phase phasors (x' + j qx' from its own QSGs) at the exchange
+// sample, once per exchange; the controller then runs with Ts = the exchange period.
+struct PhasorInputs {
+  std::uint64_t sample = 0;  // exchange counter (increasing)
+  double t_s = 0.0;
+  AbcZ v_pcc{};              // V peak, analytic
+  AbcZ i_inv{};              // A peak, analytic
+  AbcZ v_grid{};             // V peak, analytic
+  double v_dc_v = 0.0;
+  bool grid_breaker_closed = true;
+};
+
+// What the board's inner loop needs per phase (core::SplitReference before the prediction to n0):
+// the analytic voltage reference V*, the limited slow current reference A = s (X + j w C_ff |v*|) u,
+// the limiter's scale s (the board's proportional gain is s kp_v), and the oscillator's frequency.
+struct PhasorOutputs {
+  AbcZ v_ref{};
+  AbcZ a{};
+  Abc scale{};
+  double omega_rad_s = 0.0;
+  bool gates_enabled = false;
+};
+
 struct Telemetry {
   ControllerMode mode = ControllerMode::kSynchronising;
   double freq_hz = 0.0;                 // frequency of the positive-sequence oscillator
@@ -106,6 +130,13 @@ class Controller {
   // Islanded: resynchronise the island to the grid side of the open breaker (island.hpp) while on.
   // Controllers without islanding support ignore it.
   virtual void SetResync(bool on) noexcept { (void)on; }
+  // The host half of the split (split_host.hpp): one step on the board's phasors, for a controller
+  // built with Ts = the exchange period. False (safe outputs) for a controller without a host half.
+  virtual bool StepPhasors(const PhasorInputs& in, PhasorOutputs* out) noexcept {
+    (void)in;
+    *out = PhasorOutputs{};
+    return false;
+  }
 };
 
 // Builds a controller (NOT real-time safe: allocates once; nothing allocates afterwards).

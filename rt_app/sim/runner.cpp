@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -26,7 +27,18 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
   SetpointPlayer setpoints(sc);
 
   RunResult res;
-  auto ctrl = control::MakeController(opt.controller, cp);
+  std::unique_ptr<SplitBench> bench;
+  std::unique_ptr<control::Controller> own;
+  if (opt.split) {
+    try {
+      bench = std::make_unique<SplitBench>(opt.controller, cp, *opt.split);
+    } catch (const std::invalid_argument& e) {
+      throw config::ConfigError(e.what());
+    }
+  } else {
+    own = control::MakeController(opt.controller, cp);
+  }
+  control::Controller* ctrl = bench ? &bench->controller() : own.get();
   const auto init = ctrl->SetSetpoint(sc.initial);
   if (!init.ok()) throw config::ConfigError(sc.file + ": [initial]: " + control::Describe(init));
 
@@ -57,7 +69,15 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
     in.i_inv_a = m.i_inv_a;
     in.v_grid_v = m.v_grid_v;
     in.v_dc_v = m.v_dc_v;
-    ctrl->Step(in, &out);
+    plant::PlantInputs pin;
+    if (bench) {
+      pin = bench->Step(k, m);
+      out.v_inv_ref_v = pin.u_inv_v;
+      out.gates_enabled = pin.gates_enabled;
+    } else {
+      ctrl->Step(in, &out);
+      pin = plant::PlantInputs{out.v_inv_ref_v, out.gates_enabled};
+    }
     const control::Telemetry& tel = ctrl->telemetry();
     acc.Add({t, m.v_pcc_v, m.i_inv_a, tel.freq_hz, grid_ref.FrequencyHz(t), tel.setpoint_target.p_w,
              tel.setpoint_target.q_var});
@@ -73,13 +93,15 @@ RunResult RunScenario(const Scenario& sc, const control::ControllerParams& cp,
       }
       csv->Write(row);
     }
-    if (!StepPlantOrStop(plant, plant::PlantInputs{out.v_inv_ref_v, out.gates_enabled}, t, &res)) break;
+    if (!StepPlantOrStop(plant, pin, t, &res)) break;
   }
   RecordWallTime(wall0, pp.ts_s, &res);
   if (csv) csv->Close();
   res.rejected_setpoints = ctrl->telemetry().rejected_setpoints;
   res.metrics = acc.Finish();
-  if (ctrl->telemetry().trip.tripped()) res.trips.push_back(MakeTripRecord(ctrl->telemetry().trip, pp.ts_s));
+  if (ctrl->telemetry().trip.tripped())
+    res.trips.push_back(MakeTripRecord(ctrl->telemetry().trip, bench ? bench->exchange_period_s() : pp.ts_s));
+  if (bench) res.split = bench->stats();
   JudgeRun(acc, cp, control::ControllerKindName(opt.controller), &res);
   if (opt.keep_trace) res.trace = {acc.t_s(), acc.p_w(), acc.q_var(), acc.i_rms_a()};
   return res;
@@ -163,6 +185,13 @@ std::string MetricsJson(const Scenario& sc, const RunOptions& opt, const RunResu
   j["verdicts"] = VerdictsJson(r.verdicts);
   j["messages"] = r.messages;
   j["rejected_setpoints"] = r.rejected_setpoints;
+  if (r.split) {
+    const SplitStats& s = *r.split;
+    j["link"] = {{"mode", "split"}, {"link", s.link}, {"exchange_hz", s.rate_hz}, {"divider", s.divider},
+                 {"delay_samples", s.delay_samples}, {"latency_s", s.latency_s}, {"bus_load", s.load},
+                 {"exchanges", s.exchanges}, {"lost_board_to_host", s.lost_up}, {"lost_host_to_board", s.lost_down},
+                 {"stale_samples", s.stale_samples}, {"board_trips", s.board_trips}};
+  }
   json ws = json::array();
   for (const auto& w : r.metrics.windows) {
     ws.push_back({{"name", w.name}, {"t0_s", w.t0_s}, {"t1_s", w.t1_s}, {"p_mean_w", abc(w.p_mean_w)},

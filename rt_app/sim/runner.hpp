@@ -6,12 +6,14 @@
 
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "plant_hil/model/plant_types.hpp"
 #include "rt_app/control/controller.hpp"
 #include "rt_app/scenario/scenario.hpp"
 #include "rt_app/sim/metrics.hpp"
+#include "rt_app/sim/split_bench.hpp"
 #include "rt_app/sim/verdicts.hpp"
 
 namespace svoc::sim {
@@ -29,6 +31,9 @@ struct RunOptions {
   bool keep_trace = false;     // keep the one-cycle series in RunResult::trace
   double preroll_s = 0.3;      // plant alone (gates off) before t = 0, so the grid's LC transient has died
   const std::atomic<int>* stop = nullptr;  // non-zero (a signal number): stop after the present sample
+  // The split control over a link model (split_bench.hpp); none = the per-sample mode (one controller
+  // Step per sample, unchanged).
+  std::optional<SplitLinkOptions> split;
 };
 
 struct Trace {                // one-cycle values at every sample (see metrics.hpp)
@@ -49,6 +54,7 @@ struct RunResult {
   bool ok = true;               // completed and every judged verdict passed (no unexpected trip)
   int interrupted_by = 0;       // the signal that stopped the run early (RunOptions::stop), 0 = ran to the end
   Trace trace;                  // filled if RunOptions::keep_trace
+  std::optional<SplitStats> split;  // the link it ran over (RunOptions::split)
 };
 
 // Throws config::ConfigError if the scenario asks for something the plant cannot do, out::WriteError

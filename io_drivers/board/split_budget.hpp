@@ -1,0 +1,85 @@
+// The split control's exchange over a CAN / CAN FD bus (docs/CONTROL_DESIGN.md sections 13.3-13.5):
+// the exchange rate (the highest 20 kHz / N that fits the bus at <= max_load), the worst-case
+// latency and the delay D in samples, from the frame lengths (bus_budget.hpp FrameTimeS,
+// ComputeBudget); the link's specification on a command line ("per-sample", "can:1M",
+// "canfd:1M/5M"); and the wire's quantisation of the split's two messages (one function pair, to be
+// replaced by protocol v2's encode-decode round trip). Pure; not real-time (returns strings), except
+// the Quantize* functions (noexcept, allocation-free).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io_drivers/board/bus_budget.hpp"
+#include "io_drivers/board/core/split_loop.hpp"
+
+namespace svoc::board {
+
+// The split's frames per exchange (section 13.5's table): classic 6 x 8 B board -> host and
+// 4 x 8 B host -> board; FD one 48 B and one 32 B frame; 100 Hz heartbeats (8 B) both ways.
+// BusFrame::direction: 0 board -> host, 1 host -> board.
+std::vector<BusFrame> DefaultSplitFrames(LinkKind kind);
+
+struct SplitExchange {
+  bool ok = false;
+  int divider = 0;             // N: 20 kHz / N exchanges per second
+  double rate_hz = 0.0;
+  double load = 0.0;           // bus load at that rate (0..1)
+  double latency_s = 0.0;      // worst case from the board's sample k to its reference's arrival
+  int delay_samples = 0;       // D = ceil(latency / T_x): the reference of k is valid from k + D
+  std::string reason;          // the refusal, or a one-line summary
+};
+
+// host_allowance_s: SocketCAN receive + the host's step + send (section 13.5: 250 us on PREEMPT_RT).
+// Latency = one frame in progress + the board's frames + the allowance + one frame in progress +
+// the host's frames. Refuses a link without bit timing (vcan), or when no 20 kHz / N <= 1000 fits.
+SplitExchange ChooseSplitExchange(const BusConfig& bus, const std::vector<BusFrame>& frames,
+                                  double ts_s = 50e-6, double host_allowance_s = 250e-6);
+
+// A link specification: "per-sample", "can:<rate>" (classic), "canfd:<nominal>/<data>", rates as
+// 125k, 250k, 500k, 800k, 1M (classic and FD nominal; FD nominal also 2M) and 1M, 2M, 4M, 5M, 8M (FD data).
+struct LinkSpec {
+  bool split = false;          // false: the per-sample mode
+  BusConfig bus{};
+  std::string text = "per-sample";
+};
+// False with *error naming the allowed forms.
+bool ParseLinkSpec(const std::string& s, LinkSpec* out, std::string* error);
+inline constexpr const char* kLinkForms =
+    "per-sample, can:<rate> (rate 125k, 250k, 500k, 800k or 1M), canfd:<nominal>/<data> (nominal 125k, 250k, "
+    "500k, 800k, 1M or 2M, data 1M, 2M, 4M, 5M or 8M, not below the nominal)";
+
+// The wire's scalings of protocol v2's split messages (section 13.3).
+inline constexpr double kSplitVoltLsb = 0.01;    // V per LSB (V*, v_pcc, v_grid), int16
+inline constexpr double kSplitAmpLsb = 0.002;    // A per LSB (A, i_inv), int16
+inline constexpr double kSplitOmegaLsb = 0.01;   // rad/s per LSB, uint16
+inline constexpr double kSplitVdcLsb = 0.01;     // V per LSB, uint16
+inline constexpr int kSplitScaleSteps = 255;     // s = raw / 255, uint8
+
+// Host -> board, as the host computed it (double).
+struct SplitReferenceMsg {
+  std::uint64_t valid_from = 0;
+  double omega_rad_s = 0.0;
+  double v_re[3] = {0, 0, 0}, v_im[3] = {0, 0, 0};
+  double a_re[3] = {0, 0, 0}, a_im[3] = {0, 0, 0};
+  double scale[3] = {0, 0, 0};
+  bool gate_enable = false;
+};
+
+// Board -> host, as the board computed it (float32 QSG phasors).
+struct SplitFeedbackMsg {
+  std::uint64_t sample = 0;
+  double v_pcc[3][2] = {}, i_inv[3][2] = {}, v_grid[3][2] = {};  // re, im
+  double v_dc_v = 0.0;
+  std::uint16_t status = 0;
+};
+
+// What the board decodes: every value rounded to its LSB and saturated (int16 in [-32767, 32767],
+// -32768 unused); n0 sent as its low 16 bits and widened against the board's own counter
+// `board_sample` (the n0 closest to it); the board's gain kp_v * raw / 255 with its own kp_v.
+core::SplitReference QuantizeSplitReference(const SplitReferenceMsg& m, float kp_v, std::uint64_t board_sample) noexcept;
+// What the host decodes (k sent as 32 bits, widened against `host_sample`, the host's latest k).
+SplitFeedbackMsg QuantizeSplitFeedback(const SplitFeedbackMsg& m, std::uint64_t host_sample) noexcept;
+
+}  // namespace svoc::board
