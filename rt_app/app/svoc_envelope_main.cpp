@@ -16,6 +16,7 @@
 #include <iostream>
 #include <regex>
 
+#include "io_drivers/board/split_budget.hpp"
 #include "rt_app/app/envelope_report.hpp"
 #include "rt_app/app/process_pool.hpp"
 #include "rt_app/app/program_util.hpp"
@@ -34,7 +35,7 @@ constexpr int kExitAllPassed = 0, kExitSomeFailed = 1, kExitBadInput = 2;
 
 struct Args {
   std::string matrix, out_dir, config = app::DataPath("config/svoc.toml");
-  std::string controller = "svoc", solver = "exact", filter;
+  std::string controller = "svoc", solver = "exact", filter, link = "per-sample";
   int jobs = 0;
   double timeout_s = 300.0, reference_s = 0.0;
   bool list = false, check = false, no_plots = false, quiet = false;
@@ -79,6 +80,8 @@ bool ParseArgs(int argc, char** argv, Args* a, int* rc) {
       ->check(CLI::IsMember(svoc::app::SolverNames()));
   app.add_option("-j,--jobs", a->jobs, "worker processes at a time (default: every CPU this process may use)")
       ->check(CLI::Range(1, 256));
+  app.add_option("--link", a->link, std::string("the link every case runs over (svoc-sim --link): ") + board::kLinkForms)
+      ->capture_default_str();
   app.add_option("--filter", a->filter, "run only the cases whose name matches this regular expression");
   app.add_option("--timeout-s", a->timeout_s, "per case, wall clock: a case still running is killed and counted "
                  "as not completed (default 300)")->check(CLI::Range(1.0, 36000.0));
@@ -152,6 +155,22 @@ std::string Today() {
   return b;
 }
 
+// --link: a split link runs every case over the link model (sim::SplitLinkOptions, no frame loss).
+bool SetLink(const Args& a, sim::RunOptions* opt) {
+  board::LinkSpec spec;
+  std::string err;
+  if (!board::ParseLinkSpec(a.link, &spec, &err)) {
+    std::cerr << "svoc-envelope: --link " << err << "\n";
+    return false;
+  }
+  if (spec.split) {
+    sim::SplitLinkOptions so;
+    so.link = spec;
+    opt->split = so;
+  }
+  return true;
+}
+
 int Main(int argc, char** argv) {
   Args a;
   int rc = 0;
@@ -200,6 +219,7 @@ int Main(int argc, char** argv) {
   sim::RunOptions opt;
   control::ParseControllerKind(a.controller, &opt.controller);
   opt.solver = a.solver == "exact" ? plant::PlantSolverKind::kExact : plant::PlantSolverKind::kArkode;
+  if (!SetLink(a, &opt)) return kExitBadInput;
   std::vector<app::CaseOutcome> out(cases.size());
   Progress progress(cases.size(), a.quiet);
   if (!a.quiet) {
@@ -227,7 +247,7 @@ int Main(int argc, char** argv) {
   info.config = a.config;
   info.out_dir = a.out_dir;
   info.reproduce = SvocSimPath();
-  info.reproduce_tail = "--solver " + a.solver + " --controller " + a.controller;
+  info.reproduce_tail = "--solver " + a.solver + " --controller " + a.controller + (a.link == "per-sample" ? "" : " --link " + a.link);
   if (a.config != app::DataPath("config/svoc.toml")) info.reproduce_tail += " -c " + a.config;
   info.jobs = a.jobs;
   info.elapsed_s = std::chrono::duration<double>(Clock::now() - t0).count();

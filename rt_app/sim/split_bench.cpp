@@ -86,7 +86,10 @@ void SplitBench::Exchange(std::uint64_t k, std::uint16_t status, float v_dc) {
   }
   control::SplitCommand cmd;
   host_.Step(fb, &cmd);
-  if (opt_.loss_down > 0.0 && uni_(rng_) < opt_.loss_down) {
+  const double t = static_cast<double>(k) * ts_s_;
+  const bool outage = opt_.outage_down_t0_s >= 0.0 && t >= opt_.outage_down_t0_s && t < opt_.outage_down_t0_s + opt_.outage_down_s;
+  const bool random_loss = opt_.loss_down > 0.0 && uni_(rng_) < opt_.loss_down;
+  if (outage || random_loss) {
     ++lost_down_;
     return;
   }

@@ -28,6 +28,9 @@ struct SplitLinkOptions {
   double loss_up = 0.0;                 // probability a board -> host frame set is lost
   double loss_down = 0.0;               // probability a host -> board reference is lost
   std::uint64_t seed = 1;
+  // A host -> board outage: every reference of an exchange at t in [outage_down_t0_s, + outage_down_s) is
+  // lost (counted with the random losses); t0 < 0: none.
+  double outage_down_t0_s = -1.0, outage_down_s = 0.0;
   int hold_exchanges = 3;               // the board's reference goes stale this many exchanges after its n0
   double host_allowance_s = 250e-6;
 };

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "rt_app/control/controller.hpp"
+#include "rt_app/control/qsg.hpp"
+#include "rt_app/control/split_host.hpp"
 #include "tests/support/malloc_guard.hpp"
 #include "tests/support/test_common.hpp"
 #include "tests/support/toy_plant.hpp"
@@ -98,6 +100,79 @@ TEST(ZeroAllocation, BaselineAndNoEstimatorVariantsToo) {
     EXPECT_TRUE(v.islanded) << control::ControllerKindName(kind);
     EXPECT_TRUE(v.resync) << control::ControllerKindName(kind);
   }
+}
+
+// The split's host half (split_host.hpp) in a closed loop on the toy plant: the board's part (its QSGs,
+// the reference turned by e^{j w Ts} per sample, the inner loops) in double here, the host's Step every
+// 7 samples with D = 16, through synchronisation, a phase-a fault (limiting, estimator) and lost
+// feedback frames.
+TEST(ZeroAllocation, SplitHostStepsAtTheExchangeWithoutHeapCalls) {
+  const control::ControllerParams p = WithLineDrop();
+  control::SplitHost host(control::ControllerKind::kSvoc, p, control::SplitTiming{7, 16, p.ts_s});
+  ToyPlant plant;
+  std::array<control::Qsg, 9> qsg{};
+  for (auto& q : qsg) q = control::Qsg(p.qsg.k, p.qsg.k_dc, p.ts_s, 2.0 * control::kPi * p.f_n_hz, 0.06);
+  control::SplitCommand cmd, pending;
+  bool have = false, have_pending = false, limiting = false, running = false, estimator = false;
+  control::AbcZ v_ref{}, a{};
+  control::Abc gain{};
+  control::Complex rot{1.0, 0.0};
+  MallocGuard guard;
+  host.controller().SetSetpoint(PowerSetpoint::Total(600.0, 0.0));
+  for (int k = 0; k < 60000; ++k) {
+    const double t = k * kTs;
+    plant.grid_pu = {1.0, 1.0, 1.0};
+    if (t > 1.5 && t < 2.5) plant.grid_pu[0] = 0.1;
+    const control::ControllerInputs in = plant.Measure(static_cast<std::uint64_t>(k));
+    const double w = have ? cmd.omega_rad_s : 2.0 * control::kPi * p.f_n_hz;
+    control::AbcZ z[3];
+    for (int x = 0; x < 3; ++x) {
+      z[0][x] = qsg[x].Step(in.v_pcc_v[x], w);
+      z[1][x] = qsg[3 + x].Step(in.i_inv_a[x], w);
+      z[2][x] = qsg[6 + x].Step(in.v_grid_v[x], w);
+    }
+    if (k % 7 == 0) {
+      control::SplitFeedback fb;
+      fb.received = k % 700 != 350;  // every hundredth exchange lost
+      fb.sample = static_cast<std::uint64_t>(k);
+      fb.v_pcc = z[0];
+      fb.i_inv = z[1];
+      fb.v_grid = z[2];
+      fb.v_dc_v = in.v_dc_v;
+      host.Step(fb, &pending);
+      have_pending = true;
+    }
+    if (have_pending && pending.valid_from == static_cast<std::uint64_t>(k)) {
+      cmd = pending;
+      have = true;
+      have_pending = false;
+      v_ref = cmd.v_ref;
+      a = cmd.a;
+      for (int x = 0; x < 3; ++x) gain[x] = cmd.scale[x] * host.kp_v();
+      rot = std::polar(1.0, cmd.omega_rad_s * kTs);
+    }
+    control::Abc u{};
+    const bool gates = have && cmd.gate_enable;
+    for (int x = 0; x < 3 && gates; ++x) {
+      const double i_ref = std::clamp(gain[x] * (v_ref[x].real() - in.v_pcc_v[x]) + a[x].real(),
+                                      -control::kSqrt2 * p.loop.i_max_rms_a, control::kSqrt2 * p.loop.i_max_rms_a);
+      u[x] = std::clamp(control::CurrentLoop(i_ref, in.i_inv_a[x], in.v_pcc_v[x], p.loop.kp_i), -100.0, 100.0);
+      v_ref[x] *= rot;
+      a[x] *= rot;
+    }
+    plant.Step(u, gates);
+    const auto& tel = host.controller().telemetry();
+    running |= tel.mode == control::ControllerMode::kRunning;
+    limiting |= tel.limiting[0] || tel.limiting[1] || tel.limiting[2];
+    estimator |= tel.estimator != control::EstimatorMode::kOff;
+  }
+  EXPECT_EQ(guard.Count(), 0u);
+  EXPECT_TRUE(running);
+  EXPECT_TRUE(limiting);
+  EXPECT_TRUE(estimator);
+  EXPECT_FALSE(host.controller().telemetry().trip.tripped());
+  EXPECT_EQ(host.lost_feedback(), 60000u / 700u + 1u);
+  EXPECT_EQ(host.exchanges(), (60000u + 6u) / 7u);
 }
 
 TEST(ZeroAllocation, GuardCountsHeapCalls) {
