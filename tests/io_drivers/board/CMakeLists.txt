@@ -31,3 +31,7 @@ set_tests_properties(BoardCoreM4.CompilesFreestandingForTheCortexM4FAndPrintsIts
 add_test(NAME BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt168MHz
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board_core_m4.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_core_m4_cost --cost)
 set_tests_properties(BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt168MHz PROPERTIES LABELS lint TIMEOUT 600)
+
+# The split control's link: exchange rate and delay from the frame lengths, link specification, the
+# wire's quantisation of the split messages.
+svoc_add_test(test_split_budget LABELS unit SOURCES test_split_budget.cpp LIBS svoc_board_split)
