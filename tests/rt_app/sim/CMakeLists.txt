@@ -29,3 +29,9 @@ target_compile_definitions(test_microgrid_acceptance PRIVATE ${_defs})
 svoc_add_test(test_microgrid_q_sharing LABELS integration TIMEOUT 900 SOURCES test_microgrid_q_sharing.cpp
   LIBS svoc_sim svoc_controller_config svoc_plant_config)
 target_compile_definitions(test_microgrid_q_sharing PRIVATE ${_defs})
+
+# The split control over a link model in the simulator (the board's core every sample, the host half
+# at the exchange rate, quantisation, frame loss and outages): label integration.
+svoc_add_test(test_split_link LABELS integration TIMEOUT 300 SOURCES test_split_link.cpp
+  LIBS svoc_sim svoc_controller_config svoc_plant_config)
+target_compile_definitions(test_split_link PRIVATE ${_defs})
