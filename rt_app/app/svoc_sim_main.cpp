@@ -109,8 +109,9 @@ void AddLinkOptions(CLI::App& app, LinkArgs* a) {
                  "(gates off)")->check(CLI::Range(1, 100))->capture_default_str();
 }
 
-// False (the message printed, exit 2) for a bad --link or loss options without a split link.
-bool ResolveLink(const LinkArgs& a, sim::RunOptions* opt) {
+// False (the message printed, exit 2) for a bad --link, loss options without a split link, or a split
+// link with a microgrid scenario.
+bool ResolveLink(const LinkArgs& a, const std::vector<sim::Scenario>& scs, sim::RunOptions* opt) {
   board::LinkSpec spec;
   std::string err;
   if (!board::ParseLinkSpec(a.link, &spec, &err)) {
@@ -122,6 +123,12 @@ bool ResolveLink(const LinkArgs& a, sim::RunOptions* opt) {
     if (lossy) std::cerr << "svoc-sim: --link-loss*: needs a split link (--link can:... or canfd:...), not per-sample\n";
     return !lossy;
   }
+  for (const sim::Scenario& sc : scs) {
+    if (!sc.microgrid.present) continue;
+    std::cerr << "svoc-sim: --link " << a.link << ": " << out::Printable(sc.file)
+              << " is a microgrid scenario; the split link model runs single-inverter scenarios (--link per-sample there)\n";
+    return false;
+  }
   sim::SplitLinkOptions so;
   so.link = spec;
   so.loss_up = a.loss_up >= 0.0 ? a.loss_up : std::max(0.0, a.loss);
@@ -130,6 +137,15 @@ bool ResolveLink(const LinkArgs& a, sim::RunOptions* opt) {
   so.hold_exchanges = a.hold;
   opt->split = so;
   return true;
+}
+
+// The run's controller, plant solver (--solver overrides the config's) and link. False: bad --link.
+bool SetRunOptions(const std::string& controller, const std::string& solver, const LinkArgs& link,
+                   const std::vector<sim::Scenario>& scs, plant::PlantConfig* pc, sim::RunOptions* opt) {
+  if (!solver.empty()) pc->solver.kind = solver == "exact" ? plant::PlantSolverKind::kExact : plant::PlantSolverKind::kArkode;
+  control::ParseControllerKind(controller, &opt->controller);
+  opt->solver = pc->solver.kind;
+  return ResolveLink(link, scs, opt);
 }
 
 int ExitCode(bool incomplete, bool failed) {
@@ -216,12 +232,8 @@ int Main(int argc, char** argv) {
     for (const auto& s : scs) std::printf("ok: %s (%s, %.3f s)\n", out::Printable(s.file).c_str(), s.name.c_str(), s.duration_s);
     return 0;
   }
-  if (!solver.empty()) pc.solver.kind = solver == "exact" ? plant::PlantSolverKind::kExact : plant::PlantSolverKind::kArkode;
-
   sim::RunOptions opt;
-  if (!ResolveLink(link, &opt)) return sim::kExitBadInput;
-  control::ParseControllerKind(controller, &opt.controller);
-  opt.solver = pc.solver.kind;
+  if (!SetRunOptions(controller, solver, link, scs, &pc, &opt)) return sim::kExitBadInput;
   opt.csv_decimate = decimate;
   // Every output folder is made (and its staging folder) before anything runs: an unusable -o is
   // bad input (exit 2), not a crash after the run.
@@ -252,11 +264,6 @@ int Main(int argc, char** argv) {
     opt.timeseries_csv = (set && !no_timeseries) ? set->Path("timeseries.csv") : "";
     opt.inverter_csv = inverter_csv ? InverterCsvPaths(sc, set) : std::vector<std::string>{};
     try {
-      if (sc.microgrid.present && opt.split) {
-        std::cerr << "svoc-sim: --link " << opt.split->link.text << ": " << out::Printable(sc.file)
-                  << " is a microgrid scenario; the split link model runs single-inverter scenarios (--link per-sample here)\n";
-        return sim::kExitBadInput;
-      }
       if (sc.microgrid.present) {
         const sim::MicrogridRunResult r = RunMicrogridScenario(sc, cp, pc, opt, set, controller, quiet);
         sim_total += static_cast<double>(r.steps) * cp.ts_s;
