@@ -58,7 +58,7 @@ add_subdirectory(fault)
 # The parameter table (config/svoc.toml) as every program loads it (param_table/): all its tables,
 # cross-table checks.
 add_library(svoc_param_table STATIC param_table/param_table.cpp param_table/hil_config.cpp)
-target_link_libraries(svoc_param_table PUBLIC svoc_controller_config svoc_plant_config svoc_security svoc_runtime)
+target_link_libraries(svoc_param_table PUBLIC svoc_controller_config svoc_plant_config svoc_security svoc_runtime svoc_board_split)
 svoc_target_options(svoc_param_table)
 
 # Where the programs find config/, scenarios/ and scripts/ (config/data_dir.hpp): <prefix>/share/svoc-hil beside

@@ -35,7 +35,7 @@ constexpr int kExitAllPassed = 0, kExitSomeFailed = 1, kExitBadInput = 2;
 
 struct Args {
   std::string matrix, out_dir, config = app::DataPath("config/svoc.toml");
-  std::string controller = "svoc", solver = "exact", filter, link = "per-sample";
+  std::string controller = "svoc", solver = "exact", filter, link;
   int jobs = 0;
   double timeout_s = 300.0, reference_s = 0.0;
   bool list = false, check = false, no_plots = false, quiet = false;
@@ -80,8 +80,8 @@ bool ParseArgs(int argc, char** argv, Args* a, int* rc) {
       ->check(CLI::IsMember(svoc::app::SolverNames()));
   app.add_option("-j,--jobs", a->jobs, "worker processes at a time (default: every CPU this process may use)")
       ->check(CLI::Range(1, 256));
-  app.add_option("--link", a->link, std::string("the link every case runs over (svoc-sim --link): ") + board::kLinkForms)
-      ->capture_default_str();
+  app.add_option("--link", a->link, std::string("the link every case runs over (svoc-sim --link): ") + board::kLinkForms +
+                 " (default: [split] link of the config, per-sample without it)");
   app.add_option("--filter", a->filter, "run only the cases whose name matches this regular expression");
   app.add_option("--timeout-s", a->timeout_s, "per case, wall clock: a case still running is killed and counted "
                  "as not completed (default 300)")->check(CLI::Range(1.0, 36000.0));
@@ -155,10 +155,12 @@ std::string Today() {
   return b;
 }
 
-// --link: a split link runs every case over the link model (sim::SplitLinkOptions, no frame loss).
-bool SetLink(const Args& a, sim::RunOptions* opt) {
+// --link (or [split] link): a split link runs every case over the link model (sim::SplitLinkOptions with
+// the config's [split] hold, allowance and load; no frame loss).
+bool SetLink(Args& a, const app::SplitTableConfig& cfg, sim::RunOptions* opt) {
   board::LinkSpec spec;
   std::string err;
+  if (a.link.empty()) a.link = cfg.link;
   if (!board::ParseLinkSpec(a.link, &spec, &err)) {
     std::cerr << "svoc-envelope: --link " << err << "\n";
     return false;
@@ -166,6 +168,9 @@ bool SetLink(const Args& a, sim::RunOptions* opt) {
   if (spec.split) {
     sim::SplitLinkOptions so;
     so.link = spec;
+    so.link.bus.max_load = cfg.max_load;
+    so.hold_exchanges = cfg.hold_exchanges;
+    so.host_allowance_s = cfg.host_allowance_s;
     opt->split = so;
   }
   return true;
@@ -219,7 +224,7 @@ int Main(int argc, char** argv) {
   sim::RunOptions opt;
   control::ParseControllerKind(a.controller, &opt.controller);
   opt.solver = a.solver == "exact" ? plant::PlantSolverKind::kExact : plant::PlantSolverKind::kArkode;
-  if (!SetLink(a, &opt)) return kExitBadInput;
+  if (!SetLink(a, cfg.split, &opt)) return kExitBadInput;
   std::vector<app::CaseOutcome> out(cases.size());
   Progress progress(cases.size(), a.quiet);
   if (!a.quiet) {

@@ -90,31 +90,33 @@ std::vector<std::string> InverterCsvPaths(const sim::Scenario& sc, const out::Ou
 
 // The link model (--link, --link-loss*, --link-seed, --link-hold): none = the per-sample mode.
 struct LinkArgs {
-  std::string link = "per-sample";
+  std::string link;  // empty: [split] link of the config (default per-sample)
   double loss = -1.0, loss_up = -1.0, loss_down = -1.0;
   std::uint64_t seed = 1;
-  int hold = 3;
+  int hold = 0;      // 0: [split] hold_exchanges of the config (default 3)
 };
 
 void AddLinkOptions(CLI::App& app, LinkArgs* a) {
   app.add_option("--link", a->link, std::string("the link between controller and board: ") + board::kLinkForms +
                  "; can / canfd run the split control (docs/CONTROL_DESIGN.md section 13) at the highest exchange "
-                 "rate the bus allows")->capture_default_str();
+                 "rate the bus allows (default: [split] link of the config, per-sample without it)");
   app.add_option("--link-loss", a->loss, "split: probability of losing a frame set in either direction (0..0.5)")
       ->check(CLI::Range(0.0, 0.5));
   app.add_option("--link-loss-up", a->loss_up, "split: the same, board -> host only (0..0.5)")->check(CLI::Range(0.0, 0.5));
   app.add_option("--link-loss-down", a->loss_down, "split: the same, host -> board only (0..0.5)")->check(CLI::Range(0.0, 0.5));
   app.add_option("--link-seed", a->seed, "split: seed of the frame-loss draws")->capture_default_str();
   app.add_option("--link-hold", a->hold, "split: the board holds a reference this many exchanges before it goes stale "
-                 "(gates off)")->check(CLI::Range(1, 100))->capture_default_str();
+                 "(gates off; default: [split] hold_exchanges of the config, 3 without it)")->check(CLI::Range(1, 100));
 }
 
 // False (the message printed, exit 2) for a bad --link, loss options without a split link, or a split
 // link with a microgrid scenario.
-bool ResolveLink(const LinkArgs& a, const std::vector<sim::Scenario>& scs, sim::RunOptions* opt) {
+bool ResolveLink(const LinkArgs& a, const app::SplitTableConfig& cfg, const std::vector<sim::Scenario>& scs,
+                 sim::RunOptions* opt) {
   board::LinkSpec spec;
   std::string err;
-  if (!board::ParseLinkSpec(a.link, &spec, &err)) {
+  const std::string link = a.link.empty() ? cfg.link : a.link;
+  if (!board::ParseLinkSpec(link, &spec, &err)) {
     std::cerr << "svoc-sim: --link " << err << "\n";
     return false;
   }
@@ -125,7 +127,7 @@ bool ResolveLink(const LinkArgs& a, const std::vector<sim::Scenario>& scs, sim::
   }
   for (const sim::Scenario& sc : scs) {
     if (!sc.microgrid.present) continue;
-    std::cerr << "svoc-sim: --link " << a.link << ": " << out::Printable(sc.file)
+    std::cerr << "svoc-sim: --link " << link << ": " << out::Printable(sc.file)
               << " is a microgrid scenario; the split link model runs single-inverter scenarios (--link per-sample there)\n";
     return false;
   }
@@ -134,18 +136,21 @@ bool ResolveLink(const LinkArgs& a, const std::vector<sim::Scenario>& scs, sim::
   so.loss_up = a.loss_up >= 0.0 ? a.loss_up : std::max(0.0, a.loss);
   so.loss_down = a.loss_down >= 0.0 ? a.loss_down : std::max(0.0, a.loss);
   so.seed = a.seed;
-  so.hold_exchanges = a.hold;
+  so.hold_exchanges = a.hold > 0 ? a.hold : cfg.hold_exchanges;
+  so.host_allowance_s = cfg.host_allowance_s;
+  so.link.bus.max_load = cfg.max_load;
   opt->split = so;
   return true;
 }
 
 // The run's controller, plant solver (--solver overrides the config's) and link. False: bad --link.
 bool SetRunOptions(const std::string& controller, const std::string& solver, const LinkArgs& link,
-                   const std::vector<sim::Scenario>& scs, plant::PlantConfig* pc, sim::RunOptions* opt) {
+                   const std::vector<sim::Scenario>& scs, app::ParameterTable* table, sim::RunOptions* opt) {
+  plant::PlantConfig* pc = &table->plant;
   if (!solver.empty()) pc->solver.kind = solver == "exact" ? plant::PlantSolverKind::kExact : plant::PlantSolverKind::kArkode;
   control::ParseControllerKind(controller, &opt->controller);
   opt->solver = pc->solver.kind;
-  return ResolveLink(link, scs, opt);
+  return ResolveLink(link, table->split, scs, opt);
 }
 
 int ExitCode(bool incomplete, bool failed) {
@@ -233,7 +238,7 @@ int Main(int argc, char** argv) {
     return 0;
   }
   sim::RunOptions opt;
-  if (!SetRunOptions(controller, solver, link, scs, &pc, &opt)) return sim::kExitBadInput;
+  if (!SetRunOptions(controller, solver, link, scs, &table, &opt)) return sim::kExitBadInput;
   opt.csv_decimate = decimate;
   // Every output folder is made (and its staging folder) before anything runs: an unusable -o is
   // bad input (exit 2), not a crash after the run.

@@ -1,5 +1,7 @@
 #include "rt_app/param_table/hil_config.hpp"
 
+#include "io_drivers/board/split_budget.hpp"
+
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth_config.hpp"
 
@@ -69,6 +71,19 @@ HilConfig LoadHilConfig(config::TableReader& r) {
   c.plant_cpus = Cpus(r, "plant_cpus");
   c.plant_retransmit_ms = r.Integer("plant_retransmit_ms", 1, 60'000);
   c.plant_give_up_s = r.Number("plant_give_up_s", 0.1, 3600.0, "s");
+  r.Finish();
+  return c;
+}
+
+SplitTableConfig LoadSplitConfig(config::TableReader& r) {
+  SplitTableConfig c;
+  c.link = r.String("link");
+  board::LinkSpec spec;
+  std::string err;
+  if (!board::ParseLinkSpec(c.link, &spec, &err)) throw config::ConfigError(r.Where("link") + ": " + r.Key("link") + ": " + err);
+  c.hold_exchanges = static_cast<int>(r.Integer("hold_exchanges", 1, 100));
+  c.host_allowance_s = r.Number("host_allowance_us", 0.0, 10000.0, "us") * 1e-6;
+  c.max_load = r.Number("max_load", 0.1, 1.0, "");
   r.Finish();
   return c;
 }

@@ -47,7 +47,17 @@ struct HilConfig {
   double plant_give_up_s = 10.0;
 };
 
+// [split]: the split control over a CAN / CAN FD link (docs/CONTROL_DESIGN.md section 13; svoc-sim's
+// link model). Optional table: these defaults when it is absent.
+struct SplitTableConfig {
+  std::string link = "per-sample";   // svoc-sim's default --link (io_drivers/board/split_budget.hpp forms)
+  int hold_exchanges = 3;            // the board holds a reference this many exchanges, then goes stale
+  double host_allowance_s = 250e-6;  // the host's receive + step + send in the latency budget, s
+  double max_load = 0.8;             // the highest bus load the exchange rate may need (0..1)
+};
+
 RtConfig LoadRtConfig(config::TableReader& rt);   // calls Finish()
+SplitTableConfig LoadSplitConfig(config::TableReader& r);  // calls Finish()
 // [rt] lcm_io resolved for the clock: true = the loop thread does the LCM socket I/O itself.
 inline bool LcmIoInline(const RtConfig& rt) {
   return rt.lcm_io == "inline" || (rt.lcm_io == "auto" && rt.clock == "lockstep");

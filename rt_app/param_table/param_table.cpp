@@ -39,6 +39,11 @@ ParameterTable Load(const toml::table& root, const std::string& file, TableNeeds
     t.security = security::LoadSecurityConfig(st);
     t.has_security = true;
   }
+  if (r.Has("split")) {
+    config::TableReader sp = r.Table("split");
+    t.split = LoadSplitConfig(sp);
+    t.has_split = true;
+  }
   r.Finish();
   // Cross-table checks.
   const double ts_c = t.controller.ts_s, ts_p = t.plant.params.ts_s;

@@ -30,7 +30,8 @@ struct ParameterTable {
   RtConfig rt;                        // defaults (hil_config.hpp) when the table is absent
   HilConfig hil;
   security::SecurityConfig security;
-  bool has_rt = false, has_hil = false, has_security = false;
+  SplitTableConfig split;             // defaults when [split] is absent
+  bool has_rt = false, has_hil = false, has_security = false, has_split = false;
 };
 
 // [controller] ts_s as a wall-clock period, ns (rounded).

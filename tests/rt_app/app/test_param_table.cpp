@@ -89,6 +89,22 @@ TEST(ParameterTable, RtHilAndSecurityAreValidatedByEveryToolThatReadsTheFile) {
             std::string::npos);
 }
 
+TEST(ParameterTable, TheSplitTableNamesTheFieldAndTheAllowedFormsOfABadValue) {
+  const app::ParameterTable t = app::ParseParameterTable(Shipped(), "svoc.toml");
+  EXPECT_TRUE(t.has_split);
+  EXPECT_EQ(t.split.link, "per-sample");
+  EXPECT_EQ(t.split.hold_exchanges, 3);
+  EXPECT_DOUBLE_EQ(t.split.host_allowance_s, 250e-6);
+  EXPECT_DOUBLE_EQ(t.split.max_load, 0.8);
+  EXPECT_EQ(ErrorWith("\\[split\\]\nlink = \"per-sample\"", "[split]\nlink = \"canfd:1M/5M\""), "");
+  const std::string bad = ErrorWith("\\[split\\]\nlink = \"per-sample\"", "[split]\nlink = \"can:2M\"");
+  EXPECT_NE(bad.find("split.link"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("allowed forms"), std::string::npos) << bad;
+  const std::string hold = ErrorWith("hold_exchanges = 3", "hold_exchanges = 0");
+  EXPECT_NE(hold.find("split.hold_exchanges"), std::string::npos) << hold;
+  EXPECT_NE(hold.find("1"), std::string::npos) << hold;
+}
+
 TEST(ParameterTable, AFloatGivenForAnIntegerIsPrintedAsWritten) {
   const std::string e = ErrorWith("\\nperiod_ns = 50000 ", "\nperiod_ns = 50000.0 ");
   EXPECT_NE(e.find("rt.period_ns: 50000.0 is not an integer"), std::string::npos) << e;
