@@ -88,6 +88,12 @@ add_test(NAME SvocRt.CommandLineValuesAreCheckedAndTheStartLineSaysWhatTheLoopGo
                  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(SvocRt.CommandLineValuesAreCheckedAndTheStartLineSaysWhatTheLoopGot PROPERTIES LABELS unit TIMEOUT 120)
 
+# svoc-sim's link options: bad forms exit 2 naming the option and the allowed forms; a split run says
+# which link it ran over (no network).
+add_test(NAME SvocSim.ALinkOutsideItsFormsExitsTwoAndASplitRunSaysWhichLinkItRanOver
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_link_args_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(SvocSim.ALinkOutsideItsFormsExitsTwoAndASplitRunSaysWhichLinkItRanOver PROPERTIES LABELS unit TIMEOUT 120)
+
 # The transport's own speed: a plain LCM udpm ping-pong between two processes with the HIL's
 # messages (scripts/hil_throughput.sh prints it beside the lock-step HIL and the ratio). As a ctest
 # (label benchmark) it only checks that every round trip is answered.
