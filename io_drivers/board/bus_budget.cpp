@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "io_drivers/board/board_protocol.hpp"
+#include "io_drivers/board/core/split_frames.hpp"
 #include "io_drivers/board/serial_codec.hpp"
 
 namespace svoc::board {
@@ -68,6 +69,31 @@ std::vector<BusFrame> ProtocolFrames(LinkKind kind) {
           {static_cast<int>(kSerialHeartbeatWireBytes), false, false, 0.0, hb, 0},
           {static_cast<int>(kSerialHeartbeatWireBytes), false, false, 0.0, hb, 1},
       };
+    case LinkKind::kVcan:
+      return {};
+  }
+  return {};
+}
+
+std::vector<BusFrame> SplitFrames(LinkKind kind) {
+  namespace c = svoc::board::core;
+  const double hb = 1.0 / kHeartbeatPeriodS;
+  switch (kind) {
+    case LinkKind::kClassic:
+      return {
+          {c::kSplitClassicLen, false, false, c::kSplitMeasFrames, 0.0, 0},  // SPLIT_MEAS_0 .. _5
+          {c::kSplitClassicLen, false, false, c::kSplitRefFrames, 0.0, 1},   // SPLIT_REF_0 .. _4
+          {8, false, false, 0.0, hb, 0},                                     // BOARD_HEARTBEAT
+          {8, false, false, 0.0, hb, 1},                                     // CTRL_HEARTBEAT
+      };
+    case LinkKind::kFd:
+      return {
+          {c::kSplitFdLen, true, true, 1.0, 0.0, 0},  // SPLIT_MEAS_FD
+          {c::kSplitFdLen, true, true, 1.0, 0.0, 1},  // SPLIT_REF_FD
+          {8, false, false, 0.0, hb, 0},
+          {8, false, false, 0.0, hb, 1},
+      };
+    case LinkKind::kSerial:
     case LinkKind::kVcan:
       return {};
   }

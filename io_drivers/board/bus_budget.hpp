@@ -40,6 +40,11 @@ struct BusConfig {
 // The protocol's frames for a link (exchange frames + 100 Hz heartbeats both ways).
 std::vector<BusFrame> ProtocolFrames(LinkKind kind);
 
+// Protocol v2's split frames for a link (docs/BOARD_PROTOCOL.md section 9): the exchange frames
+// (classic: 6 x 8 B board -> controller + 5 x 8 B controller -> board; FD: 48 B + 48 B with BRS) and
+// the 100 Hz heartbeats both ways. Empty for serial and vcan (the split is specified on CAN only).
+std::vector<BusFrame> SplitFrames(LinkKind kind);
+
 // Worst-case (stuffed) time of one frame on the bus, s.
 double FrameTimeS(const BusConfig& cfg, const BusFrame& f);
 

@@ -19,6 +19,7 @@
 
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/board/can_codec.hpp"
+#include "io_drivers/board/core/split_frames.hpp"
 #include "io_drivers/board/serial_codec.hpp"
 
 namespace fs = std::filesystem;
@@ -285,6 +286,46 @@ void Units() {
 
 }  // namespace
 
+// fuzz_split_frames's frame format: [selector = index of the id][flags: bit 0 FD, bit 1 right length,
+// bits 2-7 sample advance][data].
+void AppendSplit(Bytes* out, const svoc::board::core::SplitFrame& f) {
+  constexpr std::array<std::uint32_t, 13> kSplitIds{0x140, 0x141, 0x142, 0x143, 0x144, 0x148, 0x150,
+                                                    0x151, 0x152, 0x153, 0x154, 0x155, 0x158};
+  std::uint8_t sel = 0;
+  for (std::size_t k = 0; k < kSplitIds.size(); ++k)
+    if (kSplitIds[k] == f.id) sel = static_cast<std::uint8_t>(k);
+  out->push_back(sel);
+  out->push_back(static_cast<std::uint8_t>((f.fd ? 1 : 0) | 2 | (7 << 2)));
+  out->insert(out->end(), f.data, f.data + f.len);
+}
+
+void Split() {
+  namespace c = svoc::board::core;
+  for (c::SplitVariant v : {c::SplitVariant::kClassic, c::SplitVariant::kFd}) {
+    c::SplitEncoder e;
+    c::SplitFrame f[c::kSplitMeasFrames];
+    Bytes b;
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      c::SplitReference r;
+      r.valid_from = 60040 + 7 * k;
+      r.omega_rad_s = 314.16f;
+      for (auto& p : r.ph) p = {70.7f, -10.0f, 5.0f, 1.0f, 0.2f};
+      r.gate_enable = true;
+      for (int j = 0, n = e.EncodeReference(r, 0.25f, v, f); j < n; ++j) AppendSplit(&b, f[j]);
+      c::SplitMeasurement m;
+      m.k = 60033 + 7 * k;
+      m.v_dc_v = 200.0f;
+      for (int x = 0; x < 3; ++x) {
+        m.v_pcc[x] = {70.0f, -1.0f};
+        m.v_grid[x] = {70.0f, -1.0f};
+        m.i_inv[x] = {7.0f, 0.5f};
+      }
+      for (int j = 0, n = e.EncodeMeasurement(m, v, f); j < n; ++j) AppendSplit(&b, f[j]);
+    }
+    Put("fuzz_split_frames", v == c::SplitVariant::kFd ? "fd_x3" : "classic_x3", b);
+  }
+}
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: fuzz_seedgen <corpus dir>\n");
@@ -292,6 +333,7 @@ int main(int argc, char** argv) {
   }
   g_root = argv[1];
   Can();
+  Split();
   Serial();
   Lcm();
   Copies(SVOC_SOURCE_DIR);

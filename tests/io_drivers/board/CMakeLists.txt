@@ -20,6 +20,12 @@ svoc_add_test(test_board_core LABELS unit
   SOURCES test_board_core.cpp test_board_split_loop.cpp test_board_qsg.cpp
   LIBS svoc_board_core svoc_control svoc_malloc_guard)
 
+# Protocol v2's split frames (io_drivers/board/core/split_frames.*): round trips, saturation, every
+# rejection class, bit flips, n0 widening, the split's bus frames; no heap.
+svoc_add_test(test_split_frames LABELS unit
+  SOURCES test_split_frames.cpp
+  LIBS svoc_board_core svoc_board_codec svoc_malloc_guard)
+
 # The board core cross-compiled for a Cortex-M4F with arm-none-eabi-g++, freestanding, linked
 # -nostdlib (fails on any dependency beyond a start-up's memcpy / memset, on heap / exception / RTTI /
 # double-precision symbols), its size printed; and its per-sample cost: an instruction trace under
@@ -31,3 +37,13 @@ set_tests_properties(BoardCoreM4.CompilesFreestandingForTheCortexM4FAndPrintsIts
 add_test(NAME BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt168MHz
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/board_core_m4.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_core_m4_cost --cost)
 set_tests_properties(BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt168MHz PROPERTIES LABELS lint TIMEOUT 600)
+
+# Protocol v2's split frames as the codec encodes them decode with cantools and svoc_board.dbc into
+# the physical values encoded (within half an LSB), with the counter and an independently recomputed CRC.
+add_executable(svoc_split_frames_dump split_frames_dump.cpp)
+target_link_libraries(svoc_split_frames_dump PRIVATE svoc_board_core)
+svoc_target_options(svoc_split_frames_dump)
+add_test(NAME SplitFramesDbc.CantoolsDecodesEverySplitFrameToTheEncodedPhysicalValues
+  COMMAND bash -c "$<TARGET_FILE:svoc_split_frames_dump> split_frames.log 40 && ${CMAKE_BINARY_DIR}/venv/bin/python ${CMAKE_CURRENT_SOURCE_DIR}/decode_split_frames.py ${PROJECT_SOURCE_DIR}/io_drivers/board/svoc_board.dbc split_frames.log 40"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(SplitFramesDbc.CantoolsDecodesEverySplitFrameToTheEncodedPhysicalValues PROPERTIES LABELS unit TIMEOUT 60)
