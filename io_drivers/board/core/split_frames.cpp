@@ -34,9 +34,6 @@ inline uint32_t Get32(const uint8_t* p) noexcept {
   return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) | (static_cast<uint32_t>(p[2]) << 16) |
          (static_cast<uint32_t>(p[3]) << 24);
 }
-inline void Zero(uint8_t* p, int n) noexcept {
-  for (int k = 0; k < n; ++k) p[k] = 0;
-}
 inline void Copy(uint8_t* d, const uint8_t* s, int n) noexcept {
   for (int k = 0; k < n; ++k) d[k] = s[k];
 }
@@ -58,14 +55,14 @@ inline int32_t RoundClamp(float x, float lo, float hi, bool* sat) noexcept {
   return static_cast<int32_t>(x >= 0.0f ? x + 0.5f : x - 0.5f);
 }
 
-// Splits a stream into classic frames (ids first_id + j) or puts it in one FD frame.
+// Splits a stream into classic frames (ids first_id + j) or puts it in one FD frame. Only the frame's
+// len bytes are written (the rest of data[] is not part of the frame).
 int Emit(const uint8_t* stream, int stream_len, uint32_t classic0, uint32_t fd_id, SplitVariant v,
          SplitFrame* out) noexcept {
   if (v == SplitVariant::kFd) {
     out[0].id = fd_id;
     out[0].fd = true;
     out[0].len = static_cast<uint8_t>(kSplitFdLen);
-    Zero(out[0].data, 64);
     Copy(out[0].data, stream, kSplitFdLen);
     return 1;
   }
@@ -74,7 +71,6 @@ int Emit(const uint8_t* stream, int stream_len, uint32_t classic0, uint32_t fd_i
     out[j].id = classic0 + static_cast<uint32_t>(j);
     out[j].fd = false;
     out[j].len = static_cast<uint8_t>(kSplitClassicLen);
-    Zero(out[j].data, 64);
     Copy(out[j].data, stream + kSplitClassicLen * j, kSplitClassicLen);
   }
   return n;
@@ -83,8 +79,9 @@ int Emit(const uint8_t* stream, int stream_len, uint32_t classic0, uint32_t fd_i
 }  // namespace
 
 uint16_t SplitCrc16(const uint8_t* p, int n, uint16_t crc) noexcept {
-  for (int k = 0; k < n; ++k) crc = static_cast<uint16_t>((crc << 8) ^ kCrc.t[((crc >> 8) ^ p[k]) & 0xFFu]);
-  return crc;
+  uint32_t c = crc;  // 32-bit arithmetic, truncated once (no per-byte masking of a uint16_t)
+  for (int k = 0; k < n; ++k) c = (c << 8) ^ kCrc.t[((c >> 8) ^ p[k]) & 0xFFu];
+  return static_cast<uint16_t>(c);
 }
 
 uint16_t SplitGroupCrc(uint32_t first_id, const uint8_t* stream, int len, int crc_offset) noexcept {
@@ -95,11 +92,11 @@ uint16_t SplitGroupCrc(uint32_t first_id, const uint8_t* stream, int len, int cr
   return SplitCrc16(stream + crc_offset + 2, len - crc_offset - 2, crc);
 }
 
-int16_t SplitQuantI16(float v, float lsb, bool* saturated) noexcept {
-  return static_cast<int16_t>(RoundClamp(v / lsb, -32767.0f, 32767.0f, saturated));
+int16_t SplitQuantI16(float v, float per_unit, bool* saturated) noexcept {
+  return static_cast<int16_t>(RoundClamp(v * per_unit, -32767.0f, 32767.0f, saturated));
 }
-uint16_t SplitQuantU16(float v, float lsb, bool* saturated) noexcept {
-  return static_cast<uint16_t>(RoundClamp(v / lsb, 0.0f, 65535.0f, saturated));
+uint16_t SplitQuantU16(float v, float per_unit, bool* saturated) noexcept {
+  return static_cast<uint16_t>(RoundClamp(v * per_unit, 0.0f, 65535.0f, saturated));
 }
 uint8_t SplitQuantScale(float s, bool* saturated) noexcept {
   return static_cast<uint8_t>(RoundClamp(s * S::kScaleRaw, 0.0f, 255.0f, saturated));
@@ -118,20 +115,22 @@ uint64_t WidenSample32(uint64_t last, uint32_t low32) noexcept {
 }
 
 int SplitEncoder::EncodeReference(const SplitReference& r, float kp_v, SplitVariant v, SplitFrame* out) noexcept {
-  uint8_t s[kSplitMaxStreamLen] = {};
+  uint8_t s[kSplitMaxStreamLen];  // every byte written below (reserved ones 0)
+  for (int k = L::kRefCounter + 1; k < L::kRefCrc; ++k) s[k] = 0;
+  for (int k = kSplitRefStreamLen; k < kSplitMaxStreamLen; ++k) s[k] = 0;
   bool sat = false;
   Put16(s + L::kRefN0, static_cast<uint16_t>(r.valid_from));
-  Put16(s + L::kRefOmega, SplitQuantU16(r.omega_rad_s, S::kOmegaRadS, &sat));
+  Put16(s + L::kRefOmega, SplitQuantU16(r.omega_rad_s, S::kPerRadS, &sat));
   for (int x = 0; x < 3; ++x) {
     const PhaseReference& p = r.ph[x];
     const float scale = kp_v > 0.0f ? p.kp_v_s / kp_v : 0.0f;
     if (!(kp_v > 0.0f) && p.kp_v_s != 0.0f) sat = true;  // no gain to scale by
     s[L::kRefS + x] = SplitQuantScale(scale, &sat);
     uint8_t* q = s + L::kRefPhase + 8 * x;
-    Put16(q + 0, static_cast<uint16_t>(SplitQuantI16(p.v_re, S::kVoltageV, &sat)));
-    Put16(q + 2, static_cast<uint16_t>(SplitQuantI16(p.v_im, S::kVoltageV, &sat)));
-    Put16(q + 4, static_cast<uint16_t>(SplitQuantI16(p.a_re, S::kCurrentA, &sat)));
-    Put16(q + 6, static_cast<uint16_t>(SplitQuantI16(p.a_im, S::kCurrentA, &sat)));
+    Put16(q + 0, static_cast<uint16_t>(SplitQuantI16(p.v_re, S::kPerVolt, &sat)));
+    Put16(q + 2, static_cast<uint16_t>(SplitQuantI16(p.v_im, S::kPerVolt, &sat)));
+    Put16(q + 4, static_cast<uint16_t>(SplitQuantI16(p.a_re, S::kPerAmp, &sat)));
+    Put16(q + 6, static_cast<uint16_t>(SplitQuantI16(p.a_im, S::kPerAmp, &sat)));
   }
   s[L::kRefFlags] = r.gate_enable ? L::kFlagGateEnable : 0;
   s[L::kRefCounter] = ref_counter_++;
@@ -143,21 +142,22 @@ int SplitEncoder::EncodeReference(const SplitReference& r, float kp_v, SplitVari
 }
 
 int SplitEncoder::EncodeMeasurement(const SplitMeasurement& m, SplitVariant v, SplitFrame* out) noexcept {
-  uint8_t s[kSplitMaxStreamLen] = {};
+  uint8_t s[kSplitMaxStreamLen];  // every byte written below (reserved ones 0)
+  s[L::kMeasCounter + 1] = 0;
   bool sat = false;
   Put32(s + L::kMeasK, m.k);
-  Put16(s + L::kMeasVdc, SplitQuantU16(m.v_dc_v, S::kVdcV, &sat));
+  Put16(s + L::kMeasVdc, SplitQuantU16(m.v_dc_v, S::kPerVolt, &sat));
   Put16(s + L::kMeasStatus, m.status);
   const struct {
     const Phasor* ph;
     int offset;
-    float lsb;
-  } sig[3] = {{m.v_pcc, L::kMeasVpcc, S::kVoltageV}, {m.i_inv, L::kMeasIinv, S::kCurrentA},
-              {m.v_grid, L::kMeasVgrid, S::kVoltageV}};
+    float per_unit;
+  } sig[3] = {{m.v_pcc, L::kMeasVpcc, S::kPerVolt}, {m.i_inv, L::kMeasIinv, S::kPerAmp},
+              {m.v_grid, L::kMeasVgrid, S::kPerVolt}};
   for (const auto& g : sig) {
     for (int x = 0; x < 3; ++x) {
-      Put16(s + g.offset + 4 * x, static_cast<uint16_t>(SplitQuantI16(g.ph[x].re, g.lsb, &sat)));
-      Put16(s + g.offset + 4 * x + 2, static_cast<uint16_t>(SplitQuantI16(g.ph[x].im, g.lsb, &sat)));
+      Put16(s + g.offset + 4 * x, static_cast<uint16_t>(SplitQuantI16(g.ph[x].re, g.per_unit, &sat)));
+      Put16(s + g.offset + 4 * x + 2, static_cast<uint16_t>(SplitQuantI16(g.ph[x].im, g.per_unit, &sat)));
     }
   }
   s[L::kMeasCounter] = meas_counter_++;
@@ -257,7 +257,7 @@ void SplitDecoder::ParseReference(const uint8_t* s, uint64_t now) noexcept {
     p.a_re = static_cast<float>(GetI16(q + 4)) * S::kCurrentA;
     p.a_im = static_cast<float>(GetI16(q + 6)) * S::kCurrentA;
     s_raw_[x] = s[L::kRefS + x];
-    p.kp_v_s = kp_v_ * static_cast<float>(s_raw_[x]) / S::kScaleRaw;
+    p.kp_v_s = kp_v_ * static_cast<float>(s_raw_[x]) * (1.0f / S::kScaleRaw);
   }
   ref_.gate_enable = (s[L::kRefFlags] & L::kFlagGateEnable) != 0;
 }

@@ -39,6 +39,10 @@ inline constexpr float kCurrentA = 0.002f;  // A, i_inv phasor re / im (int16)
 inline constexpr float kOmegaRadS = 0.01f;  // omega (uint16)
 inline constexpr float kVdcV = 0.01f;       // V_dc (uint16)
 inline constexpr float kScaleRaw = 255.0f;  // s = raw / 255 (uint8); the board uses kp_v_s = kp_v raw / 255
+// The encoders' codes per unit (exact in float32, so raw = round(v x 100) has a single rounding).
+inline constexpr float kPerVolt = 100.0f;   // 1 / 0.01 V (also V_dc)
+inline constexpr float kPerAmp = 500.0f;    // 1 / 0.002 A
+inline constexpr float kPerRadS = 100.0f;   // 1 / 0.01 rad/s
 }  // namespace split_scale
 
 // Byte offsets in a group's byte stream (the classic frames' payloads in a row; the FD frame's payload).
@@ -77,9 +81,10 @@ uint16_t SplitCrc16(const uint8_t* p, int n, uint16_t crc = 0xFFFF) noexcept;
 // little-endian) and every byte of the stream except the CRC field itself.
 uint16_t SplitGroupCrc(uint32_t first_id, const uint8_t* stream, int len, int crc_offset) noexcept;
 
-// Quantisers (round to nearest, saturate; *saturated set when clamped or not finite).
-int16_t SplitQuantI16(float v, float lsb, bool* saturated) noexcept;
-uint16_t SplitQuantU16(float v, float lsb, bool* saturated) noexcept;
+// Quantisers: raw = v x per_unit (split_scale::kPer*) rounded to nearest (half away from zero) and
+// saturated (*saturated set when clamped or not finite; NaN gives 0).
+int16_t SplitQuantI16(float v, float per_unit, bool* saturated) noexcept;
+uint16_t SplitQuantU16(float v, float per_unit, bool* saturated) noexcept;
 uint8_t SplitQuantScale(float s, bool* saturated) noexcept;
 
 // n0 widened against the board's sample counter: the sample nearest to now whose low 16 bits are low16.

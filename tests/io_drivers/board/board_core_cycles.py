@@ -91,7 +91,7 @@ def main():
             if m:
                 pcs.append(int(m.group(1), 16))
                 syms.append(m.group(2))
-    segments = {"Bench": [], "Retune": []}  # (instructions, cycles) between <name>Begin and <name>End
+    segments = {"Bench": [], "Retune": [], "Codec": []}  # (instructions, cycles) between <name>Begin and <name>End
     k, n = 0, len(pcs)
     while k < n:
         name = syms[k][:-5] if syms[k].endswith("Begin") else None
@@ -149,6 +149,19 @@ def main():
         print(f"  QSG retune (main loop, per reference whose omega moved): {len(rt)} runs, max {max(s[0] for s in rt)} "
               f"instructions / {per_ref} weighted cycles; split CPU load with a retune at every reference "
               f"(every 17 samples): {load:.1f} % (mean sample + interrupt + retune / 17)")
+    cd = segments["Codec"]
+    if cd:
+        # The split frame codec runs once per exchange outside the sample interrupt (the CAN RX
+        # interrupt / main loop, like the retune): reported as its cost and as CPU load at the
+        # exchange dividers of docs/BOARD_PROTOCOL.md section 9.6 (FD 2/8: 5, FD 1/5: 8, classic 1M: 39).
+        split = samples[half:]
+        mean_split = sum(s[1] for s in split) / len(split) + IRQ_OVERHEAD
+        codec = max(s[1] for s in cd)
+        retune = max(s[1] for s in rt) if rt else 0
+        loads = ", ".join(f"/ {d}: {(mean_split + (codec + retune) / d) / 8400.0 * 100.0:.1f} %" for d in (5, 8, 39))
+        print(f"  split frame codec per exchange (classic: decode 5 reference frames, encode 6 measurement frames; "
+              f"outside the sample interrupt): {len(cd)} runs, max {max(s[0] for s in cd)} instructions / {codec} "
+              f"weighted cycles; split CPU load (mean sample + interrupt + (codec + retune) / divider) at 20 kHz {loads}")
     return 0 if ok else 1
 
 

@@ -4,10 +4,14 @@
 // reference every 17 samples, the nine QSGs, the inner loops and the modulator), and the QSG retune
 // the main loop does for every reference (the worst case: the reference's omega moves each time). BenchBegin() /
 // BenchEnd() bracket each sample's work; the measurement inputs are made outside the brackets.
+// CodecBegin() / CodecEnd() bracket the split frame codec's work of each exchange (split_frames.hpp,
+// classic variant, the costlier one): decoding the host's 5 reference frames (assembly, CRC, counter,
+// n0 widening) and encoding the 6 measurement frames from the QSGs' phasors (quantisation, CRC).
 #include <stdint.h>
 
 #include "io_drivers/board/core/board_core.hpp"
 #include "io_drivers/board/core/board_qsg.hpp"
+#include "io_drivers/board/core/split_frames.hpp"
 #include "io_drivers/board/core/split_loop.hpp"
 
 using namespace svoc::board::core;
@@ -19,6 +23,12 @@ constinit BoardCore g_core{Config{}};
 constinit BoardCore g_split_core{Config{}};
 constinit SplitLoop g_split{SplitConfig{}};
 constinit BoardQsg g_qsg{QsgConfig{}};
+constinit SplitEncoder g_host_enc{};   // the host's encoder (outside the brackets)
+constinit SplitEncoder g_board_enc{};  // the board's
+constinit SplitDecoder g_board_dec{0.25f};
+SplitFrame g_rx[kSplitRefFrames];
+SplitFrame g_tx[kSplitMeasFrames];
+SplitMeasurement g_meas;
 volatile uint32_t g_sink;
 
 // The bracket functions: their entry addresses delimit each sample in QEMU's trace.
@@ -27,6 +37,27 @@ extern "C" __attribute__((noinline, used)) void BenchEnd(uint32_t mode) { g_sink
 // The same around the QSG retune, which runs outside the sample interrupt (board_qsg.hpp).
 extern "C" __attribute__((noinline, used)) void RetuneBegin(uint32_t mode) { g_sink = mode; }
 extern "C" __attribute__((noinline, used)) void RetuneEnd(uint32_t mode) { g_sink = mode; }
+// The same around the split frame codec's work of an exchange.
+extern "C" __attribute__((noinline, used)) void CodecBegin(uint32_t mode) { g_sink = mode; }
+extern "C" __attribute__((noinline, used)) void CodecEnd(uint32_t mode) { g_sink = mode; }
+
+// The exchange's frames: the reference's frames in, the measurement of sample n out. Returns false
+// when the reference did not decode.
+bool Exchange(uint32_t n, float vdc, uint16_t status) {
+  SplitRx r = SplitRx::kIgnored;
+  for (const SplitFrame& f : g_rx) r = g_board_dec.OnFrame(f, n);
+  SplitMeasurement& m = g_meas;
+  m.k = n;
+  for (int x = 0; x < 3; ++x) {
+    m.i_inv[x] = g_qsg.phasor(x);
+    m.v_pcc[x] = g_qsg.phasor(3 + x);
+    m.v_grid[x] = g_qsg.phasor(6 + x);
+  }
+  m.v_dc_v = vdc;
+  m.status = status;
+  g_sink = static_cast<uint32_t>(g_board_enc.EncodeMeasurement(m, SplitVariant::kClassic, g_tx));
+  return r == SplitRx::kReference;
+}
 
 struct Inputs {  // a 50 Hz three-phase set from a recursive oscillator (outside the brackets)
   float c = 1.0f, s = 0.0f;
@@ -85,6 +116,7 @@ int main() {
     BenchEnd(1);
   }
   in = Inputs{};
+  bool codec_ok = true;
   SplitReference ref;
   ref.omega_rad_s = 314.159f;
   ref.gate_enable = true;
@@ -101,7 +133,15 @@ int main() {
     BenchBegin(2);
     Split(n, in, ref);
     BenchEnd(2);
+    if (n % 17 == 0) {
+      g_host_enc.EncodeReference(ref, 0.25f, SplitVariant::kClassic, g_rx);  // the host's work
+      CodecBegin(4);
+      codec_ok = Exchange(n, in.vdc, g_split_core.status()) && codec_ok;
+      CodecEnd(4);
+    }
   }
-  SemihostWrite(g_core.latched() || g_split_core.latched() || g_split.stale() ? "bench: tripped\n" : "bench: ok\n");
-  return g_core.latched() || g_split_core.latched() || g_split.stale() ? 1 : 0;
+  const bool bad = g_core.latched() || g_split_core.latched() || g_split.stale() || !codec_ok ||
+                   g_board_dec.counters().rejected() != 0 || g_board_enc.saturated() != 0;
+  SemihostWrite(bad ? "bench: tripped, stale or a frame rejected\n" : "bench: ok\n");
+  return bad ? 1 : 0;
 }
