@@ -99,11 +99,16 @@ struct CommandPayload {
   bool gate_enable = false;
 };
 
+// Protocol v2's link mode in the CAN heartbeat (byte 7 bits 4-7, reserved = 0 in v1; section 9.4).
+enum class LinkMode : std::uint8_t { kPerSample = 0, kSplitClassic = 1, kSplitFd = 2 };
+inline constexpr std::uint8_t kProtocolVersionSplit = 2;
+
 struct HeartbeatPayload {
   NodeState state = NodeState::kInit;
   std::uint8_t proto_version = kProtocolVersion;
   std::uint32_t uptime_ms = 0;
   std::uint8_t rx_errors = 0;  // saturating
+  LinkMode link_mode = LinkMode::kPerSample;  // CAN only (the serial heartbeat has no room for it)
 };
 
 struct FaultPayload {

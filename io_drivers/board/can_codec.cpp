@@ -149,7 +149,7 @@ void CanEncoder::EncodeHeartbeat(const HeartbeatPayload& h, bool from_board, Can
   d[1] = h.proto_version;
   PutU32(d + 2, h.uptime_ms);
   d[6] = h.rx_errors;
-  d[7] = NextRc(cid);
+  d[7] = static_cast<std::uint8_t>(NextRc(cid) | (static_cast<std::uint8_t>(h.link_mode) & 0x0F) << 4);
 }
 
 void CanEncoder::EncodeFault(const FaultPayload& fp, CanFrame* out) noexcept {
@@ -251,6 +251,7 @@ DecodeResult CanDecoder::Decode(const CanFrame& f, Decoded* out) noexcept {
       h.proto_version = d[1];
       h.uptime_ms = GetU32(d + 2);
       h.rx_errors = d[6];
+      h.link_mode = static_cast<LinkMode>(d[7] >> 4);
       out->kind = f.id == id::kCtrlHeartbeat ? MsgKind::kCtrlHeartbeat : MsgKind::kBoardHeartbeat;
       break;
     }

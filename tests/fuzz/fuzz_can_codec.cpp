@@ -115,7 +115,7 @@ void RoundTrip(const CanFrame& f, const Decoded& out) {
       const Decoded again = DecodeFresh(fr.data(), 1);
       FUZZ_CHECK(again.kind == out.kind && again.hb.state == out.hb.state &&
                      again.hb.proto_version == out.hb.proto_version && again.hb.uptime_ms == out.hb.uptime_ms &&
-                     again.hb.rx_errors == out.hb.rx_errors,
+                     again.hb.rx_errors == out.hb.rx_errors && again.hb.link_mode == out.hb.link_mode,
                  "heartbeat round trip differs");
       FUZZ_CHECK(std::memcmp(fr[0].data.data(), f.data.data(), 7) == 0, "heartbeat bytes differ");
       break;

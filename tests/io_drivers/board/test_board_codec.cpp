@@ -100,6 +100,29 @@ TEST(BoardCodec, CommandsRoundTripBothModesBothVariants) {
   }
 }
 
+// Protocol v2 (docs/BOARD_PROTOCOL.md section 9.4): the heartbeat carries PROTO_VERSION 2 and the link
+// mode in v1's reserved nibble; a v1 heartbeat's bytes are what they were (reserved nibble 0).
+TEST(BoardCodec, AV2HeartbeatCarriesTheVersionAndLinkModeAndAV1HeartbeatKeepsItsBytes) {
+  CanEncoder enc;
+  CanDecoder dec;
+  CanFrame v1;
+  enc.EncodeHeartbeat(HeartbeatPayload{NodeState::kStandby, kProtocolVersion, 1000u, 0}, false, &v1);
+  EXPECT_EQ(v1.data[7], 0x00);  // RC 0, reserved bits 0
+  Decoded d;
+  ASSERT_EQ(dec.Decode(v1, &d), DecodeResult::kOk);
+  EXPECT_EQ(d.hb.link_mode, LinkMode::kPerSample);
+  for (LinkMode m : {LinkMode::kSplitClassic, LinkMode::kSplitFd}) {
+    HeartbeatPayload h{NodeState::kRunning, kProtocolVersionSplit, 2000u, 3, m};
+    CanFrame f;
+    enc.EncodeHeartbeat(h, false, &f);
+    EXPECT_EQ(f.data[7] >> 4, static_cast<int>(m));
+    ASSERT_EQ(dec.Decode(f, &d), DecodeResult::kOk);  // the rolling counter in the low nibble still checks
+    EXPECT_EQ(d.hb.proto_version, 2);
+    EXPECT_EQ(d.hb.link_mode, m);
+    EXPECT_EQ(d.hb.uptime_ms, 2000u);
+  }
+}
+
 TEST(BoardCodec, HeartbeatsAndFaultRoundTrip) {
   CanEncoder enc;
   CanDecoder dec;
