@@ -11,6 +11,7 @@
 #include <random>
 
 #include "io_drivers/board/bus_budget.hpp"
+#include "io_drivers/board/split_can.hpp"
 #include "io_drivers/board/core/split_frames.hpp"
 #include "tests/support/malloc_guard.hpp"
 
@@ -409,3 +410,41 @@ TEST(SplitBudget, SplitFramesAreTheExchangeGroupsAndTheHeartbeatsWithTheirRealLe
 
 }  // namespace
 }  // namespace svoc::board::core
+
+namespace svoc::board {
+namespace {
+
+// The host side: the core's frames through SocketCAN's CanFrame and back (split_can.hpp).
+TEST(SplitCan, TheCoresFramesPassThroughTheHostsCanFramesUnchangedFdWithBitRateSwitch) {
+  core::SplitEncoder enc;
+  core::SplitDecoder dec(0.25f);
+  core::SplitFrame f[core::kSplitRefFrames];
+  core::SplitReference r;
+  r.valid_from = 1234;
+  r.omega_rad_s = 314.16f;
+  r.ph[1].v_re = 70.71f;
+  r.gate_enable = true;
+  for (core::SplitVariant v : {core::SplitVariant::kClassic, core::SplitVariant::kFd}) {
+    const int n = enc.EncodeReference(r, 0.25f, v, f);
+    core::SplitRx rx = core::SplitRx::kIgnored;
+    for (int j = 0; j < n; ++j) {
+      const CanFrame c = ToCanFrame(f[j]);
+      EXPECT_EQ(c.id, f[j].id);
+      EXPECT_EQ(c.fd, v == core::SplitVariant::kFd);
+      EXPECT_EQ(c.brs, v == core::SplitVariant::kFd);
+      rx = dec.OnFrame(FromCanFrame(c), 1200);
+    }
+    ASSERT_EQ(rx, core::SplitRx::kReference);
+    EXPECT_EQ(dec.reference().valid_from, 1234u);
+    EXPECT_FLOAT_EQ(dec.reference().ph[1].v_re, 70.71f);
+    EXPECT_TRUE(dec.reference().gate_enable);
+  }
+  CanFrame too_long;
+  too_long.id = core::split_id::kMeasFd;
+  too_long.fd = true;
+  too_long.len = 200;  // not a CAN length: cut to 64, then rejected by the decoder's length check
+  EXPECT_EQ(dec.OnFrame(FromCanFrame(too_long)), core::SplitRx::kBadLength);
+}
+
+}  // namespace
+}  // namespace svoc::board
