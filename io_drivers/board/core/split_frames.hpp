@@ -82,7 +82,10 @@ uint16_t SplitCrc16(const uint8_t* p, int n, uint16_t crc = 0xFFFF) noexcept;
 uint16_t SplitGroupCrc(uint32_t first_id, const uint8_t* stream, int len, int crc_offset) noexcept;
 
 // Quantisers: raw = v x per_unit (split_scale::kPer*) rounded to nearest (half away from zero) and
-// saturated (*saturated set when clamped or not finite; NaN gives 0).
+// saturated (*saturated set when clamped or not finite; NaN gives 0). The decoder's values are, in
+// float32: float(raw) * split_scale::kVoltageV / kCurrentA / kOmegaRadS / kVdcV, and
+// kp_v_s = kp_v * float(raw_s) * (1.0f / 255.0f). A model of the wire that must match these bit for
+// bit (the simulator's) calls these functions rather than re-deriving them in double.
 int16_t SplitQuantI16(float v, float per_unit, bool* saturated) noexcept;
 uint16_t SplitQuantU16(float v, float per_unit, bool* saturated) noexcept;
 uint8_t SplitQuantScale(float s, bool* saturated) noexcept;

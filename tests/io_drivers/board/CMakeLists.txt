@@ -43,7 +43,11 @@ set_tests_properties(BoardCoreM4.PerSampleCostUnderQemuFitsAQuarterOfTheSampleAt
 add_executable(svoc_split_frames_dump split_frames_dump.cpp)
 target_link_libraries(svoc_split_frames_dump PRIVATE svoc_board_core)
 svoc_target_options(svoc_split_frames_dump)
+set(_svoc_split_py "${SVOC_CANTOOLS_PYTHON}")  # tests/io_drivers/can's cache entry, if already set
+if(NOT _svoc_split_py)
+  set(_svoc_split_py "${CMAKE_BINARY_DIR}/venv/bin/python")
+endif()
 add_test(NAME SplitFramesDbc.CantoolsDecodesEverySplitFrameToTheEncodedPhysicalValues
-  COMMAND bash -c "$<TARGET_FILE:svoc_split_frames_dump> split_frames.log 40 && ${CMAKE_BINARY_DIR}/venv/bin/python ${CMAKE_CURRENT_SOURCE_DIR}/decode_split_frames.py ${PROJECT_SOURCE_DIR}/io_drivers/board/svoc_board.dbc split_frames.log 40"
+  COMMAND bash -c "$<TARGET_FILE:svoc_split_frames_dump> split_frames.log 40 && ${_svoc_split_py} ${CMAKE_CURRENT_SOURCE_DIR}/decode_split_frames.py ${PROJECT_SOURCE_DIR}/io_drivers/board/svoc_board.dbc split_frames.log 40"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(SplitFramesDbc.CantoolsDecodesEverySplitFrameToTheEncodedPhysicalValues PROPERTIES LABELS unit TIMEOUT 60)
