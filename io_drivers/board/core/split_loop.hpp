@@ -67,6 +67,8 @@ class SplitLoop {
   uint64_t references() const noexcept { return references_; }
   uint64_t stale_samples() const noexcept { return stale_samples_; }
   const SplitOutput& output() const noexcept { return out_; }
+  // GATE_ENABLE of the reference in force (meaningful while active()).
+  bool gate_enable() const noexcept { return buf_[cur_].gate_enable; }
   const SplitConfig& config() const noexcept { return cfg_; }
   // The phasors in force (at the last Step's sample), for tests and telemetry.
   const PhaseReference& phase(int x) const noexcept { return buf_[cur_].ph[x]; }

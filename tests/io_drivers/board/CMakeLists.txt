@@ -23,7 +23,7 @@ svoc_add_test(test_board_core LABELS unit
 # Protocol v2's split frames (io_drivers/board/core/split_frames.*): round trips, saturation, every
 # rejection class, bit flips, n0 widening, the split's bus frames; no heap.
 svoc_add_test(test_split_frames LABELS unit
-  SOURCES test_split_frames.cpp
+  SOURCES test_split_frames.cpp test_split_board.cpp
   LIBS svoc_board_core svoc_board_codec svoc_malloc_guard)
 
 # The board core cross-compiled for a Cortex-M4F with arm-none-eabi-g++, freestanding, linked
