@@ -46,6 +46,12 @@ svoc_add_test(test_board_emulator_vcan LABELS vcan
   LIBS svoc_board_emulator svoc_io_can)
 
 # The same lock-step loop over a pty pair with the serial variant (runs on the host).
+# The board's split mode against the plant, with a host made of protocol v2's codec, over an in-memory
+# loopback (no sockets): equal to the in-process run bit for bit; stale reference -> gates off, trip.
+svoc_add_test(test_split_board_emulator LABELS unit
+  SOURCES board_emulator/test_split_board_emulator.cpp
+  LIBS svoc_board_emulator)
+
 svoc_add_test(test_board_emulator_serial LABELS unit
   SOURCES board_emulator/test_board_emulator_serial.cpp
   LIBS svoc_board_emulator svoc_io_serial)
