@@ -29,7 +29,7 @@ class SplitBoardTransport {
 
 struct SplitBoardEmulatorConfig {
   core::SplitBoardConfig board{};
-  std::uint32_t reference_delay_samples = 4;  // D: must be <= board.divider (one reference pending)
+  std::uint32_t reference_delay_samples = 4;  // D: < 3 board.divider (SplitLoop keeps three pending)
   std::int64_t reference_wait_ns = 1000000000;
 };
 

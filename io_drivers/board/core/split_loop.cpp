@@ -7,11 +7,15 @@ inline float Clamp(float x, float lo, float hi) noexcept { return x > hi ? hi : 
 }  // namespace
 
 bool SplitLoop::OnReference(const SplitReference& r) noexcept {
-  SplitReference& pending = buf_[cur_ ^ 1];
-  const uint64_t newest = have_pending_ ? pending.valid_from : active_ ? buf_[cur_].valid_from : 0;
-  if ((have_pending_ || active_) && r.valid_from < newest) return false;
-  pending = r;
-  have_pending_ = true;
+  const uint8_t last = static_cast<uint8_t>((cur_ + pending_) % kSlots);  // the newest pending (or cur_)
+  const uint64_t newest = pending_ > 0 || active_ ? buf_[last].valid_from : 0;
+  if ((pending_ > 0 || active_) && r.valid_from < newest) return false;
+  if (pending_ == kSlots - 1) {
+    buf_[last] = r;  // full: the newest pending one is replaced
+  } else {
+    ++pending_;
+    buf_[(cur_ + pending_) % kSlots] = r;
+  }
   ++references_;
   return true;
 }
@@ -19,8 +23,8 @@ bool SplitLoop::OnReference(const SplitReference& r) noexcept {
 // e^{j theta}, theta = omega T_x (|theta| <~ 0.03 rad at 50 us): cos and sin by their Taylor series to
 // theta^6 / theta^7, whose remainders (theta^8/8!, theta^9/9! < 1e-16) are far below float32's epsilon.
 void SplitLoop::Activate() noexcept {
-  cur_ = static_cast<uint8_t>(cur_ ^ 1);
-  have_pending_ = false;
+  cur_ = static_cast<uint8_t>((cur_ + 1) % kSlots);
+  --pending_;
   active_ = true;
   at_ = buf_[cur_].valid_from;
   const float t = buf_[cur_].omega_rad_s * cfg_.ts_s;
@@ -44,7 +48,7 @@ void SplitLoop::Rotate() noexcept {
 }
 
 const SplitOutput& SplitLoop::Step(uint64_t sample, const float i[3], const float v_pcc[3], float v_dc) noexcept {
-  if (have_pending_ && buf_[cur_ ^ 1].valid_from <= sample) Activate();
+  while (pending_ > 0 && buf_[(cur_ + 1) % kSlots].valid_from <= sample) Activate();
   const SplitReference& cur = buf_[cur_];
   // To this sample: one rotation per sample; more after a late reference or a skipped sample
   // (bounded by the hold limit, beyond which the reference is stale anyway).

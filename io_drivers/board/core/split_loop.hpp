@@ -56,8 +56,9 @@ class SplitLoop {
   constexpr explicit SplitLoop(const SplitConfig& cfg = SplitConfig{}) noexcept : cfg_(cfg) {}
 
   // A new reference (decoded, checked). It takes over at its n0 (or at once if n0 is already past:
-  // the phasors are then turned forward to the present sample). Returns false for one older than
-  // the one pending or in force.
+  // the phasors are then turned forward to the present sample). Up to three wait for their n0 (the
+  // exchanges pipeline when the latency exceeds the exchange period); a fourth replaces the newest
+  // pending one. Returns false for one older than the newest pending or in force.
   bool OnReference(const SplitReference& r) noexcept;
   // Sample n: the ADC values (A, V; v_pcc to the dc midpoint; V_dc total) -> the leg references.
   const SplitOutput& Step(uint64_t sample, const float i_inv_a[3], const float v_pcc_v[3], float v_dc_v) noexcept;
@@ -78,9 +79,12 @@ class SplitLoop {
   void Rotate() noexcept;
 
   SplitConfig cfg_;
-  SplitReference buf_[2]{};      // the reference in force (buf_[cur_]) and the pending one: no copy to take over
+  // The reference in force (buf_[cur_]) and up to kSlots - 1 pending ones after it in the ring, in
+  // n0 order (several are pending when the latency D exceeds the exchange period): no copy to take over.
+  static constexpr uint8_t kSlots = 4;
+  SplitReference buf_[kSlots]{};
   uint8_t cur_ = 0;
-  bool have_pending_ = false;
+  uint8_t pending_ = 0;          // pending references: slots cur_ + 1 .. cur_ + pending_ (mod kSlots)
   bool active_ = false;
   bool stale_ = false;
   uint64_t at_ = 0;              // the sample cur_'s phasors are valid at

@@ -202,3 +202,42 @@ TEST(SplitLoop, AReferenceNotRefreshedWithinTheHoldLimitIsStaleAndAnOlderOneIsRe
 
 }  // namespace
 }  // namespace svoc::board::core
+
+namespace svoc::board::core {
+namespace {
+
+// The latency D exceeds the exchange period (classic CAN 1 Mbit/s: D = 41 samples, an exchange every
+// 39): the reference of the next exchange arrives before the previous one's n0. Both take over, each
+// exactly at its own n0 (before, the later one replaced the pending one and the earlier was lost).
+TEST(SplitLoop, ReferencesPipelineWhenTheLatencyExceedsTheExchangePeriod) {
+  std::mt19937 g(11);
+  const HostRef a = RandomRef(g, 41), b = RandomRef(g, 80), c = RandomRef(g, 119);
+  SplitLoop loop(Cfg());
+  const float z[3] = {0.0f, 0.0f, 0.0f};
+  for (std::uint64_t n = 0; n <= 119; ++n) {
+    if (n == 2) {
+      ASSERT_TRUE(loop.OnReference(ToBoard(a)));
+    }
+    if (n == 30) {
+      ASSERT_TRUE(loop.OnReference(ToBoard(b)));  // a still pending
+    }
+    if (n == 40) {
+      ASSERT_TRUE(loop.OnReference(ToBoard(c)));  // a and b pending
+    }
+    loop.Step(n, z, z, 200.0f);
+    if (n == 41) {
+      EXPECT_EQ(loop.phase(0).v_re, ToBoard(a).ph[0].v_re);
+    }
+    if (n == 80) {
+      EXPECT_EQ(loop.phase(1).v_im, ToBoard(b).ph[1].v_im);
+    }
+    if (n == 119) {
+      EXPECT_EQ(loop.phase(2).a_re, ToBoard(c).ph[2].a_re);
+    }
+    EXPECT_EQ(loop.active(), n >= 41) << n;
+  }
+  EXPECT_EQ(loop.references(), 3u);
+}
+
+}  // namespace
+}  // namespace svoc::board::core

@@ -19,7 +19,7 @@
 namespace svoc::board {
 namespace {
 
-constexpr std::uint32_t kDiv = 8, kD = 4;
+constexpr std::uint32_t kDiv = 8;
 constexpr float kKpV = 0.25f;
 
 // The host: answers measurement k with V* = the grid voltage's phasor turned forward to k + D, A = 0,
@@ -33,6 +33,7 @@ struct Host {
   std::uint64_t measurements = 0, board_hb_v2 = 0, faults = 0;
   FaultCode last_fault = FaultCode::kNone;
   std::uint64_t answer_until = ~0ull;  // exchanges answered: k < answer_until
+  std::uint32_t delay = 4;             // D: the reference of exchange k is valid from k + D
 
   // A frame from the board; returns the frames to send back.
   std::vector<CanFrame> OnFrame(const CanFrame& f) {
@@ -61,9 +62,9 @@ struct Host {
     }
     if (m.k / kDiv >= answer_until) return out;
     core::SplitReference r;
-    r.valid_from = m.k + kD;
+    r.valid_from = m.k + delay;
     r.omega_rad_s = 314.15927f;
-    const std::complex<float> turn = std::polar(1.0f, r.omega_rad_s * 50e-6f * static_cast<float>(kD));
+    const std::complex<float> turn = std::polar(1.0f, r.omega_rad_s * 50e-6f * static_cast<float>(delay));
     for (int x = 0; x < 3; ++x) {
       const std::complex<float> v = std::complex<float>(m.v_grid[x].re, m.v_grid[x].im) * turn;
       r.ph[x] = {v.real(), v.imag(), 0.0f, 0.0f, kKpV};
@@ -130,12 +131,12 @@ struct Trace {
   std::vector<int> gates;
 };
 
-SplitBoardEmulatorConfig Cfg(std::int64_t wait_ns = 2000000000) {
+SplitBoardEmulatorConfig Cfg(std::int64_t wait_ns = 2000000000, std::uint32_t d = 4) {
   SplitBoardEmulatorConfig c;
   c.board.divider = kDiv;
   c.board.variant = core::SplitVariant::kFd;
   c.board.kp_v = kKpV;
-  c.reference_delay_samples = kD;
+  c.reference_delay_samples = d;
   c.reference_wait_ns = wait_ns;
   return c;
 }
@@ -190,7 +191,7 @@ TEST(SplitBoardEmulator, LockStepOverALoopbackWithTheHostInItsOwnThreadEqualsThe
   done = true;
   host_thread.join();
   EXPECT_EQ(emu.stats().waits_timed_out, 0u);
-  EXPECT_EQ(emu.board().decoder().counters().references, static_cast<std::uint32_t>((kSamples - kD - 1) / kDiv + 1));
+  EXPECT_EQ(emu.board().decoder().counters().references, static_cast<std::uint32_t>((kSamples - 1) / kDiv + 1));
   EXPECT_EQ(emu.board().decoder().counters().rejected(), 0u);
   EXPECT_GT(emu.stats().heartbeats_rx, 0u);
   EXPECT_EQ(emu.stats().heartbeats_wrong_mode, 0u);
@@ -224,6 +225,27 @@ TEST(SplitBoardEmulator, WhenTheHostStopsAnsweringTheGatesGoOffAtTheHoldLimitAnd
   EXPECT_GE(host.faults, 1u);
   EXPECT_EQ(host.last_fault, FaultCode::kCmdTimeout);
   EXPECT_GT(emu.stats().waits_timed_out, 0u);
+}
+
+// D = 20 > the exchange period of 8 samples: two references are pending at a time and each takes
+// over at its own n0 (the lock-step waits for exchange k's at k + 20).
+TEST(SplitBoardEmulator, ThePipelinedExchangeWithALatencyAboveTheExchangePeriodRunsWithoutTimeouts) {
+  plant::Plant plant(plant::PlantParams{});
+  Host host;
+  host.delay = 20;
+  DirectLink link(&host);
+  SplitBoardEmulator emu(plant, link, Cfg(1000000, 20));
+  std::vector<int> gates;
+  for (int k = 0; k < 400; ++k) {
+    ASSERT_EQ(emu.RunSample(), plant::StepStatus::kOk) << k;
+    gates.push_back(emu.board().output().gates_enabled ? 1 : 0);
+  }
+  EXPECT_EQ(emu.stats().waits_timed_out, 0u);
+  EXPECT_EQ(emu.board().split().references(), 50u);
+  EXPECT_EQ(gates[99], 0);
+  EXPECT_EQ(gates[100], 1);  // exchange 10 (k = 80) asked for the gates, valid from 100
+  EXPECT_EQ(emu.board().split().stale_samples(), 20u);  // only samples 0 .. 19, before the first n0
+  EXPECT_FALSE(emu.board().core().latched());
 }
 
 }  // namespace
