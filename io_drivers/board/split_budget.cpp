@@ -6,30 +6,6 @@
 
 namespace svoc::board {
 
-std::vector<BusFrame> DefaultSplitFrames(LinkKind kind) {
-  const double hb = 100.0;
-  switch (kind) {
-    case LinkKind::kClassic:
-      return {
-          {8, false, false, 6.0, 0.0, 0},  // board -> host: 9 phasors, V_dc, STATUS, k (44 B + counters)
-          {8, false, false, 4.0, 0.0, 1},  // host -> board: V*, A, s per phase, omega, n0, flags (32 B)
-          {8, false, false, 0.0, hb, 0},
-          {8, false, false, 0.0, hb, 1},
-      };
-    case LinkKind::kFd:
-      return {
-          {48, true, true, 1.0, 0.0, 0},
-          {32, true, true, 1.0, 0.0, 1},
-          {8, false, false, 0.0, hb, 0},
-          {8, false, false, 0.0, hb, 1},
-      };
-    case LinkKind::kSerial:
-    case LinkKind::kVcan:
-      return {};
-  }
-  return {};
-}
-
 SplitExchange ChooseSplitExchange(const BusConfig& bus, const std::vector<BusFrame>& frames, double ts_s,
                                   double host_allowance_s) {
   SplitExchange r;
@@ -135,57 +111,49 @@ bool ParseLinkSpec(const std::string& s, LinkSpec* out, std::string* error) {
   return true;
 }
 
-namespace {
-
-// Round to the LSB and saturate to the symmetric int16 range (-32768 never used).
-double Q16(double v, double lsb) noexcept {
-  if (!std::isfinite(v)) return 0.0;
-  const double raw = std::clamp(std::nearbyint(v / lsb), -32767.0, 32767.0);
-  return raw * lsb;
-}
-double QU16(double v, double lsb) noexcept {
-  if (!std::isfinite(v)) return 0.0;
-  return std::clamp(std::nearbyint(v / lsb), 0.0, 65535.0) * lsb;
-}
-// The value congruent to `low` modulo 2^bits closest to `near`.
-std::uint64_t Widen(std::uint64_t low, int bits, std::uint64_t near) noexcept {
-  const std::uint64_t mod = std::uint64_t{1} << bits, mask = mod - 1;
-  const std::int64_t d = static_cast<std::int64_t>((low - near) & mask);
-  const std::int64_t half = static_cast<std::int64_t>(mod / 2);
-  const std::int64_t delta = d >= half ? d - static_cast<std::int64_t>(mod) : d;
-  return delta < 0 && static_cast<std::uint64_t>(-delta) > near ? low & mask
-                                                                 : static_cast<std::uint64_t>(static_cast<std::int64_t>(near) + delta);
-}
-
-}  // namespace
-
-core::SplitReference QuantizeSplitReference(const SplitReferenceMsg& m, float kp_v, std::uint64_t board_sample) noexcept {
+core::SplitReference QuantizeSplitReference(const SplitReferenceMsg& m, float kp_v, core::SplitVariant v,
+                                            std::uint64_t board_sample) noexcept {
   core::SplitReference r;
-  r.valid_from = Widen(m.valid_from & 0xFFFFu, 16, board_sample);
-  r.omega_rad_s = static_cast<float>(QU16(m.omega_rad_s, kSplitOmegaLsb));
+  r.valid_from = m.valid_from;
+  r.omega_rad_s = static_cast<float>(m.omega_rad_s);
   r.gate_enable = m.gate_enable;
   for (int x = 0; x < 3; ++x) {
-    r.ph[x].v_re = static_cast<float>(Q16(m.v_re[x], kSplitVoltLsb));
-    r.ph[x].v_im = static_cast<float>(Q16(m.v_im[x], kSplitVoltLsb));
-    r.ph[x].a_re = static_cast<float>(Q16(m.a_re[x], kSplitAmpLsb));
-    r.ph[x].a_im = static_cast<float>(Q16(m.a_im[x], kSplitAmpLsb));
-    const double s = std::isfinite(m.scale[x]) ? m.scale[x] : 0.0;
-    const double raw = std::clamp(std::nearbyint(s * kSplitScaleSteps), 0.0, double(kSplitScaleSteps));
-    r.ph[x].kp_v_s = kp_v * static_cast<float>(raw) / static_cast<float>(kSplitScaleSteps);
+    r.ph[x].v_re = static_cast<float>(m.v_re[x]);
+    r.ph[x].v_im = static_cast<float>(m.v_im[x]);
+    r.ph[x].a_re = static_cast<float>(m.a_re[x]);
+    r.ph[x].a_im = static_cast<float>(m.a_im[x]);
+    r.ph[x].kp_v_s = kp_v * static_cast<float>(m.scale[x]);
   }
-  return r;
+  core::SplitEncoder enc;
+  core::SplitDecoder dec(kp_v);
+  core::SplitFrame f[core::kSplitRefFrames];
+  const int n = enc.EncodeReference(r, kp_v, v, f);
+  for (int j = 0; j < n; ++j) {
+    if (dec.OnFrame(f[j], board_sample) == core::SplitRx::kReference) return dec.reference();
+  }
+  return core::SplitReference{};  // not reached: the codec decodes what it encoded
 }
 
-SplitFeedbackMsg QuantizeSplitFeedback(const SplitFeedbackMsg& m, std::uint64_t host_sample) noexcept {
+SplitFeedbackMsg QuantizeSplitFeedback(const core::SplitMeasurement& m, core::SplitVariant v,
+                                       std::uint64_t host_sample) noexcept {
+  core::SplitEncoder enc;
+  core::SplitDecoder dec;
+  core::SplitFrame f[core::kSplitMeasFrames];
+  const int n = enc.EncodeMeasurement(m, v, f);
   SplitFeedbackMsg q;
-  q.sample = Widen(m.sample & 0xFFFFFFFFu, 32, host_sample);
-  q.status = m.status;
-  q.v_dc_v = QU16(m.v_dc_v, kSplitVdcLsb);
-  for (int x = 0; x < 3; ++x) {
-    for (int c = 0; c < 2; ++c) {
-      q.v_pcc[x][c] = Q16(m.v_pcc[x][c], kSplitVoltLsb);
-      q.i_inv[x][c] = Q16(m.i_inv[x][c], kSplitAmpLsb);
-      q.v_grid[x][c] = Q16(m.v_grid[x][c], kSplitVoltLsb);
+  for (int j = 0; j < n; ++j) {
+    if (dec.OnFrame(f[j], 0) != core::SplitRx::kMeasurement) continue;
+    const core::SplitMeasurement& d = dec.measurement();
+    q.sample = core::WidenSample32(host_sample, d.k);
+    q.status = d.status;
+    q.v_dc_v = d.v_dc_v;
+    for (int x = 0; x < 3; ++x) {
+      q.v_pcc[x][0] = d.v_pcc[x].re;
+      q.v_pcc[x][1] = d.v_pcc[x].im;
+      q.i_inv[x][0] = d.i_inv[x].re;
+      q.i_inv[x][1] = d.i_inv[x].im;
+      q.v_grid[x][0] = d.v_grid[x].re;
+      q.v_grid[x][1] = d.v_grid[x].im;
     }
   }
   return q;

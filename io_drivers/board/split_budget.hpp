@@ -12,14 +12,10 @@
 #include <vector>
 
 #include "io_drivers/board/bus_budget.hpp"
+#include "io_drivers/board/core/split_frames.hpp"
 #include "io_drivers/board/core/split_loop.hpp"
 
 namespace svoc::board {
-
-// The split's frames per exchange (section 13.5's table): classic 6 x 8 B board -> host and
-// 4 x 8 B host -> board; FD one 48 B and one 32 B frame; 100 Hz heartbeats (8 B) both ways.
-// BusFrame::direction: 0 board -> host, 1 host -> board.
-std::vector<BusFrame> DefaultSplitFrames(LinkKind kind);
 
 struct SplitExchange {
   bool ok = false;
@@ -31,6 +27,7 @@ struct SplitExchange {
   std::string reason;          // the refusal, or a one-line summary
 };
 
+// frames: BusFrame::direction 0 board -> host, 1 host -> board (bus_budget.hpp SplitFrames).
 // host_allowance_s: SocketCAN receive + the host's step + send (section 13.5: 250 us on PREEMPT_RT).
 // Latency = one frame in progress + the board's frames + the allowance + one frame in progress +
 // the host's frames. Refuses a link without bit timing (vcan), or when no 20 kHz / N <= 1000 fits.
@@ -50,13 +47,6 @@ inline constexpr const char* kLinkForms =
     "per-sample, can:<rate> (rate 125k, 250k, 500k, 800k or 1M), canfd:<nominal>/<data> (nominal 125k, 250k, "
     "500k, 800k, 1M or 2M, data 1M, 2M, 4M, 5M or 8M, not below the nominal)";
 
-// The wire's scalings of protocol v2's split messages (section 13.3).
-inline constexpr double kSplitVoltLsb = 0.01;    // V per LSB (V*, v_pcc, v_grid), int16
-inline constexpr double kSplitAmpLsb = 0.002;    // A per LSB (A, i_inv), int16
-inline constexpr double kSplitOmegaLsb = 0.01;   // rad/s per LSB, uint16
-inline constexpr double kSplitVdcLsb = 0.01;     // V per LSB, uint16
-inline constexpr int kSplitScaleSteps = 255;     // s = raw / 255, uint8
-
 // Host -> board, as the host computed it (double).
 struct SplitReferenceMsg {
   std::uint64_t valid_from = 0;
@@ -67,7 +57,7 @@ struct SplitReferenceMsg {
   bool gate_enable = false;
 };
 
-// Board -> host, as the board computed it (float32 QSG phasors).
+// Board -> host, as the host decodes it.
 struct SplitFeedbackMsg {
   std::uint64_t sample = 0;
   double v_pcc[3][2] = {}, i_inv[3][2] = {}, v_grid[3][2] = {};  // re, im
@@ -75,11 +65,13 @@ struct SplitFeedbackMsg {
   std::uint16_t status = 0;
 };
 
-// What the board decodes: every value rounded to its LSB and saturated (int16 in [-32767, 32767],
-// -32768 unused); n0 sent as its low 16 bits and widened against the board's own counter
-// `board_sample` (the n0 closest to it); the board's gain kp_v * raw / 255 with its own kp_v.
-core::SplitReference QuantizeSplitReference(const SplitReferenceMsg& m, float kp_v, std::uint64_t board_sample) noexcept;
-// What the host decodes (k sent as 32 bits, widened against `host_sample`, the host's latest k).
-SplitFeedbackMsg QuantizeSplitFeedback(const SplitFeedbackMsg& m, std::uint64_t host_sample) noexcept;
+// What the board decodes from the reference (protocol v2's encoder and decoder, core/split_frames.hpp:
+// float32, round to nearest, saturated, -32768 never sent; s as raw / 255 with the board's own kp_v;
+// n0 as 16 bits widened against the board's counter `board_sample`).
+core::SplitReference QuantizeSplitReference(const SplitReferenceMsg& m, float kp_v, core::SplitVariant v,
+                                            std::uint64_t board_sample) noexcept;
+// What the host decodes from the board's measurement (k as 32 bits widened against `host_sample`).
+SplitFeedbackMsg QuantizeSplitFeedback(const core::SplitMeasurement& m, core::SplitVariant v,
+                                       std::uint64_t host_sample) noexcept;
 
 }  // namespace svoc::board

@@ -30,7 +30,7 @@ control::Complex Z(const double p[2]) { return {p[0], p[1]}; }
 
 board::SplitExchange SplitExchangeFor(const SplitLinkOptions& opt, double ts_s) {
   const std::vector<board::BusFrame> frames =
-      opt.frames.empty() ? board::DefaultSplitFrames(opt.link.bus.kind) : opt.frames;
+      opt.frames.empty() ? board::SplitFrames(opt.link.bus.kind) : opt.frames;
   board::SplitExchange ex = board::ChooseSplitExchange(opt.link.bus, frames, ts_s, opt.host_allowance_s);
   if (!ex.ok) throw std::invalid_argument("link " + opt.link.text + ": " + ex.reason);
   return ex;
@@ -45,6 +45,7 @@ SplitBench::SplitBench(control::ControllerKind kind, const control::ControllerPa
       qsg_(QsgCfg(cp)),
       split_(SplitCfg(cp, exchange_, opt.hold_exchanges)),
       kp_v_(static_cast<float>(cp.loop.kp_v)),
+      variant_(opt.link.bus.kind == board::LinkKind::kFd ? board::core::SplitVariant::kFd : board::core::SplitVariant::kClassic),
       rng_(opt.seed) {
   if (opt.hold_exchanges < 1 || opt.hold_exchanges > 100)
     throw std::invalid_argument("split hold_exchanges " + std::to_string(opt.hold_exchanges) + ": allowed 1..100");
@@ -52,23 +53,19 @@ SplitBench::SplitBench(control::ControllerKind kind, const control::ControllerPa
 }
 
 void SplitBench::Exchange(std::uint64_t k, std::uint16_t status, float v_dc) {
-  board::SplitFeedbackMsg up;
-  up.sample = k;
+  board::core::SplitMeasurement up;
+  up.k = static_cast<std::uint32_t>(k);
   up.status = status;
   up.v_dc_v = v_dc;
   for (int x = 0; x < 3; ++x) {
-    const board::core::Phasor pi = qsg_.phasor(x), pv = qsg_.phasor(3 + x), pg = qsg_.phasor(6 + x);
-    up.i_inv[x][0] = pi.re;
-    up.i_inv[x][1] = pi.im;
-    up.v_pcc[x][0] = pv.re;
-    up.v_pcc[x][1] = pv.im;
-    up.v_grid[x][0] = pg.re;
-    up.v_grid[x][1] = pg.im;
+    up.i_inv[x] = qsg_.phasor(x);
+    up.v_pcc[x] = qsg_.phasor(3 + x);
+    up.v_grid[x] = qsg_.phasor(6 + x);
   }
   control::SplitFeedback fb;
   fb.received = !(opt_.loss_up > 0.0 && uni_(rng_) < opt_.loss_up);
   if (fb.received) {
-    const board::SplitFeedbackMsg q = board::QuantizeSplitFeedback(up, last_k_);
+    const board::SplitFeedbackMsg q = board::QuantizeSplitFeedback(up, variant_, last_k_);
     fb.sample = q.sample;
     for (int x = 0; x < 3; ++x) {
       fb.v_pcc[x] = Z(q.v_pcc[x]);
@@ -106,7 +103,7 @@ void SplitBench::Exchange(std::uint64_t k, std::uint16_t status, float v_dc) {
   }
   // It arrives within the worst-case latency, i.e. by n0; the board decodes it against its counter then.
   const std::uint64_t arrival = cmd.valid_from;
-  in_flight_.push_back({arrival, board::QuantizeSplitReference(msg, kp_v_, arrival)});
+  in_flight_.push_back({arrival, board::QuantizeSplitReference(msg, kp_v_, variant_, arrival)});
 }
 
 plant::PlantInputs SplitBench::Step(std::uint64_t k, const plant::PlantMeasurements& m) {

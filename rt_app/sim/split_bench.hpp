@@ -24,7 +24,7 @@ namespace svoc::sim {
 
 struct SplitLinkOptions {
   board::LinkSpec link{};
-  std::vector<board::BusFrame> frames;  // empty: board::DefaultSplitFrames(link kind)
+  std::vector<board::BusFrame> frames;  // empty: protocol v2's, board::SplitFrames(link kind)
   double loss_up = 0.0;                 // probability a board -> host frame set is lost
   double loss_down = 0.0;               // probability a host -> board reference is lost
   std::uint64_t seed = 1;
@@ -75,6 +75,7 @@ class SplitBench {
   board::core::BoardQsg qsg_;
   board::core::SplitLoop split_;
   float kp_v_;
+  board::core::SplitVariant variant_;
   std::deque<InFlight> in_flight_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> uni_{0.0, 1.0};

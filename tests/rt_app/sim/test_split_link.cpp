@@ -61,7 +61,7 @@ TEST(SplitLink, EveryPaperScenarioPassesItsAcceptanceOverCanFdOneFive) {
     if (e.path().extension() != ".toml") continue;
     const sim::RunResult r = RunSplit(e.path().stem().string(), Link("canfd:1M/5M"));
     ASSERT_TRUE(r.split.has_value());
-    EXPECT_EQ(r.split->divider, 7);
+    EXPECT_EQ(r.split->divider, 8);
     EXPECT_EQ(r.split->delay_samples, 16);
     EXPECT_TRUE(r.completed) << e.path();
     EXPECT_TRUE(r.ok) << e.path() << Failures(r);
@@ -119,17 +119,17 @@ TEST(SplitLink, OnePercentLossOfEitherDirectionTripsNothingAndIsCounted) {
 }
 
 TEST(SplitLink, AReferenceLostWithinTheHoldLimitIsHeldAndALongerOutageGoesStaleWithTheGatesOff) {
-  // Over FD 1/5 (N = 7, D = 16, hold 3 exchanges = 21 samples): m references lost in a row leave the
+  // Over FD 1/5 (N = 8, D = 16, hold 3 exchanges = 24 samples): m references lost in a row leave the
   // last one in force for (m + 1) N samples after its n0; it is stale beyond 3 N, i.e. for
   // (m - 2) N - 1 samples (none for m <= 2). The start adds its D = 16 samples before the first n0.
   for (int m : {1, 2, 3, 10}) {
     sim::SplitLinkOptions l = Link("canfd:1M/5M");
-    l.outage_down_t0_s = 0.5 + 1e-6;                 // just after the exchange at sample 10003 (1429 x 7)
-    l.outage_down_s = (m * 7 - 0.5) * 50e-6;          // m exchanges
+    l.outage_down_t0_s = 0.5 - 1e-6;                 // from the exchange at sample 10000 (1250 x 8)
+    l.outage_down_s = (m * 8 - 0.5) * 50e-6;          // m exchanges
     const sim::RunResult r = RunSplit("fig09_power_step", l);
     ASSERT_TRUE(r.split.has_value());
     EXPECT_EQ(r.split->lost_down, static_cast<std::uint64_t>(m));
-    const std::uint64_t stale = m <= 2 ? 0u : static_cast<std::uint64_t>((m - 2) * 7 - 1);
+    const std::uint64_t stale = m <= 2 ? 0u : static_cast<std::uint64_t>((m - 2) * 8 - 1);
     EXPECT_EQ(r.split->stale_samples, 16u + stale) << "m = " << m;
     EXPECT_TRUE(r.trips.empty()) << "m = " << m << Failures(r);
     if (m <= 2) {
