@@ -31,13 +31,16 @@ inline constexpr const char* kStatusPlant = "SVOC_STATUS_PLANT";  // status_t of
 // A microgrid run: one svoc-plant and N svoc-rt processes, inverter k (1..N) on its own channels:
 // the per-inverter names above with the suffix "_k" (SVOC_MEAS_2, SVOC_CMD_2, SVOC_STATUS_RT_2,
 // SVOC_TELEM_FULL_2, SVOC_SETPOINT_2 ...). With N = 1 (every single-inverter run) the names are the
-// ones above, unchanged. SVOC_GRID_EVENT(_ACK) and SVOC_STATUS_PLANT belong to the one plant: no suffix.
+// ones above, unchanged. SVOC_GRID_EVENT(_ACK) and SVOC_STATUS_PLANT belong to the one plant: no suffix;
+// with N >= 2 the plant also sends its status to inverter k on SVOC_STATUS_PLANT_k, signed with
+// inverter k's key (each inverter's channels have their own key: docs/HIL.md "Microgrid HIL").
 inline constexpr int kMaxInverters = 4;
 
 struct InverterChannels {
   std::string measurement = kMeasurement, command = kCommand;
   std::string setpoint = kSetpoint, setpoint_ack = kSetpointAck, reset = kReset, reset_ack = kResetAck;
   std::string telemetry = kTelemetry, telemetry_full = kTelemetryFull, status_rt = kStatusRt;
+  std::string status_plant = kStatusPlant;  // the plant's status as this inverter's svoc-rt receives it
 };
 
 // inverter: 1..n_inverters (n_inverters 1..kMaxInverters).
@@ -46,7 +49,7 @@ inline InverterChannels ChannelsOf(int inverter, int n_inverters) {
   if (n_inverters <= 1) return c;
   const std::string s = "_" + std::to_string(inverter);
   for (std::string* n : {&c.measurement, &c.command, &c.setpoint, &c.setpoint_ack, &c.reset, &c.reset_ack, &c.telemetry,
-                         &c.telemetry_full, &c.status_rt}) {
+                         &c.telemetry_full, &c.status_rt, &c.status_plant}) {
     *n += s;
   }
   return c;

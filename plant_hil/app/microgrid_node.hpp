@@ -2,6 +2,10 @@
 // inverters, load banks, breaker events and synchronism-check relay, exactly as svoc-sim plays them)
 // against N svoc-rt processes, inverter k on its own channels (io_drivers/lcm/lcm_channels.hpp:
 // SVOC_MEAS_k / SVOC_CMD_k / SVOC_STATUS_RT_k; N = 1: the single-inverter names).
+// N >= 2: inverter k's key (PlantNodeOptions::inverter_keys, else the bench key) checks its status and
+// signs the plant's status to it (SVOC_STATUS_PLANT_k); before sample 0 every svoc-rt proves its key
+// with a verified status, and one whose statuses fail it (app::kKeyMismatchStatuses) is refused at once,
+// naming the inverter and the reason.
 //
 // Lock-step only: publish every inverter's measurement k; wait until every inverter has answered k
 // (each one's missing measurement re-sent after retransmit_ms); one 50 us step of the network with

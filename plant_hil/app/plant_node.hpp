@@ -21,6 +21,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,9 @@ struct PlantNodeOptions {
   // Authentication of SVOC_GRID_EVENT (docs/HIL.md "Security"): with auth.require_auth and no
   // auth.key the node does not start.
   security::AuthSetup auth;
+  // A microgrid run (N >= 2): inverter k's key (index k - 1) for its channels (SVOC_STATUS_RT_k
+  // checked, SVOC_STATUS_PLANT_k signed); absent or null: auth.key (svoc-plant --inverter-key k=FILE).
+  std::vector<std::shared_ptr<const security::Key>> inverter_keys;
 };
 
 // The measurement-to-command latency as the plant sees it: from publishing measurement k (its first

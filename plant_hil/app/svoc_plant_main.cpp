@@ -7,6 +7,9 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "plant_hil/app/microgrid_node.hpp"
 #include "plant_hil/app/plant_node.hpp"
@@ -27,6 +30,47 @@ void OnSignal(int sig) {
   g_stop = true;
 }
 
+// --inverter-key K=FILE (repeatable): inverter K's key, for a microgrid scenario of N >= 2 inverters.
+// False with the reason on stderr (the option, K's allowed range, the key file's error).
+bool LoadInverterKeys(const std::vector<std::string>& specs, const sim::Scenario& sc,
+                      std::vector<std::shared_ptr<const security::Key>>* keys) {
+  const int n = static_cast<int>(sc.microgrid.inverters.size());
+  for (const std::string& spec : specs) {
+    const std::size_t eq = spec.find('=');
+    if (n < 2) {
+      std::cerr << "svoc-plant: --inverter-key " << spec << ": " << sc.file
+                << " is not a microgrid scenario of 2..4 inverters (one inverter uses --key-file)\n";
+      return false;
+    }
+    int k = 0;
+    try {
+      std::size_t used = 0;
+      k = eq == std::string::npos ? 0 : std::stoi(spec.substr(0, eq), &used);
+      if (used != eq) k = 0;
+    } catch (const std::exception&) {
+      k = 0;
+    }
+    if (k < 1 || k > n || eq + 1 >= spec.size()) {
+      std::cerr << "svoc-plant: --inverter-key " << spec << ": give K=FILE with the inverter K in 1.." << n
+                << " and its key file\n";
+      return false;
+    }
+    keys->resize(static_cast<std::size_t>(n));
+    auto& slot = (*keys)[static_cast<std::size_t>(k - 1)];
+    if (slot) {
+      std::cerr << "svoc-plant: --inverter-key " << spec << ": inverter " << k << "'s key is given twice\n";
+      return false;
+    }
+    try {
+      slot = std::make_shared<const security::Key>(security::LoadKeyFile(security::ExpandHome(spec.substr(eq + 1))));
+    } catch (const security::AuthError& e) {
+      std::cerr << "svoc-plant: --inverter-key " << spec << ": inverter " << k << ": " << e.what() << "\n";
+      return false;
+    }
+  }
+  return true;
+}
+
 int Main(int argc, char** argv) {
   CLI::App cli{"svoc-plant: the virtual plant (LCL network, RL load, grid emulator) on LCM"};
   cli.footer(app::DataDirHelp());
@@ -36,6 +80,7 @@ int Main(int argc, char** argv) {
   std::uint64_t steps = 0;
   bool quiet = false;
   std::string key_file;
+  std::vector<std::string> inverter_keys;
   cli.add_option("-c,--config", config_path, "parameter table")->check(CLI::ExistingFile)->capture_default_str();
   cli.add_option("-s,--scenario", scenario_path, "scenario (load, grid events, duration)")->required()->check(CLI::ExistingFile);
   cli.add_option("--clock", clock, "default: [hil] plant_clock")->check(CLI::IsMember({"lockstep", "wallclock"}));
@@ -46,6 +91,9 @@ int Main(int argc, char** argv) {
   cli.add_option("--cpus", cpus, "CPU list (default [hil] plant_cpus; \"none\" = no pinning)");
   cli.add_option("--key-file", key_file, "command authentication key (default: $SVOC_KEY_FILE, else [security] key_file; "
                  "`svoc-fault keygen` makes one)");
+  cli.add_option("--inverter-key", inverter_keys, "K=FILE: a microgrid scenario's inverter K (1..N) has its own key: "
+                 "svoc-plant checks SVOC_STATUS_RT_K and signs SVOC_STATUS_PLANT_K with FILE (repeatable; inverters "
+                 "without one use --key-file's key; grid events always use --key-file's)");
   cli.add_flag("-q,--quiet", quiet, "print only the summary");
   try {
     cli.parse(argc, argv);
@@ -95,6 +143,7 @@ int Main(int argc, char** argv) {
     std::cerr << "svoc-plant: " << e.what() << "\n";
     return 2;
   }
+  if (!LoadInverterKeys(inverter_keys, sc, &o.inverter_keys)) return 2;
   if (!o.auth.require_auth) {
     std::cerr << "svoc-plant: WARNING: [security] require_auth = false: grid events on " << o.control_url
               << " are accepted from anyone on the bus, unauthenticated\n";

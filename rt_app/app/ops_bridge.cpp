@@ -179,11 +179,12 @@ void OpsBridge::Subscribe() {
   rx_->Subscribe(o_.ch.setpoint.c_str(), [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnSetpoint(d, n, c); });
   rx_->Subscribe(o_.ch.reset.c_str(), [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnReset(d, n, c); });
   if (o_.plant_status) {
-    rx_->Subscribe(ch::kStatusPlant, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnPlantStatus(d, n, c); });
+    rx_->Subscribe(o_.ch.status_plant.c_str(), [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnPlantStatus(d, n, c); });
   }
 }
 
-// SVOC_STATUS_PLANT: only a trusted announcement of the end of the plant's run does anything.
+// SVOC_STATUS_PLANT (_k): only a trusted announcement of the end of the plant's run does anything,
+// and (own channel of a microgrid inverter) a plant that keeps failing this key before the first sample.
 void OpsBridge::OnPlantStatus(const std::uint8_t* data, std::size_t size, std::string_view channel) {
   const PeerStatus p = JudgePeerStatus(verifier_, channel, data, size);
   if (!p.Trusted()) {
@@ -191,13 +192,29 @@ void OpsBridge::OnPlantStatus(const std::uint8_t* data, std::size_t size, std::s
     if (p.auth != security::Reason::kOk) {
       auth_log_.Print(security::DescribeRejection("svoc-rt", "status", p.decoded, std::string(channel), p.auth, data, size,
                                                   p.decoded ? p.st.seq : -1, "ignored"));
+      JudgePlantKey(p.auth);
     }
     return;
   }
+  plant_trusted_ = true;
   if (p.Ended(svoc_lcm::status_t::ROLE_PLANT)) {
     const std::string why = p.Describe("svoc-plant");
     if (request_peer_stop_()) stop_detail_ = why;
   }
+}
+
+void OpsBridge::JudgePlantKey(security::Reason r) {
+  const bool own_channel = o_.ch.status_plant != ch::kStatusPlant;
+  if (!own_channel || plant_trusted_ || sh_->last_sample.load() >= 0) return;
+  if (r != security::Reason::kBadMac && r != security::Reason::kUnauthenticated) return;
+  if (++plant_key_rejections_ != kKeyMismatchStatuses) return;
+  const std::string inverter = "inverter " + o_.ch.status_plant.substr(o_.ch.status_plant.rfind('_') + 1);
+  const std::string why = "svoc-plant's status on " + o_.ch.status_plant + " fails this " + inverter + "'s key (" +
+                          security::ReasonName(r) + ", " + std::to_string(kKeyMismatchStatuses) +
+                          " times, none verified; key file " + (o_.key_file.empty() ? "none" : o_.key_file) +
+                          "): svoc-plant holds another key for " + inverter + "; refused before the first sample";
+  std::fprintf(stderr, "svoc-rt: %s\n", why.c_str());
+  if (request_peer_stop_()) stop_detail_ = why;
 }
 
 // SVOC_RESET: authenticated like a setpoint (a forged reset would clear a protection trip), then

@@ -89,6 +89,7 @@ struct OpsBridgeOptions {
   bool quiet = false;
   bool plant_status = false;  // receive SVOC_STATUS_PLANT (the front end is the LCM plant)
   io::lcm_channels::InverterChannels ch;  // this inverter's channels (a microgrid run: suffixed)
+  std::string key_file;                   // where this process's key came from (for messages)
 };
 
 class OpsBridge {
@@ -113,6 +114,7 @@ class OpsBridge {
  private:
   void DrainResetAcks();
   void DrainSetpointAcks();
+  void JudgePlantKey(security::Reason r);  // a plant status that failed this process's key
   template <typename M>
   void Log(const char* channel, const M& msg) noexcept {
     if (log_) log_->Push(channel, msg, io::UtimeNow());
@@ -128,6 +130,8 @@ class OpsBridge {
   std::function<NodeSnapshot()> snapshot_;
   std::function<bool()> request_peer_stop_;
   security::RateLimitedLog auth_log_;
+  bool plant_trusted_ = false;      // a plant status verified with this process's key
+  int plant_key_rejections_ = 0;    // plant statuses failing it before the first measurement
   TelemetryBatcher batcher_;
   svoc_lcm::telemetry_t tm_{};
   svoc_lcm::status_t st_{};

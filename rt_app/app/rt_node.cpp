@@ -143,6 +143,7 @@ bool RtNode::OpenOpsBus(std::string* error) {
   bo.quiet = opt_.quiet;
   bo.plant_status = opt_.plant_status;
   bo.ch = opt_.channels;
+  bo.key_file = opt_.auth.key ? opt_.auth.key->file : opt_.auth.key_file;
   im.bridge = std::make_unique<OpsBridge>(bo, *im.ops, im.ops_rx.get(), im.verifier.get(), im.signer.get(), im.log.get(),
                                           im.shared, [this] { return Snapshot(); },
                                           [this] { return RequestStop(StopCause::kPeer); });

@@ -130,7 +130,8 @@ void AddOptions(CLI::App& cli, Args& a) {
   cli.add_flag("--arm", a.arm, "can/serial: required to drive REAL hardware (a CAN interface that is not vcan*, a "
                "serial device that is not a pty); the virtual links (vcan, pty) need no arming");
   cli.add_option("--key-file", a.key_file, "command authentication key (default: $SVOC_KEY_FILE, else [security] key_file; "
-                 "`svoc-fault keygen` makes one)");
+                 "`svoc-fault keygen` makes one); with --inverter K of a microgrid of N >= 2: inverter K's key (the "
+                 "one svoc-plant holds for it: --inverter-key K=FILE, else its --key-file)");
   cli.add_flag("--no-budget", a.no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
   cli.add_option("--clock", a.clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
   cli.add_option("--lcm-io", a.lcm_io, "LCM socket I/O on the loop thread or an I/O thread (default: [rt] lcm_io)")

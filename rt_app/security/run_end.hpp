@@ -81,6 +81,13 @@ struct PeerStatus {
 };
 
 // Authenticate (verifier null: unchecked), then decode.
+// A microgrid run with N >= 2, each inverter's channels with their own key: before the run's first
+// sample, this many of the peer's statuses failing the key (bad mac / unsigned) with none verified
+// mean the peer holds another key for that inverter, and the run is refused at once, naming it
+// (svoc-plant on SVOC_STATUS_RT_k, svoc-rt on SVOC_STATUS_PLANT_k). A forged status among verified
+// ones, or after the first sample, is only logged, as always.
+inline constexpr int kKeyMismatchStatuses = 3;
+
 inline PeerStatus JudgePeerStatus(security::Verifier* verifier, std::string_view channel, const std::uint8_t* data,
                                   std::size_t len) {
   PeerStatus p;

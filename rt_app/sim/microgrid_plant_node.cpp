@@ -29,6 +29,7 @@
 #include "rt_app/runtime/cyclic_runner.hpp"
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth.hpp"
+#include "rt_app/security/run_end.hpp"
 #include "rt_app/sim/microgrid_player.hpp"
 
 namespace svoc::plant_app {
@@ -48,6 +49,13 @@ struct Port {
   bool peer_ended = false;
   std::int64_t peer_sample = -1;
   std::string peer_why;
+  // Inverter k's key: its status verified, the plant's status to it signed (null: unchecked).
+  std::unique_ptr<security::Verifier> verifier;
+  std::unique_ptr<security::Signer> signer;
+  std::string key_file;
+  bool trusted = false;          // a status verified with its key arrived
+  int key_rejections = 0;        // statuses failing its key before one was verified
+  security::Reason last_rejection = security::Reason::kOk;
   std::string Name() const { return "svoc-rt of inverter " + std::to_string(index) + " (" + chan.command + ")"; }
 };
 
@@ -85,6 +93,10 @@ class MicrogridNode {
   void Publish(Port& p);
   void PublishStatus(std::int8_t state);
   void End(app::StopCause cause, const std::string& why);
+  // N >= 2 with a key: before sample 0, every inverter's svoc-rt proves its key with a verified status
+  // (false: the run ended, refused or stopped).
+  bool AwaitInverterKeys(const std::atomic<bool>* stop);
+  security::AuthCounts AuthTotals() const;
   // While waiting for sample k's commands: "" or why the run ends now (and *cause).
   std::string Judge(std::uint64_t k, std::int64_t now, std::int64_t waited_since, app::StopCause* cause) const;
   bool AllAnswered() const {
@@ -161,6 +173,14 @@ bool MicrogridNode::Open() {
                  "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
     return false;
   }
+  for (std::size_t b = 0; b < ports_.size(); ++b) {
+    Port& p = ports_[b];
+    std::shared_ptr<const security::Key> key = b < o_.inverter_keys.size() && o_.inverter_keys[b] ? o_.inverter_keys[b] : o_.auth.key;
+    if (!key) continue;
+    p.verifier = std::make_unique<security::Verifier>(key, o_.auth.replay_window_s, security::UtimeNow());
+    p.signer = std::make_unique<security::Signer>(key);
+    p.key_file = key->file;
+  }
   for (Port& p : ports_) {
     bus_rx_->Subscribe(p.chan.command, [this, &p](const std::uint8_t* d, std::size_t n, std::string_view) { OnCommand(p, d, n); });
     if (ops_rx_) {
@@ -230,7 +250,7 @@ void MicrogridNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std:
         }
         bus_->publish(ch::kGridEventAck, &ack);
       });
-  if (verifier_) sum_.auth = verifier_->counts();
+  sum_.auth = AuthTotals();
 }
 
 // The breaker operations due at sample k, before its measurement: open at once (each pole at its
@@ -317,17 +337,37 @@ void MicrogridNode::AnswerOperatorReconnect(std::uint64_t k) {
   bus_->publish(ch::kGridEventAck, &ack);
 }
 
+security::AuthCounts MicrogridNode::AuthTotals() const {
+  security::AuthCounts t = verifier_ ? verifier_->counts() : security::AuthCounts{};
+  for (const Port& p : ports_) {
+    if (!p.verifier) continue;
+    const security::AuthCounts c = p.verifier->counts();
+    t.ok += c.ok;
+    t.unauthenticated += c.unauthenticated;
+    t.bad_mac += c.bad_mac;
+    t.replayed += c.replayed;
+    t.stale += c.stale;
+  }
+  return t;
+}
+
+// SVOC_STATUS_RT_k, checked with inverter k's key.
 void MicrogridNode::OnRtStatus(Port& p, const std::uint8_t* data, std::size_t size, std::string_view channel) {
-  const app::PeerStatus s = app::JudgePeerStatus(verifier_.get(), channel, data, size);
-  if (verifier_) sum_.auth = verifier_->counts();
+  const app::PeerStatus s = app::JudgePeerStatus(p.verifier.get(), channel, data, size);
+  sum_.auth = AuthTotals();
   if (!s.Trusted()) {
     if (!s.decoded) ++sum_.decode_errors;
     if (s.auth != security::Reason::kOk) {
       auth_log_.Print(security::DescribeRejection("svoc-plant", "status", s.decoded, std::string(channel), s.auth, data,
                                                   size, s.decoded ? s.st.seq : -1, "ignored"));
+      if (!p.trusted && (s.auth == security::Reason::kBadMac || s.auth == security::Reason::kUnauthenticated)) {
+        ++p.key_rejections;
+        p.last_rejection = s.auth;
+      }
     }
     return;
   }
+  p.trusted = true;
   if (s.Ended(svoc_lcm::status_t::ROLE_RT) && !p.peer_ended) {
     p.peer_ended = true;
     p.peer_sample = s.st.sample;
@@ -411,6 +451,12 @@ void MicrogridNode::PublishStatus(std::int8_t state) {
   st.rss_peak_kb = mu.rss_peak_kb;
   if (signer_) signer_->Sign(ch::kStatusPlant, &st);
   ops_->publish(ch::kStatusPlant, &st);
+  if (ports_.size() < 2) return;
+  for (Port& p : ports_) {  // each inverter's copy, signed with its key
+    svoc_lcm::status_t own = st;
+    if (p.signer) p.signer->Sign(p.chan.status_plant, &own);
+    ops_->publish(p.chan.status_plant, &own);
+  }
 }
 
 void MicrogridNode::End(app::StopCause cause, const std::string& why) {
@@ -451,10 +497,59 @@ std::string MicrogridNode::Judge(std::uint64_t k, std::int64_t now, std::int64_t
          ": the run is stopped, every inverter's gates off";
 }
 
+// Inverter k's svoc-rt signs its status (10 per second) with its key; a status failing inverter k's
+// key kKeyMismatchStatuses times with none verified is another key: refused at once, naming the
+// inverter (a forger on the ops bus cannot refuse a run whose svoc-rt proves its key). No status at
+// all for give_up_s: the silence of the lock-step loop.
+bool MicrogridNode::AwaitInverterKeys(const std::atomic<bool>* stop) {
+  if (ports_.size() < 2 || !ops_rx_ || std::none_of(ports_.begin(), ports_.end(), [](const Port& p) { return p.verifier != nullptr; })) {
+    return true;
+  }
+  const std::int64_t t0 = rt::MonotonicNs();
+  std::int64_t next_status = t0 + 100'000'000;
+  for (;;) {
+    if (stop && stop->load()) {
+      End(app::StopCause::kSignal, "");
+      return false;
+    }
+    bool all = true;
+    for (const Port& p : ports_) {
+      all = all && (p.trusted || !p.verifier);
+      if (p.trusted || p.key_rejections < app::kKeyMismatchStatuses) continue;
+      End(app::StopCause::kFailed,
+          p.Name() + " refused: its status on " + p.chan.status_rt + " fails inverter " + std::to_string(p.index) +
+              "'s key (" + security::ReasonName(p.last_rejection) + ", " + std::to_string(p.key_rejections) +
+              " times, none verified; svoc-plant's key for inverter " + std::to_string(p.index) + ": " + p.key_file +
+              "): give that svoc-rt inverter " + std::to_string(p.index) + "'s key file (--key-file), or svoc-plant " +
+              "--inverter-key " + std::to_string(p.index) + "=FILE; nothing was stepped, every inverter's gates off");
+      return false;
+    }
+    if (all) return true;
+    const std::int64_t now = rt::MonotonicNs();
+    if (now - t0 > static_cast<std::int64_t>(o_.give_up_s * 1e9)) {
+      std::string silent;
+      for (const Port& p : ports_) {
+        if (!p.trusted) silent += (silent.empty() ? "" : ", ") + p.Name();
+      }
+      char b[64];
+      std::snprintf(b, sizeof b, "%g", o_.give_up_s);
+      End(app::StopCause::kPeerSilent, silent + " did not answer sample 0 for " + b +
+                                           " s (no status verified with its key): the run is stopped, every inverter's gates off");
+      return false;
+    }
+    if (now >= next_status) {
+      PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
+      next_status = now + 100'000'000;
+    }
+    Pump(10);
+  }
+}
+
 void MicrogridNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* signal) {
   wall0_ = std::chrono::steady_clock::now();
   signal_ = signal;
   PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
+  if (!AwaitInverterKeys(stop)) return;
   const std::int64_t retransmit_ns = o_.retransmit_ms * 1'000'000;
   std::int64_t next_status_ns = rt::MonotonicNs();
   plant::NetworkInputs in{};

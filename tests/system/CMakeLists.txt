@@ -237,7 +237,9 @@ foreach(case TwoInverterProcessesInLockStepEqualTheInProcessMicrogridBitForBit
              IslandAndReconnectFromSvocFaultAreSignedAppliedAndAcknowledged
              IslandWithoutTheKeyIsRefusedAndChangesNothing
              ReconnectIsRefusedWithTheReasonWhileOutOfSync
-             AnOperatorReconnectOfADriftedIslandResynchronisesAndCloses)
+             AnOperatorReconnectOfADriftedIslandResynchronisesAndCloses
+             TwoInvertersWithTwoKeysRunAndEqualTheInProcessMicrogridBitForBit
+             AnInverterStartedWithTheOtherInvertersKeyIsRefusedAtOnceNamingIt)
   add_test(NAME HilMicrogrid.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_microgrid> --gtest_filter=HilMicrogrid.${case})
   set_tests_properties(HilMicrogrid.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)

@@ -16,6 +16,7 @@
 #include <svoc_lcm/telemetry_t.hpp>
 
 #include "tests/support/auth_test_util.hpp"
+#include "rt_app/security/auth.hpp"
 #include "rt_app/config/controller_config.hpp"
 #include "tests/support/hil_test_util.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
@@ -194,6 +195,71 @@ TEST(HilMicrogrid, AKilledInverterProcessStopsTheRunAfterTheGiveUpTimeNamingIt) 
   EXPECT_LT(waited, 8.0);
   EXPECT_NE(rc_rt1, 0) << Slurp(rt1.log);
   EXPECT_NE(Slurp(rt1.log).find("svoc-plant announced the end of its run"), std::string::npos) << Slurp(rt1.log);
+  std::filesystem::remove_all(dir);
+}
+
+// A new key file in dir (as `svoc-fault keygen` writes one).
+std::string NewKey(const std::string& dir, const std::string& name) {
+  const std::string path = dir + "/" + name;
+  std::filesystem::remove(path);
+  security::WriteKeyFile(path);
+  return path;
+}
+
+// Each inverter's channels with their own key: svoc-plant holds inverter k's key (--inverter-key
+// k=FILE), svoc-rt --inverter k is given it (--key-file); the grid events keep the bench key. The run
+// is the in-process one bit for bit.
+TEST(HilMicrogrid, TwoInvertersWithTwoKeysRunAndEqualTheInProcessMicrogridBitForBit) {
+  const std::string path = kRoot + "/scenarios/microgrid/island_two_equal.toml";
+  const std::string dir = TmpDir("mg2keys");
+  UseTestKey(dir);
+  const std::string k1 = NewKey(dir, "inverter_1.key"), k2 = NewKey(dir, "inverter_2.key");
+  MicrogridRun h;
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-s", path, "--solver", "arkode", "--inverter-key", "1=" + k1,
+                       "--inverter-key", "2=" + k2},
+                      dir + "/plant.out");
+  Child rt1 = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--inverter", "1", "--key-file", k1, "--log", dir + "/rt_1.lcmlog"},
+                    dir + "/rt_1.out");
+  Child rt2 = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--inverter", "2", "--key-file", k2, "--log", dir + "/rt_2.lcmlog"},
+                    dir + "/rt_2.out");
+  ASSERT_EQ(Wait(rt1), 0) << Slurp(rt1.log);
+  ASSERT_EQ(Wait(rt2), 0) << Slurp(rt2.log);
+  ASSERT_EQ(Wait(plant), 0) << Slurp(plant.log);
+  EXPECT_NE(Slurp(plant.log).find("auth_rejected=0"), std::string::npos) << Slurp(plant.log);
+  ExpectEqualsInProcess(path, dir, 2);
+  std::filesystem::remove_all(dir);
+}
+
+// svoc-rt of inverter 2 started with inverter 1's key: its signed status fails the key svoc-plant
+// holds for inverter 2, and the plant refuses the run before sample 0, naming inverter 2 and the
+// reason (bad mac), within a few status periods, not after plant_give_up_s (10 s); that svoc-rt
+// refuses too (the plant's status to inverter 2 fails its key); nothing was stepped.
+TEST(HilMicrogrid, AnInverterStartedWithTheOtherInvertersKeyIsRefusedAtOnceNamingIt) {
+  const std::string path = kRoot + "/scenarios/microgrid/island_two_equal.toml";
+  const std::string dir = TmpDir("mgwrongkey");
+  UseTestKey(dir);
+  const std::string k1 = NewKey(dir, "inverter_1.key"), k2 = NewKey(dir, "inverter_2.key");
+  const auto t0 = std::chrono::steady_clock::now();
+  Child plant = Spawn({SVOC_PLANT_BIN, "-s", path, "--inverter-key", "1=" + k1, "--inverter-key", "2=" + k2},
+                      dir + "/plant.out");
+  Child rt1 = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--inverter", "1", "--key-file", k1}, dir + "/rt_1.out");
+  Child rt2 = Spawn({SVOC_RT_BIN, "-s", path, "--inverter", "2", "--key-file", k1}, dir + "/rt_2.out");
+  const int rc_plant = Wait(plant);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const int rc_rt2 = Wait(rt2), rc_rt1 = Wait(rt1);
+  const std::string out = Slurp(plant.log), out2 = Slurp(rt2.log);
+  EXPECT_EQ(rc_plant, 1) << out;
+  EXPECT_NE(out.find("svoc-rt of inverter 2 (SVOC_CMD_2) refused: its status on SVOC_STATUS_RT_2 fails inverter 2's key "
+                     "(bad mac"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find(k2), std::string::npos) << out;
+  EXPECT_EQ(out.find("inverter 1 (SVOC_CMD_1) refused"), std::string::npos) << out;
+  EXPECT_NE(out.find("steps=0 "), std::string::npos) << out;
+  EXPECT_LT(wall, 5.0) << "refused on the key, not waited out (plant_give_up_s = 10 s)";
+  EXPECT_EQ(rc_rt2, 1) << out2;
+  EXPECT_NE(out2.find("svoc-plant holds another key for inverter 2"), std::string::npos) << out2;
+  EXPECT_NE(rc_rt1, 0) << Slurp(rt1.log);  // ended by the plant's (verified) announcement
   std::filesystem::remove_all(dir);
 }
 
