@@ -52,6 +52,8 @@ struct Options {
   std::string p_total, q_total, p_phase, q_phase;
   // command authentication (docs/HIL.md "Security")
   std::string key_file, keygen_path;
+  // a microgrid inverter (1..kMaxInverters) for setpoint / reset / run's setpoints; 0: the single-inverter channels
+  int inverter = 0;
 };
 
 struct Nominal {
@@ -258,8 +260,8 @@ class Runner {
                        "virtual target (LCM ops bus) reaches");
     }
     if (o_.dry_run) {
-      out_ << "dry run: would publish on " << table_->ops_url << ":\n  " << io_channels::kReset
-           << " reset_t{seq} and wait for " << io_channels::kResetAck << "\n" << DescribeSigning() << "\n";
+      out_ << "dry run: would publish on " << table_->ops_url << ":\n  " << Channels().reset
+           << " reset_t{seq} and wait for " << Channels().reset_ack << "\n" << DescribeSigning() << "\n";
       return kExitOk;
     }
     auto v = MakeVirtual();
@@ -324,6 +326,11 @@ class Runner {
     return kExitInput;
   }
 
+  // The svoc-rt channels setpoints and resets go to (--inverter k: a microgrid's inverter k).
+  io_channels::InverterChannels Channels() const {
+    return o_.inverter == 0 ? io_channels::InverterChannels{} : io_channels::ChannelsOf(o_.inverter, io_channels::kMaxInverters);
+  }
+
   // The key every command is signed with. require_auth: must load (else exit 2, nothing sent);
   // otherwise used if present, commands unsigned if not.
   std::shared_ptr<const security::Key> Key() const {
@@ -358,6 +365,8 @@ class Runner {
     v.control_url = table_->control_url;
     v.ops_url = table_->ops_url;
     v.ts_s = table_->ts_s;
+    v.inv = Channels();
+    if (o_.inverter != 0) v.rt_name = "svoc-rt of inverter " + std::to_string(o_.inverter) + " (" + v.inv.setpoint + ")";
     v.timeout_s = timeout_s_;
     v.follow = !o_.no_follow;
     return std::make_unique<VirtualTarget>(v);
@@ -437,7 +446,7 @@ class Runner {
     for (const auto& [t, sp] : sps) {
       char buf[256];
       std::snprintf(buf, sizeof buf, "  at +%.3f s: %s setpoint_t{p_w = [%g, %g, %g], q_var = [%g, %g, %g]}\n", t,
-                    io_channels::kSetpoint, sp.p_w[0], sp.p_w[1], sp.p_w[2], sp.q_var[0], sp.q_var[1], sp.q_var[2]);
+                    Channels().setpoint.c_str(), sp.p_w[0], sp.p_w[1], sp.p_w[2], sp.q_var[0], sp.q_var[1], sp.q_var[2]);
       out_ << buf;
     }
   }
@@ -603,6 +612,21 @@ PowerSetpoint SetpointFromOptions(const Options& o) {
 
 }  // namespace
 
+// --inverter K: "" if usable, else why (K outside 1..kMaxInverters, or a command that is not one inverter's).
+std::string CheckInverter(int k, bool per_inverter, const CLI::App& app) {
+  if (k < 1 || k > io_channels::kMaxInverters) {
+    return "--inverter: " + std::to_string(k) + " is not an inverter: allowed 1.." +
+           std::to_string(io_channels::kMaxInverters) + " (a microgrid HIL's inverter; leave it out for a single-inverter run); nothing sent";
+  }
+  if (!per_inverter) {
+    const auto subs = app.get_subcommands();
+    return "--inverter: `" + (subs.empty() ? std::string("?") : subs.front()->get_name()) +
+           "` is not one inverter's command (--inverter goes with setpoint, reset and run's setpoints; grid events, "
+           "island, reconnect and status are svoc-plant's, shared by every inverter); nothing sent";
+  }
+  return "";
+}
+
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, const std::string& data_dir) {
   Options o;
   o.bench = data_dir + "/config/bench.toml";
@@ -633,6 +657,9 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   app.add_flag("--dry-run", o.dry_run, "print exactly what would be sent, send nothing");
   app.add_option("--key-file", o.key_file, "virtual: the key grid events and setpoints are signed with (default: $SVOC_KEY_FILE, "
                                            "else [security] key_file of --config)");
+  app.add_option("--inverter", o.inverter, "virtual: setpoint, reset and a run's setpoints go to inverter K (1..4) of a "
+                 "microgrid HIL (svoc-rt --inverter K: SVOC_SETPOINT_K, SVOC_RESET_K), signed with --key-file (that "
+                 "inverter's key); default: the single-inverter channels");
   app.add_flag("--no-follow", o.no_follow, "virtual: return after the acknowledgements, do not follow the plant "
                                           "until every event is applied");
 
@@ -696,6 +723,12 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   if (const std::optional<int> rc = Parse(app, args, out, err)) return *rc;
   o.host_given = app.count("--host") > 0;
   o.device_given = app.count("--device") > 0;
+  if (app.count("--inverter") > 0) {
+    if (const std::string why = CheckInverter(o.inverter, *setp || *reset || *run, app); !why.empty()) {
+      err << "svoc-fault: " << why << "\n";
+      return kExitInput;
+    }
+  }
 
   try {
     if (*list) return CmdList(o, out, err);

@@ -16,6 +16,7 @@
 #include "rt_app/fault/link.hpp"
 #include "rt_app/fault/plan.hpp"
 #include "rt_app/fault/scpi_profile.hpp"
+#include "io_drivers/lcm/lcm_channels.hpp"
 #include "rt_app/security/auth.hpp"
 
 namespace svoc::fault {
@@ -74,6 +75,10 @@ struct VirtualOptions {
   double timeout_s = 2.0;    // heartbeat / acknowledgement timeout
   bool follow = true;        // after the acks, follow the plant's heartbeat until every event is applied
   std::shared_ptr<const security::Key> key;  // signs every grid event and setpoint; null: unsigned
+  // The svoc-rt setpoints and resets go to: the single-inverter channels, or a microgrid inverter's
+  // (svoc-fault --inverter k: SVOC_SETPOINT_k, SVOC_RESET_k, their acks, SVOC_STATUS_RT_k).
+  io::lcm_channels::InverterChannels inv;
+  std::string rt_name = "svoc-rt";  // how messages name it ("svoc-rt of inverter 2")
 };
 
 // grid_event_t over LCM to svoc-plant (acknowledged), setpoint_t to svoc-rt (acknowledged), status

@@ -136,13 +136,13 @@ struct VirtualTarget::Bus {
       OnAck<svoc_lcm::grid_event_ack_t, &Bus::grid_acks>(d, n, c);
     });
     orx.Subscribe(ch::kStatusPlant, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnStatus(d, n, c); });
-    orx.Subscribe(ch::kSetpointAck, [this](const std::uint8_t* d, std::size_t n, std::string_view c) {
+    orx.Subscribe(o.inv.setpoint_ack, [this](const std::uint8_t* d, std::size_t n, std::string_view c) {
       OnAck<svoc_lcm::setpoint_ack_t, &Bus::sp_acks>(d, n, c);
     });
-    orx.Subscribe(ch::kResetAck, [this](const std::uint8_t* d, std::size_t n, std::string_view c) {
+    orx.Subscribe(o.inv.reset_ack, [this](const std::uint8_t* d, std::size_t n, std::string_view c) {
       OnAck<svoc_lcm::reset_ack_t, &Bus::reset_acks>(d, n, c);
     });
-    orx.Subscribe(ch::kStatusRt, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnStatusRt(d, n, c); });
+    orx.Subscribe(o.inv.status_rt, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnStatusRt(d, n, c); });
   }
   // An acknowledgement, kept by its seq.
   template <typename M, std::map<std::int64_t, M> Bus::*Into>
@@ -345,26 +345,28 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
       m.p_w[x] = s.sp.p_w[x];
       m.q_var[x] = s.sp.q_var[x];
     }
-    if (b.Publish(b.Ops(), ch::kSetpoint, &m) != 0) throw TargetError("virtual: LCM publish failed");
+    if (b.Publish(b.Ops(), o_.inv.setpoint.c_str(), &m) != 0) throw TargetError("virtual: LCM publish failed");
     const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
     while (!b.sp_acks.count(m.seq)) {
-      if (Clock::now() > end) throw TargetError("virtual: no acknowledgement from svoc-rt for the setpoint " + DescribeSetpoint(s.sp));
+      if (Clock::now() > end) {
+        throw TargetError("virtual: no acknowledgement from " + o_.rt_name + " for the setpoint " + DescribeSetpoint(s.sp));
+      }
       b.Pump(10);
     }
     const auto& a = b.sp_acks[m.seq];
     char buf[256];
     if (!a.accepted) {
       if (a.error >= 4) {
-        std::snprintf(buf, sizeof buf, "virtual: svoc-rt REJECTED the setpoint %s: error %d, %s", DescribeSetpoint(s.sp).c_str(),
-                      a.error, AuthRejection(a.error));
+        std::snprintf(buf, sizeof buf, "virtual: %s REJECTED the setpoint %s: error %d, %s", o_.rt_name.c_str(),
+                      DescribeSetpoint(s.sp).c_str(), a.error, AuthRejection(a.error));
       } else {
-        std::snprintf(buf, sizeof buf, "virtual: svoc-rt REJECTED the setpoint %s: error %d (phase %d, value %g, limit %g VA)",
-                      DescribeSetpoint(s.sp).c_str(), a.error, a.phase, a.value, a.limit_va);
+        std::snprintf(buf, sizeof buf, "virtual: %s REJECTED the setpoint %s: error %d (phase %d, value %g, limit %g VA)",
+                      o_.rt_name.c_str(), DescribeSetpoint(s.sp).c_str(), a.error, a.phase, a.value, a.limit_va);
       }
       throw TargetError(buf);
     }
-    std::snprintf(buf, sizeof buf, "setpoint acknowledged by svoc-rt at sample %lld: %s\n", static_cast<long long>(a.sample),
-                  DescribeSetpoint(s.sp).c_str());
+    std::snprintf(buf, sizeof buf, "setpoint acknowledged by %s at sample %lld: %s\n", o_.rt_name.c_str(),
+                  static_cast<long long>(a.sample), DescribeSetpoint(s.sp).c_str());
     progress << buf << std::flush;
   }
 
@@ -451,8 +453,8 @@ std::string VirtualTarget::ResetController() {
   std::string before;
   if (b.have_status_rt) {
     char buf[200];
-    std::snprintf(buf, sizeof buf, "svoc-rt before the reset: %s, trip %s (value %g, limit %g, sample %lld)\n",
-                  StateName(b.status_rt.state), TripName(b.status_rt.trip_cause), b.status_rt.trip_value,
+    std::snprintf(buf, sizeof buf, "%s before the reset: %s, trip %s (value %g, limit %g, sample %lld)\n",
+                  o_.rt_name.c_str(), StateName(b.status_rt.state), TripName(b.status_rt.trip_cause), b.status_rt.trip_value,
                   b.status_rt.trip_limit, static_cast<long long>(b.status_rt.trip_sample));
     before = buf;
   }
@@ -463,8 +465,8 @@ std::string VirtualTarget::ResetController() {
   const auto end = Clock::now() + std::chrono::duration<double>(o_.timeout_s);
   while (!b.reset_acks.count(m.seq)) {
     if (Clock::now() > end) {
-      throw TargetError(before + "virtual: no acknowledgement from svoc-rt for the reset within " +
-                        std::to_string(o_.timeout_s).substr(0, 4) + " s: is svoc-rt running on " + o_.ops_url + "?");
+      throw TargetError(before + "virtual: no acknowledgement from " + o_.rt_name + " for the reset within " +
+                        std::to_string(o_.timeout_s).substr(0, 4) + " s: is " + o_.rt_name + " running on " + o_.ops_url + "?");
     }
     if (InterruptFlag().load()) throw TargetError(InterruptedText());
     b.Pump(10);
@@ -472,8 +474,8 @@ std::string VirtualTarget::ResetController() {
   const auto& a = b.reset_acks[m.seq];
   char buf[512];
   if (a.accepted) {
-    std::snprintf(buf, sizeof buf, "%sreset acknowledged by svoc-rt at sample %lld: cleared the %s trip; the controller "
-                  "synchronises again, then enables the gates", before.c_str(), static_cast<long long>(a.sample),
+    std::snprintf(buf, sizeof buf, "%sreset acknowledged by %s at sample %lld: cleared the %s trip; the controller "
+                  "synchronises again, then enables the gates", before.c_str(), o_.rt_name.c_str(), static_cast<long long>(a.sample),
                   TripName(a.cleared_cause));
     return buf;
   }
@@ -482,7 +484,7 @@ std::string VirtualTarget::ResetController() {
                         ? "svoc-rt receives no measurements (plant / board down): restart it, then reset"
                     : a.error == svoc_lcm::reset_ack_t::ERROR_QUEUE_FULL ? "svoc-rt's reset queue was full"
                                    : AuthRejection(a.error);
-  std::snprintf(buf, sizeof buf, "%svirtual: svoc-rt REFUSED the reset: error %d, %s", before.c_str(), a.error, why);
+  std::snprintf(buf, sizeof buf, "%svirtual: %s REFUSED the reset: error %d, %s", before.c_str(), o_.rt_name.c_str(), a.error, why);
   throw TargetError(buf);
 }
 

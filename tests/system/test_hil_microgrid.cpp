@@ -286,6 +286,82 @@ BreakerRun StartBreakerRun(const std::string& scenario, const std::string& name,
   return b;
 }
 
+// The one-cycle P of every sample of inverter k's log and its P* (each the three phases' sum).
+struct InverterPower {
+  std::vector<double> p_w, p_target_w;
+};
+InverterPower PowerOf(const std::string& log, const std::string& channel, const sim::Scenario& sc, const Params& p) {
+  InverterPower r;
+  sim::MetricsAccumulator acc(sc, p.cp.ts_s, p.cp.f_n_hz, p.cp.v_n_rms);
+  for (const auto& t : ReadTelemetry(log, channel)) {
+    acc.Add(static_cast<double>(t.sample) * p.cp.ts_s, {t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]},
+            {t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]}, t.freq_hz, {t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]});
+    r.p_target_w.push_back(t.p_target_w[0] + t.p_target_w[1] + t.p_target_w[2]);
+  }
+  for (const control::Abc& ph : acc.p_w()) r.p_w.push_back(ph[0] + ph[1] + ph[2]);
+  return r;
+}
+
+// Two grid-connected inverters at P* = 200 W each; `svoc-fault setpoint --inverter 2 --p 400W`
+// reaches inverter 2's svoc-rt only (SVOC_SETPOINT_2, signed with its key, acknowledged by it): its
+// P* steps to 400 W and its P follows; inverter 1's P* never moves and its P stays at 200 W (the
+// stiff grid takes the difference).
+TEST(HilMicrogrid, ASetpointToInverterTwoChangesInverterTwosPowerAndNotInverterOnes) {
+  const std::string dir = TmpDir("mgsp");
+  const std::string path = dir + "/two_grid_connected.toml";
+  std::ofstream(path) << "name = \"two_grid_connected\"\n"
+                         "description = \"two inverters at 200 W, grid connected\"\n"
+                         "duration_s = 10.0\n"
+                         "[load]\nr_ohm = 25.0\nl_h = 2e-3\n"
+                         "[initial]\np_total_w = 0.0\n"
+                         "[microgrid]\nbus_c_f = 10e-6\n"
+                         "[[microgrid.inverter]]\nrating_va = 1000.0\nline_r_ohm = 0.1\nline_l_h = 1e-3\np_total_w = 200.0\n"
+                         "[[microgrid.inverter]]\nrating_va = 1000.0\nline_r_ohm = 0.1\nline_l_h = 1e-3\np_total_w = 200.0\n";
+  UseTestKey(dir);
+  const std::string k1 = NewKey(dir, "inverter_1.key"), k2 = NewKey(dir, "inverter_2.key");
+  const std::string steps = "40000";  // 2 s of plant time
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-s", path, "--steps", steps, "--inverter-key", "1=" + k1, "--inverter-key",
+                       "2=" + k2},
+                      dir + "/plant.out");
+  std::vector<Child> rts;
+  for (int k = 1; k <= 2; ++k) {
+    const std::string n = std::to_string(k);
+    rts.push_back(Spawn({SVOC_RT_BIN, "-q", "-s", path, "--steps", steps, "--inverter", n, "--key-file", k == 1 ? k1 : k2,
+                         "--log", dir + "/rt_" + n + ".lcmlog"},
+                        dir + "/rt_" + n + ".out"));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  std::string out;
+  const int rc = Fault(dir, {"setpoint", "--inverter", "2", "--key-file", k2, "--p", "400W"}, &out);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("setpoint acknowledged by svoc-rt of inverter 2 (SVOC_SETPOINT_2) at sample"), std::string::npos) << out;
+  for (const Child& c : rts) EXPECT_EQ(Wait(c), 0) << Slurp(c.log);
+  ASSERT_EQ(Wait(plant), 0) << Slurp(plant.log);
+
+  const Params p = Load();
+  const sim::Scenario sc = sim::LoadScenario(path);
+  const InverterPower inv1 = PowerOf(dir + "/rt_1.lcmlog", io::lcm_channels::ChannelsOf(1, 2).telemetry_full, sc, p);
+  const InverterPower inv2 = PowerOf(dir + "/rt_2.lcmlog", io::lcm_channels::ChannelsOf(2, 2).telemetry_full, sc, p);
+  const std::size_t n = 40000;
+  ASSERT_EQ(inv1.p_target_w.size(), n);
+  ASSERT_EQ(inv2.p_target_w.size(), n);
+  std::size_t step = n;
+  for (std::size_t s = 0; s < n; ++s) {
+    EXPECT_NEAR(inv1.p_target_w[s], 200.0, 1e-9) << "inverter 1's P* moved at sample " << s;
+    if (step == n && inv2.p_target_w[s] > 300.0) step = s;
+  }
+  ASSERT_LT(step, n) << "inverter 2's P* never changed";
+  EXPECT_NEAR(inv2.p_target_w[step - 1], 200.0, 1e-9);
+  EXPECT_NEAR(inv2.p_target_w[n - 1], 400.0, 1e-9);
+  std::printf("setpoint applied at sample %zu; last cycle: P1 = %.1f W, P2 = %.1f W\n", step, inv1.p_w[n - 1], inv2.p_w[n - 1]);
+  ASSERT_LT(step, n - 8000) << "the setpoint came too late in the run to judge the response";
+  // Tracking in steady state: within 5 % of the 1 kVA rating (the S-VOC's grid-connected P tracking).
+  EXPECT_NEAR(inv2.p_w[n - 1], 400.0, 50.0);
+  EXPECT_NEAR(inv1.p_w[n - 1], 200.0, 50.0);
+  EXPECT_NEAR(inv1.p_w[step - 1], 200.0, 50.0);
+  std::filesystem::remove_all(dir);
+}
+
 // island, then reconnect 2 cycles later (plant time): the island carries its own load, so the two
 // sides stay within the windows and the reconnection closes the breaker; both acknowledged.
 TEST(HilMicrogrid, IslandAndReconnectFromSvocFaultAreSignedAppliedAndAcknowledged) {

@@ -201,6 +201,21 @@ TEST(FaultCli, SetpointTakesATotalOrAPerPhasePower) {
   EXPECT_TRUE(Has(r.out, "P* = [100.0, 200.0, 300.0] W  Q* = [0.0, 50.0, 0.0] var")) << r.out;
 }
 
+// --inverter k: a microgrid HIL's inverter k (its own channels); without it the single-inverter ones.
+TEST(FaultCli, InverterKAddressesThatInvertersSetpointAndResetChannels) {
+  CliResult r = Cli({"--dry-run", "--inverter", "2", "setpoint", "--p", "600W"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "SVOC_SETPOINT_2 setpoint_t{p_w = [200, 200, 200]")) << r.out;
+  r = Cli({"--dry-run", "--inverter", "4", "reset"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "SVOC_RESET_4 reset_t{seq} and wait for SVOC_RESET_ACK_4")) << r.out;
+  r = Cli({"--dry-run", "setpoint", "--p", "600W"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "SVOC_SETPOINT setpoint_t{")) << r.out;
+  r = Cli({"--dry-run", "reset"});
+  EXPECT_TRUE(Has(r.out, "SVOC_RESET reset_t{seq} and wait for SVOC_RESET_ACK\n")) << r.out;
+}
+
 TEST(FaultCli, HelpPerSubcommandDocumentsExitCodes) {
   for (const char* sub : {"sag", "fault", "clear", "run", "list", "show", "status", "setpoint"}) {
     const CliResult r = Cli({sub, "--help"});
@@ -222,6 +237,15 @@ TEST(FaultCliErrors, AnUnknownPhaseSetIsRefusedWithTheAllowedOnes) {
   ExpectBad({"--dry-run", "sag", "d", "0.1pu"}, "PHASES", "allowed: a, b, c, ab, bc, ca, abc");
   ExpectBad({"--dry-run", "sag", "aa", "0.1pu"}, "PHASES", "allowed");
   ExpectBad({"--dry-run", "clear", "x"}, "PHASES", "allowed");
+}
+
+TEST(FaultCliErrors, AnInverterOutsideOneToFourOrWithAPlantCommandIsRefused) {
+  ExpectBad({"--dry-run", "--inverter", "5", "setpoint", "--p", "600W"}, "--inverter", "allowed 1..4");
+  ExpectBad({"--dry-run", "--inverter", "0", "reset"}, "--inverter", "allowed 1..4");
+  ExpectBad({"--dry-run", "--inverter", "-1", "reset"}, "--inverter", "allowed 1..4");
+  ExpectBad({"--dry-run", "--inverter", "2", "island"}, "--inverter", "`island` is not one inverter's command");
+  ExpectBad({"--dry-run", "--inverter", "2", "sag", "a", "0.1pu"}, "--inverter", "`sag` is not one inverter's command");
+  ExpectBad({"--inverter", "2", "status"}, "--inverter", "`status` is not one inverter's command");
 }
 
 TEST(FaultCliErrors, AResidualOutOfRangeIsRefusedWithTheRangeInItsUnit) {
