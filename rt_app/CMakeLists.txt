@@ -28,6 +28,12 @@ add_library(svoc_scenario_fit STATIC sim/scenario_fit.cpp)
 target_link_libraries(svoc_scenario_fit PUBLIC svoc_scenario svoc_control_params)
 svoc_target_options(svoc_scenario_fit)
 
+# Inverter k's controller parameters from a microgrid scenario (rating, line-drop compensation): the
+# controller's parameter types, not the controller; svoc-sim, svoc-rt and svoc-log-report use it.
+add_library(svoc_inverter_controller STATIC scenario/inverter_controller.cpp)
+target_link_libraries(svoc_inverter_controller PUBLIC svoc_scenario svoc_control_params)
+svoc_target_options(svoc_inverter_controller)
+
 # The plant side of a microgrid scenario (the N-branch plant's playback, its synchronism-check relay
 # and the one-cycle meters they use): no controller, so svoc-plant runs microgrid scenarios too.
 add_library(svoc_microgrid_playback STATIC sim/metrics.cpp sim/sync_check.cpp sim/microgrid_player.cpp)
@@ -44,7 +50,7 @@ svoc_target_options(svoc_microgrid_plant_node)
 # The in-process lock-step runner, setpoint playback and metrics (offline simulator; not real-time).
 add_library(svoc_sim STATIC sim/setpoint_player.cpp sim/runner.cpp
                              sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp sim/microgrid_runner.cpp)
-target_link_libraries(svoc_sim PUBLIC svoc_microgrid_playback svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
+target_link_libraries(svoc_sim PUBLIC svoc_microgrid_playback svoc_inverter_controller svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
                       svoc_plant_solver svoc_output PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)
 

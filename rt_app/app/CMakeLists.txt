@@ -19,7 +19,7 @@ target_link_libraries(svoc_rt_node PUBLIC svoc_sim svoc_control svoc_config svoc
                       svoc_io_lcm svoc_security svoc_param_table svoc_lcm_log)
 svoc_target_options(svoc_rt_node)
 add_executable(svoc-rt svoc_rt_main.cpp)
-target_link_libraries(svoc-rt PRIVATE svoc_rt_node svoc_controller_config svoc_plant_config svoc_io_loopback svoc_program_util
+target_link_libraries(svoc-rt PRIVATE svoc_rt_node svoc_inverter_controller svoc_controller_config svoc_plant_config svoc_io_loopback svoc_program_util
                       svoc_io_can svoc_io_serial svoc_data_dir
                       CLI11::CLI11)
 svoc_target_options(svoc-rt)

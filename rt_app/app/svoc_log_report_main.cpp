@@ -29,7 +29,7 @@
 #include "rt_app/output/stop_signal.hpp"
 #include "rt_app/param_table/param_table.hpp"
 #include "rt_app/sim/metrics.hpp"
-#include "rt_app/sim/microgrid_runner.hpp"
+#include "rt_app/scenario/inverter_controller.hpp"
 #include "rt_app/sim/runner.hpp"
 #include "rt_app/sim/timeseries.hpp"
 

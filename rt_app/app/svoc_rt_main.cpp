@@ -34,7 +34,7 @@
 #include "rt_app/param_table/param_table.hpp"
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/scenario/scenario.hpp"
-#include "rt_app/sim/microgrid_runner.hpp"
+#include "rt_app/scenario/inverter_controller.hpp"
 #include "rt_app/security/auth_config.hpp"
 
 namespace {

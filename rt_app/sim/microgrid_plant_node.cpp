@@ -69,7 +69,7 @@ struct BreakerRequest {
 class MicrogridNode {
  public:
   MicrogridNode(const sim::Scenario& sc, const plant::PlantConfig& pc, const PlantNodeOptions& o)
-      : o_(o), plant_(sc, pc, o.solver, o.preroll_s), lcm_player_(lcm_sc_), ts_(pc.params.ts_s), sc_sync_(sc.microgrid.sync) {
+      : o_(o), plant_(sc, pc, o.solver, o.preroll_s), lcm_player_(lcm_sc_), ts_(pc.params.ts_s) {
     n_ = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts_));
     const int n = static_cast<int>(sc.microgrid.inverters.size());
     ports_.resize(static_cast<std::size_t>(n));
@@ -112,7 +112,6 @@ class MicrogridNode {
   std::vector<Port> ports_;
   std::deque<BreakerRequest> breaker_q_;
   std::int64_t pending_reconnect_seq_ = -1;  // the operator's reconnection the relay is working on
-  sim::SyncCheckSpec sc_sync_;
   std::unique_ptr<lcm::LCM> bus_, ops_;
   std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
   std::unique_ptr<io::UdpmSender> meas_tx_;
@@ -286,8 +285,8 @@ void MicrogridNode::ApplyBreakerRequests(std::uint64_t k) {
       pending_reconnect_seq_ = r.seq;
       std::fprintf(stderr, "svoc-plant: reconnect seq %lld at sample %llu: the inverters resynchronise; the breaker closes "
                    "when the sync check has held for %g s, the request is refused after %g s\n",
-                   static_cast<long long>(r.seq), static_cast<unsigned long long>(k), sc_sync_.hold_s,
-                   sc_sync_.operator_timeout_s);
+                   static_cast<long long>(r.seq), static_cast<unsigned long long>(k), plant_.sync_check().spec().hold_s,
+                   plant_.sync_check().spec().operator_timeout_s);
       continue;  // answered when the relay decides (AnswerOperatorReconnect)
     } else {
       ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_SYNC;
@@ -326,7 +325,7 @@ void MicrogridNode::AnswerOperatorReconnect(std::uint64_t k) {
   } else {
     ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_SYNC;
     char within[64];
-    std::snprintf(within, sizeof within, "refused: not in sync within %g s: ", sc_sync_.operator_timeout_s);
+    std::snprintf(within, sizeof within, "refused: not in sync within %g s: ", plant_.sync_check().spec().operator_timeout_s);
     const bool cancelled = o->detail.rfind("cancelled", 0) == 0 || o->detail.rfind("refused", 0) == 0;
     ack.reason = cancelled ? o->detail : within + o->detail;
     ++sum_.grid_events_rejected;

@@ -15,20 +15,11 @@
 
 #include "plant_hil/model/plant_config.hpp"
 #include "rt_app/control/controller.hpp"
+#include "rt_app/scenario/inverter_controller.hpp"
 #include "rt_app/sim/microgrid_player.hpp"
 #include "rt_app/sim/runner.hpp"
 
 namespace svoc::sim {
-
-// The controller of an inverter of `rating_va`: the configured controller in per unit of its rating
-// (S_rated, the oscillator's droops, the current limit, the overcurrent trip and the setpoint ramp
-// scale with rating / controller.s_rated_va; the loop gains, which act on physical volts and amps
-// through the same LC filter, do not).
-control::ControllerParams ControllerForRating(const control::ControllerParams& cp, double rating_va);
-// The controller of a scenario's inverter: ControllerForRating of its rating, with its own line-drop
-// compensation settings (ldc_r_ohm, ldc_l_h) where the scenario gives them. svoc-sim, svoc-rt
-// --inverter k and svoc-log-report --inverter k all build inverter k's controller with this.
-control::ControllerParams ControllerForInverter(const control::ControllerParams& cp, const MicrogridInverter& inv);
 
 struct BusWindowMetrics {
   std::string name;

@@ -32,6 +32,8 @@ class SyncCheck {
   // "sync check: |df| = 1.502 Hz > 0.100 Hz; |dphi| = 3.1 deg <= 10.0 deg; |dV| = 0.4 % <= 5.0 %".
   std::string Describe() const;
 
+  const SyncCheckSpec& spec() const noexcept { return spec_; }
+
  private:
   SyncCheckSpec spec_;
   double ts_, v_n_;
