@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 namespace svoc::control {
 namespace {
@@ -258,6 +259,23 @@ class ControllerBase : public Controller {
     return false;
   }
 
+  // The voltage loops' integral action (both controllers, section 12): the island's from the opening
+  // until the reconnection's fade-in has finished (island_loops), else the configured one; the
+  // regulators' gains change only when that does. `regs`: the S-VOC's three, the baseline's one.
+  void UseIslandIntegral(bool island_loops, std::span<VoltageRegulator> regs) noexcept {
+    if (island_loops == loops_islanded_) return;
+    loops_islanded_ = island_loops;
+    for (VoltageRegulator& r : regs) {
+      if (loops_islanded_) r.SetIntegral(p_.island.ki_v, p_.island.ki_v_rotation_deg);
+      else r.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
+    }
+  }
+  // Back to the configured integral action (a reset, a start).
+  void UseConfiguredIntegral(std::span<VoltageRegulator> regs) noexcept {
+    for (VoltageRegulator& r : regs) r.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
+    loops_islanded_ = false;
+  }
+
   ControllerParams p_;
   double omega_n_;
   std::array<Qsg, 3> qsg_v_{}, qsg_i_{}, qsg_g_{};
@@ -278,6 +296,7 @@ class ControllerBase : public Controller {
   int consecutive_bad_ = 0;
   ControllerOutputs last_out_{};
   Telemetry tel_{};
+  bool loops_islanded_ = false;  // the voltage loops run the island's integral action
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -382,11 +401,8 @@ class SvocController final : public ControllerBase {
     qtrack_.Reset();
     island_.Reset();
     fade_.Reset();
-    for (auto& r : reg_) {
-      r.Reset();
-      r.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
-    }
-    loops_islanded_ = false;
+    for (auto& r : reg_) r.Reset();
+    UseConfiguredIntegral(reg_);
     ldc_.Reset();
   }
 
@@ -404,14 +420,7 @@ class SvocController final : public ControllerBase {
   // breaker state the voltage loops take the island's (or back the configured) integral action.
   PowerSetpoint IslandSetpoint(const PowerSetpoint& applied) noexcept {
     // The island's loops from the opening until the trim has faded back in after the reconnection.
-    const bool island_loops = tel_.islanded || fade_.weight() < 1.0;
-    if (island_loops != loops_islanded_) {
-      loops_islanded_ = island_loops;
-      for (auto& r : reg_) {
-        if (loops_islanded_) r.SetIntegral(p_.island.ki_v, p_.island.ki_v_rotation_deg);
-        else r.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
-      }
-    }
+    UseIslandIntegral(tel_.islanded || fade_.weight() < 1.0, reg_);
     const Sequences g = SymmetricalComponents(zg_), v = SymmetricalComponents(zv_);
     const bool active = tel_.islanded && resync_ && grid_present_ && Norm2(v.pos) > 0.0;
     const double d_phi = active ? std::arg(g.pos * std::conj(v.pos)) : 0.0;
@@ -450,7 +459,6 @@ class SvocController final : public ControllerBase {
   IslandResync island_;
   TrimFade fade_;
   bool resync_ = false;
-  bool loops_islanded_ = false;  // the voltage loops run the island's integral action
   Complex y_grid_;
   double v_min_pk_;
   LineDropCompensation ldc_;
@@ -555,22 +563,21 @@ class BaselineController final : public ControllerBase {
     island_.Reset();
     fade_.Reset();
     ldc_.Reset();
-    if (loops_islanded_) reg_.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
-    loops_islanded_ = false;
+    UseConfiguredIntegral({&reg_, 1});
   }
 
   // The island's weight, integral action and resynchronisation offset (W per phase), as the S-VOC's.
   double IslandStep() noexcept {
     fade_.Step(tel_.islanded);
-    const bool island_loops = tel_.islanded || fade_.weight() < 1.0;
-    if (island_loops != loops_islanded_) {
-      loops_islanded_ = island_loops;
-      if (loops_islanded_) reg_.SetIntegral(p_.island.ki_v, p_.island.ki_v_rotation_deg);
-      else reg_.SetIntegral(p_.loop.ki_v, p_.loop.ki_v_rotation_deg);
+    UseIslandIntegral(tel_.islanded || fade_.weight() < 1.0, {&reg_, 1});
+    // The positive sequences only where the resynchronisation uses them (islanded, asked to, a grid).
+    bool active = false;
+    double d_phi = 0.0;
+    if (tel_.islanded && resync_ && grid_present_) {
+      const Complex v = SymmetricalComponents(zv_).pos;
+      active = Norm2(v) > 0.0;
+      if (active) d_phi = std::arg(SymmetricalComponents(zg_).pos * std::conj(v));
     }
-    const Complex g = SymmetricalComponents(zg_).pos, v = SymmetricalComponents(zv_).pos;
-    const bool active = tel_.islanded && resync_ && grid_present_ && Norm2(v) > 0.0;
-    const double d_phi = active ? std::arg(g * std::conj(v)) : 0.0;
     const double d_omega = active ? 2.0 * kPi * f_grid_hz_ - Omega() : 0.0;
     const double off = island_.Step(tel_.islanded, active, d_omega, d_phi);
     tel_.resync_active = active;
@@ -602,7 +609,6 @@ class BaselineController final : public ControllerBase {
   TrimFade fade_;  // the island's weight (the baseline has no Q* trim to fade)
   LineDropCompensation ldc_;
   bool resync_ = false;
-  bool loops_islanded_ = false;
 };
 
 }  // namespace
