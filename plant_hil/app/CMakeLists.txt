@@ -1,5 +1,5 @@
 # svoc-plant: the virtual plant as an LCM process. The node is a library for in-process tests.
-add_library(svoc_plant_node STATIC plant_node.cpp command_guard.cpp)
+add_library(svoc_plant_node STATIC plant_node.cpp plant_buses.cpp command_guard.cpp)
 target_link_libraries(svoc_plant_node PUBLIC svoc_scenario svoc_plant_playback svoc_plant_solver svoc_runtime svoc_lcm_types svoc_io_lcm svoc_security)
 svoc_target_options(svoc_plant_node)
 add_executable(svoc-plant svoc_plant_main.cpp)

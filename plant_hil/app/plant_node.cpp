@@ -1,6 +1,5 @@
 #include "plant_hil/app/plant_node.hpp"
 
-#include <poll.h>
 #include <pthread.h>
 
 #include <algorithm>
@@ -21,17 +20,15 @@
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
-#include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "io_drivers/lcm/udpm_sender.hpp"
 #include "plant_hil/app/command_guard.hpp"
-#include "plant_hil/app/grid_event_msg.hpp"
+#include "plant_hil/app/plant_buses.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
 #include "rt_app/runtime/cyclic_runner.hpp"
 #include "rt_app/runtime/histogram.hpp"
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth.hpp"
-#include "rt_app/security/verified_message.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
@@ -60,7 +57,7 @@ class PlantNode {
  public:
   PlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o)
       : o_(o), plant_(sc, pp, o.solver, o.preroll_s), lcm_player_(lcm_sc_), guard_(board::kTripCurrentA),
-        cmd_watchdog_(o.cmd_miss_limit) {
+        cmd_watchdog_(o.cmd_miss_limit), buses_(o) {
     ts_ = plant_.ts_s();
     n_ = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts_));
   }
@@ -74,8 +71,7 @@ class PlantNode {
   void OnCommand(const std::uint8_t* data, std::size_t size);
   void OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel);
   void OnRtStatus(const std::uint8_t* data, std::size_t size, std::string_view channel);
-  // Waits up to timeout_ms for anything on either bus, then handles it.
-  void Pump(int timeout_ms);
+  void Pump(int timeout_ms) { buses_.Pump(timeout_ms); }
   void PublishMeasurement();
   void PublishStatus(std::int8_t state);
   plant::PlantInputs Inputs(const io::Command& c, bool gates);
@@ -92,12 +88,7 @@ class PlantNode {
   PlantCommandWatchdog cmd_watchdog_;  // wall clock
   double ts_ = 50e-6;
   std::uint64_t n_ = 0;
-  std::unique_ptr<lcm::LCM> bus_, ops_;  // publish only
-  std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
-  std::unique_ptr<io::UdpmSender> meas_tx_;  // SVOC_MEAS: every step, without LCM's per-message allocation
-  std::unique_ptr<security::Verifier> verifier_;  // null: require_auth = false
-  std::unique_ptr<security::Signer> signer_;
-  security::RateLimitedLog auth_log_;
+  PlantBuses buses_;  // the control and ops buses, the key (SVOC_MEAS through its sender)
   PlantSummary sum_;
   std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
   // Lock-step: the sample whose command we wait for, and whether it came.
@@ -105,7 +96,7 @@ class PlantNode {
   bool have_cmd_ = false;
   io::Command cmd_{};  // newest accepted command (wall clock: any sample)
   std::uint64_t next_free_sample_ = 0;  // LCM events apply at >= this sample
-  std::int64_t meas_seq_ = 0, status_seq_ = 0;
+  std::int64_t meas_seq_ = 0;
   io::Measurement meas_;
   // svoc-rt announced the end of its run (signed status), at its last answered sample.
   bool peer_ended_ = false;
@@ -122,49 +113,12 @@ class PlantNode {
 };
 
 bool PlantNode::Open() {
-  io::LcmUrl control, ops;
-  std::string why;
-  if (!io::ParseLcmUrl(o_.control_url, &control, &why) || !control.network()) {
-    sum_.error = "control bus \"" + o_.control_url + "\": " + (why.empty() ? "must be a udpm:// bus" : why);
-    return false;
-  }
-  bus_ = std::make_unique<lcm::LCM>(control.text);
-  bus_rx_ = std::make_unique<io::UdpmReceiver>(control);
-  meas_tx_ = std::make_unique<io::UdpmSender>(control);
-  if (!bus_->good() || !bus_rx_->Open(&why) || !meas_tx_->Open(&why)) {
-    sum_.error = "LCM: cannot open " + control.text + " (no multicast route? run under scripts/netns.sh) " + why;
-    return false;
-  }
-  if (!o_.ops_url.empty()) {
-    if (!io::ParseLcmUrl(o_.ops_url, &ops, &why)) {
-      sum_.error = "ops bus \"" + o_.ops_url + "\": " + why;
-      return false;
-    }
-    ops_ = std::make_unique<lcm::LCM>(ops.text);
-    if (!ops_->good()) {
-      sum_.error = "LCM: cannot open the ops bus " + ops.text;
-      return false;
-    }
-    if (ops.network()) {
-      ops_rx_ = std::make_unique<io::UdpmReceiver>(ops);
-      if (!ops_rx_->Open(&why)) {
-        sum_.error = why;
-        return false;
-      }
-    }
-  }
-  if (o_.auth.key) {
-    verifier_ = std::make_unique<security::Verifier>(o_.auth.key, o_.auth.replay_window_s, security::UtimeNow());
-    signer_ = std::make_unique<security::Signer>(o_.auth.key);
-  } else if (o_.auth.require_auth) {
-    sum_.error = "[security] require_auth = true but no key is loaded (key file " + o_.auth.key_file +
-                 "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
-    return false;
-  }
-  bus_rx_->Subscribe(ch::kCommand, [this](const std::uint8_t* d, std::size_t n, std::string_view) { OnCommand(d, n); });
-  bus_rx_->Subscribe(ch::kGridEvent, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnGridEvent(d, n, c); });
-  if (ops_rx_) {
-    ops_rx_->Subscribe(ch::kStatusRt, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnRtStatus(d, n, c); });
+  if (!buses_.Open({}, &sum_.error)) return false;
+  buses_.control_rx().Subscribe(ch::kCommand, [this](const std::uint8_t* d, std::size_t n, std::string_view) { OnCommand(d, n); });
+  buses_.control_rx().Subscribe(ch::kGridEvent,
+                                [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnGridEvent(d, n, c); });
+  if (buses_.ops_rx()) {
+    buses_.ops_rx()->Subscribe(ch::kStatusRt, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnRtStatus(d, n, c); });
   }
   return true;
 }
@@ -191,73 +145,34 @@ void PlantNode::OnCommand(const std::uint8_t* data, std::size_t size) {
   }
 }
 
-// SVOC_GRID_EVENT: verified like svoc-rt's commands (security/verified_message.hpp), then judged and
-// scheduled (grid_event_msg.hpp); every outcome is acked.
+// SVOC_GRID_EVENT: verified, judged, scheduled and acked (PlantBuses::OnGridEvent); a breaker
+// operation is refused: this plant has none.
 void PlantNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel) {
-  svoc_lcm::grid_event_ack_t ack{};
-  ack.utime = io::UtimeNow();
-  app::HandleVerified<svoc_lcm::grid_event_t>(
-      verifier_.get(), auth_log_, {"svoc-plant", "grid event", "nothing applied"}, channel, data, size,
-      &sum_.decode_errors,
-      [&](std::int64_t seq, std::int8_t error) {
-        if (verifier_) sum_.auth = verifier_->counts();
-        ack.seq = seq;
-        ack.accepted = false;
-        ack.sample = -1;
-        ack.error = error;
-        bus_->publish(ch::kGridEventAck, &ack);
-      },
-      [&](const svoc_lcm::grid_event_t& e) {
-        if (verifier_) sum_.auth = verifier_->counts();
-        ack.seq = e.seq;
-        if (e.breaker != svoc_lcm::grid_event_t::BREAKER_NONE) {  // island / reconnect: a microgrid's breaker
-          ack.sample = -1;
-          ack.error = svoc_lcm::grid_event_ack_t::ERROR_NO_BREAKER;
-          ack.reason = "this plant has no grid breaker (a single-inverter scenario; a microgrid scenario has one)";
-          ++sum_.grid_events_rejected;
-          if (!o_.quiet) std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq), ack.reason.c_str());
-          bus_->publish(ch::kGridEventAck, &ack);
-          return;
-        }
-        const GridEventCheck chk = ApplyGridEvent(e, ts_, next_free_sample_, &lcm_sc_, &sum_, &ack);
-        if (!o_.quiet) {
-          if (chk.ok()) {
-            std::fprintf(stderr, "svoc-plant: grid event seq %lld accepted for sample %llu\n", static_cast<long long>(e.seq),
-                         static_cast<unsigned long long>(ack.sample));
-          } else {
-            std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq),
-                         chk.Describe().c_str());
-          }
-        }
-        bus_->publish(ch::kGridEventAck, &ack);
-      });
-  if (verifier_) sum_.auth = verifier_->counts();
+  buses_.OnGridEvent(data, size, channel, ts_, next_free_sample_, &lcm_sc_, &sum_,
+                     [this](const svoc_lcm::grid_event_t& e, svoc_lcm::grid_event_ack_t& ack) {
+                       ack.sample = -1;
+                       ack.error = svoc_lcm::grid_event_ack_t::ERROR_NO_BREAKER;
+                       ack.reason = "this plant has no grid breaker (a single-inverter scenario; a microgrid scenario has one)";
+                       ++sum_.grid_events_rejected;
+                       if (!o_.quiet) {
+                         std::fprintf(stderr, "svoc-plant: grid event seq %lld rejected: %s\n", static_cast<long long>(e.seq),
+                                      ack.reason.c_str());
+                       }
+                       buses_.PublishAck(ack);
+                     });
+  if (buses_.verifier()) sum_.auth = buses_.verifier()->counts();
 }
 
 // SVOC_STATUS_RT: svoc-rt's signed announcement of the end of its run ends this one (run_end.hpp).
 void PlantNode::OnRtStatus(const std::uint8_t* data, std::size_t size, std::string_view channel) {
-  const app::PeerStatus p = app::JudgePeerStatus(verifier_.get(), channel, data, size);
-  if (verifier_) sum_.auth = verifier_->counts();
-  if (!p.Trusted()) {
-    if (!p.decoded) ++sum_.decode_errors;
-    if (p.auth != security::Reason::kOk) {
-      auth_log_.Print(security::DescribeRejection("svoc-plant", "status", p.decoded, std::string(channel), p.auth, data,
-                                                  size, p.decoded ? p.st.seq : -1, "ignored"));
-    }
-    return;
-  }
+  const app::PeerStatus p = buses_.JudgeRtStatus(buses_.verifier(), data, size, channel, &sum_);
+  if (buses_.verifier()) sum_.auth = buses_.verifier()->counts();
+  if (!p.Trusted()) return;
   if (p.Ended(svoc_lcm::status_t::ROLE_RT) && !peer_ended_) {
     peer_ended_ = true;
     peer_sample_ = p.st.sample;
     peer_why_ = p.Describe("svoc-rt");
   }
-}
-
-void PlantNode::Pump(int timeout_ms) {
-  pollfd fds[2] = {{bus_rx_->fd(), POLLIN, 0}, {ops_rx_ ? ops_rx_->fd() : -1, POLLIN, 0}};
-  if (::poll(fds, 2, timeout_ms) <= 0) return;
-  if (fds[0].revents & POLLIN) bus_rx_->Poll();
-  if (fds[1].revents & POLLIN) ops_rx_->Poll();
 }
 
 void PlantNode::PublishMeasurement() {
@@ -273,42 +188,16 @@ void PlantNode::PublishMeasurement() {
   io::ToLcm(meas_, meas_seq_++, &mm);
   Stamp& st = stamps_[static_cast<std::size_t>(pm.sample) % kStamps];
   if (st.sample != static_cast<std::int64_t>(pm.sample)) st = {static_cast<std::int64_t>(pm.sample), rt::MonotonicNs()};
-  if (!meas_tx_->Publish(ch::kMeasurement, mm)) ++sum_.publish_errors;
+  if (!buses_.meas_tx().Publish(ch::kMeasurement, mm)) ++sum_.publish_errors;
 }
 
 void PlantNode::PublishStatus(std::int8_t state) {
-  if (!ops_) return;
-  svoc_lcm::status_t st{};
-  st.utime = io::UtimeNow();
-  st.seq = status_seq_++;
-  st.role = svoc_lcm::status_t::ROLE_PLANT;
-  st.state = state;
-  st.degraded = static_cast<std::int32_t>(sum_.degraded);
-  st.clock = o_.lockstep ? svoc_lcm::status_t::CLOCK_LOCKSTEP : svoc_lcm::status_t::CLOCK_WALLCLOCK;
-  st.sample = static_cast<std::int64_t>(plant_.sample());
-  st.t_s = static_cast<double>(plant_.sample()) * ts_;
-  st.cycles = static_cast<std::int64_t>(sum_.steps);
-  st.rx = static_cast<std::int64_t>(sum_.steps);
+  if (!buses_.has_ops()) return;
+  svoc_lcm::status_t st = buses_.Status(sum_, state, plant_.sample(), ts_);
   st.tx = meas_seq_;
-  st.duplicates = static_cast<std::int64_t>(sum_.retransmits);
-  st.decode_errors = static_cast<std::int64_t>(sum_.decode_errors);
-  st.grid_events_applied = static_cast<std::int64_t>(sum_.grid_events_applied);
-  st.grid_events_rejected = static_cast<std::int64_t>(sum_.grid_events_rejected);
-  st.auth_rejected_unauthenticated = static_cast<std::int64_t>(sum_.auth.unauthenticated);
-  st.auth_rejected_bad_mac = static_cast<std::int64_t>(sum_.auth.bad_mac);
-  st.auth_rejected_replayed = static_cast<std::int64_t>(sum_.auth.replayed);
-  st.auth_rejected_stale = static_cast<std::int64_t>(sum_.auth.stale);
   st.commands_rejected = static_cast<std::int64_t>(guard_.rejected());
   st.tripped = guard_.latched();
-  st.lcm_fragments_dropped = static_cast<std::int64_t>(bus_rx_->stats().fragments_dropped +
-                                                       (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0));
-  st.stop_cause = static_cast<std::int8_t>(sum_.stop);
-  st.stop_signal = sum_.stop_signal;
-  const rt::MemoryUse mu = rt::ReadMemoryUse();
-  st.rss_kb = mu.rss_kb;
-  st.rss_peak_kb = mu.rss_peak_kb;
-  if (signer_) signer_->Sign(ch::kStatusPlant, &st);
-  ops_->publish(ch::kStatusPlant, &st);
+  buses_.PublishStatus(&st);
 }
 
 plant::PlantInputs PlantNode::Inputs(const io::Command& c, bool gates) {
@@ -324,7 +213,7 @@ void PlantNode::End(app::StopCause cause, const std::string& why) {
   sum_.oc_trips = guard_.trips();
   sum_.cmd_timeouts = cmd_watchdog_.timeouts();
   sum_.cmd_timeout_samples = cmd_watchdog_.timeout_samples();
-  sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
+  sum_.fragments_dropped = buses_.fragments_dropped();
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   sum_.latency = Percentiles(*latency_);
   for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? svoc_lcm::status_t::STATE_FINISHED : svoc_lcm::status_t::STATE_FAILED);  // end of run (repeated: udp)
@@ -400,8 +289,8 @@ void PlantNode::RunWallClock(const std::atomic<bool>* stop) {
       return;
     }
     next_free_sample_ = plant_.sample() + 1;
-    bus_rx_->Poll();
-    if (ops_rx_) ops_rx_->Poll();
+    buses_.control_rx().Poll();
+    if (buses_.ops_rx()) buses_.ops_rx()->Poll();
     // The command watchdog (command_guard.hpp): the command answering measurement k is due before
     // step k; measurement_t.board_status says CMD_TIMEOUT while it is missing.
     const bool fresh = cmd_watchdog_.Judge(plant_.sample());

@@ -1,6 +1,5 @@
 #include "plant_hil/app/microgrid_node.hpp"
 
-#include <poll.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,16 +15,15 @@
 #include <svoc_lcm/measurement_t.hpp>
 #include <svoc_lcm/status_t.hpp>
 
-#include "rt_app/security/verified_message.hpp"
 #include "rt_app/config/config_reader.hpp"
 #include "io_drivers/board/board_protocol.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
 #include "io_drivers/lcm/lcm_codec.hpp"
-#include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "io_drivers/lcm/udpm_sender.hpp"
 #include "plant_hil/app/command_guard.hpp"
 #include "plant_hil/app/grid_event_msg.hpp"
+#include "plant_hil/app/plant_buses.hpp"
 #include "rt_app/runtime/cyclic_runner.hpp"
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth.hpp"
@@ -69,7 +67,7 @@ struct BreakerRequest {
 class MicrogridNode {
  public:
   MicrogridNode(const sim::Scenario& sc, const plant::PlantConfig& pc, const PlantNodeOptions& o)
-      : o_(o), plant_(sc, pc, o.solver, o.preroll_s), lcm_player_(lcm_sc_), ts_(pc.params.ts_s) {
+      : o_(o), plant_(sc, pc, o.solver, o.preroll_s), lcm_player_(lcm_sc_), ts_(pc.params.ts_s), buses_(o) {
     n_ = o.steps ? o.steps : static_cast<std::uint64_t>(std::llround(sc.duration_s / ts_));
     const int n = static_cast<int>(sc.microgrid.inverters.size());
     ports_.resize(static_cast<std::size_t>(n));
@@ -88,7 +86,7 @@ class MicrogridNode {
   void OnRtStatus(Port& p, const std::uint8_t* data, std::size_t size, std::string_view channel);
   void ApplyBreakerRequests(std::uint64_t k);
   void AnswerOperatorReconnect(std::uint64_t k);
-  void Pump(int timeout_ms);
+  void Pump(int timeout_ms) { buses_.Pump(timeout_ms); }
   void Measure();
   void Publish(Port& p);
   void PublishStatus(std::int8_t state);
@@ -112,66 +110,18 @@ class MicrogridNode {
   std::vector<Port> ports_;
   std::deque<BreakerRequest> breaker_q_;
   std::int64_t pending_reconnect_seq_ = -1;  // the operator's reconnection the relay is working on
-  std::unique_ptr<lcm::LCM> bus_, ops_;
-  std::unique_ptr<io::UdpmReceiver> bus_rx_, ops_rx_;
-  std::unique_ptr<io::UdpmSender> meas_tx_;
-  std::unique_ptr<security::Verifier> verifier_;
-  std::unique_ptr<security::Signer> signer_;
-  security::RateLimitedLog auth_log_;
+  PlantBuses buses_;  // the control and ops buses and the bench key (grid events, SVOC_STATUS_PLANT)
   PlantSummary sum_;
   std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
   std::uint64_t waiting_for_ = 0, next_free_sample_ = 0;
-  std::int64_t status_seq_ = 0;
   const std::atomic<int>* signal_ = nullptr;
 };
 
 bool MicrogridNode::Open() {
-  io::LcmUrl control, ops;
-  std::string why;
-  if (!io::ParseLcmUrl(o_.control_url, &control, &why) || !control.network()) {
-    sum_.error = "control bus \"" + o_.control_url + "\": " + (why.empty() ? "must be a udpm:// bus" : why);
-    return false;
-  }
-  bus_ = std::make_unique<lcm::LCM>(control.text);
-  bus_rx_ = std::make_unique<io::UdpmReceiver>(control);
-  meas_tx_ = std::make_unique<io::UdpmSender>(control);
-  if (!bus_->good() || !bus_rx_->Open(&why) || !meas_tx_->Open(&why)) {
-    sum_.error = "LCM: cannot open " + control.text + " (no multicast route? run under scripts/netns.sh) " + why;
-    return false;
-  }
   // Its own N measurements per step come back on the group: the kernel drops them before the socket.
   std::vector<std::string> own;
   for (const Port& p : ports_) own.push_back(p.chan.measurement);
-  if (!bus_rx_->DropInKernel(own, &why)) {
-    sum_.error = why;
-    return false;
-  }
-  if (!o_.ops_url.empty()) {
-    if (!io::ParseLcmUrl(o_.ops_url, &ops, &why)) {
-      sum_.error = "ops bus \"" + o_.ops_url + "\": " + why;
-      return false;
-    }
-    ops_ = std::make_unique<lcm::LCM>(ops.text);
-    if (!ops_->good()) {
-      sum_.error = "LCM: cannot open the ops bus " + ops.text;
-      return false;
-    }
-    if (ops.network()) {
-      ops_rx_ = std::make_unique<io::UdpmReceiver>(ops);
-      if (!ops_rx_->Open(&why)) {
-        sum_.error = why;
-        return false;
-      }
-    }
-  }
-  if (o_.auth.key) {
-    verifier_ = std::make_unique<security::Verifier>(o_.auth.key, o_.auth.replay_window_s, security::UtimeNow());
-    signer_ = std::make_unique<security::Signer>(o_.auth.key);
-  } else if (o_.auth.require_auth) {
-    sum_.error = "[security] require_auth = true but no key is loaded (key file " + o_.auth.key_file +
-                 "): create one with `svoc-fault keygen`, or give --key-file / $SVOC_KEY_FILE";
-    return false;
-  }
+  if (!buses_.Open(own, &sum_.error)) return false;
   for (std::size_t b = 0; b < ports_.size(); ++b) {
     Port& p = ports_[b];
     std::shared_ptr<const security::Key> key = b < o_.inverter_keys.size() && o_.inverter_keys[b] ? o_.inverter_keys[b] : o_.auth.key;
@@ -181,13 +131,13 @@ bool MicrogridNode::Open() {
     p.key_file = key->file;
   }
   for (Port& p : ports_) {
-    bus_rx_->Subscribe(p.chan.command, [this, &p](const std::uint8_t* d, std::size_t n, std::string_view) { OnCommand(p, d, n); });
-    if (ops_rx_) {
-      ops_rx_->Subscribe(p.chan.status_rt,
+    buses_.control_rx().Subscribe(p.chan.command, [this, &p](const std::uint8_t* d, std::size_t n, std::string_view) { OnCommand(p, d, n); });
+    if (buses_.ops_rx()) {
+      buses_.ops_rx()->Subscribe(p.chan.status_rt,
                          [this, &p](const std::uint8_t* d, std::size_t n, std::string_view c) { OnRtStatus(p, d, n, c); });
     }
   }
-  bus_rx_->Subscribe(ch::kGridEvent, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnGridEvent(d, n, c); });
+  buses_.control_rx().Subscribe(ch::kGridEvent, [this](const std::uint8_t* d, std::size_t n, std::string_view c) { OnGridEvent(d, n, c); });
   return true;
 }
 
@@ -207,48 +157,31 @@ void MicrogridNode::OnCommand(Port& p, const std::uint8_t* data, std::size_t siz
   }
 }
 
-// SVOC_GRID_EVENT: grid-emulator events as in the single-inverter plant; breaker operations
-// (grid_event_t.breaker) are queued and answered at their sample (ApplyBreakerRequests).
+// SVOC_GRID_EVENT: grid-emulator events as in the single-inverter plant (PlantBuses::OnGridEvent);
+// breaker operations (grid_event_t.breaker) are queued and answered at their sample
+// (ApplyBreakerRequests).
 void MicrogridNode::OnGridEvent(const std::uint8_t* data, std::size_t size, std::string_view channel) {
-  svoc_lcm::grid_event_ack_t ack{};
-  ack.utime = io::UtimeNow();
-  app::HandleVerified<svoc_lcm::grid_event_t>(
-      verifier_.get(), auth_log_, {"svoc-plant", "grid event", "nothing applied"}, channel, data, size,
-      &sum_.decode_errors,
-      [&](std::int64_t seq, std::int8_t error) {
-        ack.seq = seq;
-        ack.sample = -1;
-        ack.error = error;
-        bus_->publish(ch::kGridEventAck, &ack);
-      },
-      [&](const svoc_lcm::grid_event_t& e) {
-        ack.seq = e.seq;
-        if (e.breaker != svoc_lcm::grid_event_t::BREAKER_NONE) {
-          const bool known = e.breaker == svoc_lcm::grid_event_t::BREAKER_OPEN ||
-                             e.breaker == svoc_lcm::grid_event_t::BREAKER_RECONNECT;
-          if (!known || e.at_sample > kMaxGridEventSample) {
-            ack.sample = -1;
-            ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_RANGE;
-            ack.reason = !known ? "breaker: " + std::to_string(e.breaker) + " is not an operation (1 open, 2 reconnect)"
-                                : "at_sample: out of range";
-            ++sum_.grid_events_rejected;
-            bus_->publish(ch::kGridEventAck, &ack);
-            return;
-          }
-          const std::uint64_t at = e.at_sample < 0 ? next_free_sample_
-                                                   : std::max<std::uint64_t>(static_cast<std::uint64_t>(e.at_sample), next_free_sample_);
-          breaker_q_.push_back({e.seq, e.breaker, at});
-          std::sort(breaker_q_.begin(), breaker_q_.end(), [](const BreakerRequest& a, const BreakerRequest& b) { return a.at < b.at; });
-          return;  // answered when applied
-        }
-        const GridEventCheck chk = ApplyGridEvent(e, ts_, next_free_sample_, &lcm_sc_, &sum_, &ack);
-        if (!o_.quiet) {
-          std::fprintf(stderr, "svoc-plant: grid event seq %lld %s\n", static_cast<long long>(e.seq),
-                       chk.ok() ? ("accepted for sample " + std::to_string(ack.sample)).c_str()
-                                : ("rejected: " + chk.Describe()).c_str());
-        }
-        bus_->publish(ch::kGridEventAck, &ack);
-      });
+  buses_.OnGridEvent(data, size, channel, ts_, next_free_sample_, &lcm_sc_, &sum_,
+                     [this](const svoc_lcm::grid_event_t& e, svoc_lcm::grid_event_ack_t& ack) {
+                       const bool known = e.breaker == svoc_lcm::grid_event_t::BREAKER_OPEN ||
+                                          e.breaker == svoc_lcm::grid_event_t::BREAKER_RECONNECT;
+                       if (!known || e.at_sample > kMaxGridEventSample) {
+                         ack.sample = -1;
+                         ack.error = svoc_lcm::grid_event_ack_t::ERROR_OUT_OF_RANGE;
+                         ack.reason = !known ? "breaker: " + std::to_string(e.breaker) +
+                                                   " is not an operation (1 open, 2 reconnect)"
+                                             : "at_sample: out of range";
+                         ++sum_.grid_events_rejected;
+                         buses_.PublishAck(ack);
+                         return;
+                       }
+                       const std::uint64_t at =
+                           e.at_sample < 0 ? next_free_sample_
+                                           : std::max<std::uint64_t>(static_cast<std::uint64_t>(e.at_sample), next_free_sample_);
+                       breaker_q_.push_back({e.seq, e.breaker, at});
+                       std::sort(breaker_q_.begin(), breaker_q_.end(),
+                                 [](const BreakerRequest& a, const BreakerRequest& b) { return a.at < b.at; });
+                     });  // answered when applied
   sum_.auth = AuthTotals();
 }
 
@@ -300,7 +233,7 @@ void MicrogridNode::ApplyBreakerRequests(std::uint64_t k) {
     }
     std::fprintf(stderr, "svoc-plant: %s seq %lld at sample %llu (t = %.4f s): %s\n", what, static_cast<long long>(r.seq),
                  static_cast<unsigned long long>(k), ack.t_s, ack.reason.c_str());
-    bus_->publish(ch::kGridEventAck, &ack);
+    buses_.PublishAck(ack);
   }
 }
 
@@ -333,11 +266,11 @@ void MicrogridNode::AnswerOperatorReconnect(std::uint64_t k) {
   ack.breaker_closed = plant_.plant().BreakerClosed();
   std::fprintf(stderr, "svoc-plant: reconnect seq %lld at sample %llu (t = %.4f s): %s\n", static_cast<long long>(ack.seq),
                static_cast<unsigned long long>(k), ack.t_s, ack.reason.c_str());
-  bus_->publish(ch::kGridEventAck, &ack);
+  buses_.PublishAck(ack);
 }
 
 security::AuthCounts MicrogridNode::AuthTotals() const {
-  security::AuthCounts t = verifier_ ? verifier_->counts() : security::AuthCounts{};
+  security::AuthCounts t = buses_.verifier() ? buses_.verifier()->counts() : security::AuthCounts{};
   for (const Port& p : ports_) {
     if (!p.verifier) continue;
     const security::AuthCounts c = p.verifier->counts();
@@ -352,17 +285,12 @@ security::AuthCounts MicrogridNode::AuthTotals() const {
 
 // SVOC_STATUS_RT_k, checked with inverter k's key.
 void MicrogridNode::OnRtStatus(Port& p, const std::uint8_t* data, std::size_t size, std::string_view channel) {
-  const app::PeerStatus s = app::JudgePeerStatus(p.verifier.get(), channel, data, size);
+  const app::PeerStatus s = buses_.JudgeRtStatus(p.verifier.get(), data, size, channel, &sum_);
   sum_.auth = AuthTotals();
   if (!s.Trusted()) {
-    if (!s.decoded) ++sum_.decode_errors;
-    if (s.auth != security::Reason::kOk) {
-      auth_log_.Print(security::DescribeRejection("svoc-plant", "status", s.decoded, std::string(channel), s.auth, data,
-                                                  size, s.decoded ? s.st.seq : -1, "ignored"));
-      if (!p.trusted && (s.auth == security::Reason::kBadMac || s.auth == security::Reason::kUnauthenticated)) {
-        ++p.key_rejections;
-        p.last_rejection = s.auth;
-      }
+    if (!p.trusted && (s.auth == security::Reason::kBadMac || s.auth == security::Reason::kUnauthenticated)) {
+      ++p.key_rejections;
+      p.last_rejection = s.auth;
     }
     return;
   }
@@ -372,13 +300,6 @@ void MicrogridNode::OnRtStatus(Port& p, const std::uint8_t* data, std::size_t si
     p.peer_sample = s.st.sample;
     p.peer_why = s.Describe(p.Name().c_str());
   }
-}
-
-void MicrogridNode::Pump(int timeout_ms) {
-  pollfd fds[2] = {{bus_rx_->fd(), POLLIN, 0}, {ops_rx_ ? ops_rx_->fd() : -1, POLLIN, 0}};
-  if (::poll(fds, 2, timeout_ms) <= 0) return;
-  if (fds[0].revents & POLLIN) bus_rx_->Poll();
-  if (fds[1].revents & POLLIN) ops_rx_->Poll();
 }
 
 // Sample k's events (LCM grid events, breaker requests, then the scenario's), its measurement once,
@@ -409,30 +330,12 @@ void MicrogridNode::Measure() {
 void MicrogridNode::Publish(Port& p) {
   p.msg.seq = p.meas_seq++;
   p.msg.utime = io::UtimeNow();
-  if (!meas_tx_->Publish(p.chan.measurement.c_str(), p.msg)) ++sum_.publish_errors;
+  if (!buses_.meas_tx().Publish(p.chan.measurement.c_str(), p.msg)) ++sum_.publish_errors;
 }
 
 void MicrogridNode::PublishStatus(std::int8_t state) {
-  if (!ops_) return;
-  svoc_lcm::status_t st{};
-  st.utime = io::UtimeNow();
-  st.seq = status_seq_++;
-  st.role = svoc_lcm::status_t::ROLE_PLANT;
-  st.state = state;
-  st.degraded = static_cast<std::int32_t>(sum_.degraded);
-  st.clock = svoc_lcm::status_t::CLOCK_LOCKSTEP;
-  st.sample = static_cast<std::int64_t>(plant_.sample());
-  st.t_s = static_cast<double>(plant_.sample()) * ts_;
-  st.cycles = static_cast<std::int64_t>(sum_.steps);
-  st.rx = static_cast<std::int64_t>(sum_.steps);
-  st.duplicates = static_cast<std::int64_t>(sum_.retransmits);
-  st.decode_errors = static_cast<std::int64_t>(sum_.decode_errors);
-  st.grid_events_applied = static_cast<std::int64_t>(sum_.grid_events_applied);
-  st.grid_events_rejected = static_cast<std::int64_t>(sum_.grid_events_rejected);
-  st.auth_rejected_unauthenticated = static_cast<std::int64_t>(sum_.auth.unauthenticated);
-  st.auth_rejected_bad_mac = static_cast<std::int64_t>(sum_.auth.bad_mac);
-  st.auth_rejected_replayed = static_cast<std::int64_t>(sum_.auth.replayed);
-  st.auth_rejected_stale = static_cast<std::int64_t>(sum_.auth.stale);
+  if (!buses_.has_ops()) return;
+  svoc_lcm::status_t st = buses_.Status(sum_, state, plant_.sample(), ts_);
   std::uint64_t rejected = 0;
   bool tripped = false;
   for (const Port& p : ports_) {
@@ -441,20 +344,12 @@ void MicrogridNode::PublishStatus(std::int8_t state) {
   }
   st.commands_rejected = static_cast<std::int64_t>(rejected);
   st.tripped = tripped;
-  st.lcm_fragments_dropped = static_cast<std::int64_t>(bus_rx_->stats().fragments_dropped +
-                                                       (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0));
-  st.stop_cause = static_cast<std::int8_t>(sum_.stop);
-  st.stop_signal = sum_.stop_signal;
-  const rt::MemoryUse mu = rt::ReadMemoryUse();
-  st.rss_kb = mu.rss_kb;
-  st.rss_peak_kb = mu.rss_peak_kb;
-  if (signer_) signer_->Sign(ch::kStatusPlant, &st);
-  ops_->publish(ch::kStatusPlant, &st);
+  buses_.PublishStatus(&st);
   if (ports_.size() < 2) return;
   for (Port& p : ports_) {  // each inverter's copy, signed with its key
     svoc_lcm::status_t own = st;
     if (p.signer) p.signer->Sign(p.chan.status_plant, &own);
-    ops_->publish(p.chan.status_plant, &own);
+    buses_.ops().publish(p.chan.status_plant, &own);
   }
 }
 
@@ -469,7 +364,7 @@ void MicrogridNode::End(app::StopCause cause, const std::string& why) {
     sum_.commands_rejected += p.guard.rejected();
     sum_.oc_trips += p.guard.trips();
   }
-  sum_.fragments_dropped = bus_rx_->stats().fragments_dropped + (ops_rx_ ? ops_rx_->stats().fragments_dropped : 0);
+  sum_.fragments_dropped = buses_.fragments_dropped();
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   for (int i = 0; i < 3; ++i) PublishStatus(sum_.ok ? svoc_lcm::status_t::STATE_FINISHED : svoc_lcm::status_t::STATE_FAILED);
 }
@@ -501,7 +396,7 @@ std::string MicrogridNode::Judge(std::uint64_t k, std::int64_t now, std::int64_t
 // inverter (a forger on the ops bus cannot refuse a run whose svoc-rt proves its key). No status at
 // all for give_up_s: the silence of the lock-step loop.
 bool MicrogridNode::AwaitInverterKeys(const std::atomic<bool>* stop) {
-  if (ports_.size() < 2 || !ops_rx_ || std::none_of(ports_.begin(), ports_.end(), [](const Port& p) { return p.verifier != nullptr; })) {
+  if (ports_.size() < 2 || !buses_.ops_rx() || std::none_of(ports_.begin(), ports_.end(), [](const Port& p) { return p.verifier != nullptr; })) {
     return true;
   }
   const std::int64_t t0 = rt::MonotonicNs();
