@@ -72,7 +72,7 @@ for sc in "${SCENARIOS[@]}"; do
   echo "== HIL: $name ($n x svoc-rt <-> LCM udpm <-> svoc-plant, lock-step) =="
   ok_run=1
   hil_run "$sc" "$n" "$d" || { ok_run=0; FAILED+=("$name: the HIL run failed (see $d/*.out)"); }
-  tail -n 2 "$d/plant.out" | head -n 1
+  grep -E '^svoc-plant: (summary|inverter [0-9]+ command latency)' "$d/plant.out" || true
   for ((k = 1; k <= n; k++)); do grep '^svoc-rt: summary' "$d/rt_$k.out" | cut -c1-140 || true; done
   echo "== in process: svoc-sim =="
   src=0
@@ -134,7 +134,7 @@ if ((THROUGHPUT)); then
 fi
 
 /usr/bin/python3 - "$OUT" "${#FAILED[@]}" "${REPORT_MD[@]}" "--" "${THR[@]}" "--" "${FAILED[@]}" <<'PY'
-import json, os, sys
+import json, os, re, sys
 out, nfail = sys.argv[1], int(sys.argv[2])
 rest = sys.argv[3:]
 i = rest.index("--"); runs = rest[:i]; rest = rest[i + 1:]
@@ -149,6 +149,20 @@ for r in runs:
     L += [f"## {name} ({n} inverter{'s' if n != '1' else ''})", ""]
     L.append(f"HIL run: {'ok' if ok_run == '1' else 'FAILED'}; time series HIL vs in process: {ident}")
     L.append("")
+    # svoc-plant's command latency per inverter: measurement k published for it -> its command for k received.
+    lat = []
+    try:
+        for line in open(os.path.join(d, "plant.out")):
+            mm = re.match(r"svoc-plant: inverter (\d+) command latency .* n=(\d+) p50=(\S+) p99=(\S+) p999=(\S+) max=(\S+) us", line)
+            if mm:
+                lat.append(mm.groups())
+    except OSError:
+        pass
+    if lat:
+        L += ["Command latency of the lock-step loop (svoc-plant: inverter k's measurement published -> its command received, us):", "",
+              "| inverter | samples | p50 | p99 | p99.9 | max |", "|---|---|---|---|---|---|"]
+        L += [f"| {k} | {n_} | {p50} | {p99} | {p999} | {mx} |" for k, n_, p50, p99, p999, mx in lat]
+        L.append("")
     try:
         m = json.load(open(os.path.join(d, "offline", "metrics.json")))
         L.append(m.get("description", "") or m.get("file", ""))

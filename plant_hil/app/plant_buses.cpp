@@ -8,11 +8,17 @@
 #include "io_drivers/lcm/lcm_codec.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "plant_hil/app/grid_event_msg.hpp"
+#include "rt_app/runtime/histogram.hpp"
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/verified_message.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
+
+CommandLatency Percentiles(const rt::LatencyHistogram& h) {
+  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
+  return {h.count(), us(h.PercentileNs(0.5)), us(h.PercentileNs(0.99)), us(h.PercentileNs(0.999)), us(h.max_ns())};
+}
 
 bool PlantBuses::Open(const std::vector<std::string>& own_channels, std::string* error) {
   io::LcmUrl control, ops;

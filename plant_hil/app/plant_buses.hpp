@@ -25,7 +25,14 @@
 #include "rt_app/security/auth.hpp"
 #include "rt_app/security/run_end.hpp"
 
+namespace svoc::rt {
+class LatencyHistogram;
+}
+
 namespace svoc::plant_app {
+
+// p50 / p99 / p99.9 / max of a latency histogram in us (PlantSummary's command latencies).
+CommandLatency Percentiles(const rt::LatencyHistogram& h);
 
 class PlantBuses {
  public:

@@ -47,11 +47,6 @@ std::string PlantSummary::DescribeStop() const {
 
 namespace {
 
-CommandLatency Percentiles(const rt::LatencyHistogram& h) {
-  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
-  return {h.count(), us(h.PercentileNs(0.5)), us(h.PercentileNs(0.99)), us(h.PercentileNs(0.999)), us(h.max_ns())};
-}
-
 // The plant as an LCM process: the buses, the handlers, the status, one run.
 class PlantNode {
  public:

@@ -83,6 +83,9 @@ struct PlantSummary {
   double wall_s = 0.0;
   int inverters = 1;                    // svoc-rt processes served (a microgrid scenario: N)
   CommandLatency latency;
+  // A microgrid run: the same per inverter (index k - 1), from measurement k published for that
+  // inverter (its first transmission) to that inverter's command answering k (its first copy).
+  std::vector<CommandLatency> inverter_latency;
   // Wall clock only (rt::CyclicRunner): steps that ended after the next deadline, the periods they
   // skipped, and the wake-up latency (wake time - deadline, cyclictest's measure).
   std::uint64_t overruns = 0, missed_deadlines = 0;

@@ -165,11 +165,17 @@ int Main(int argc, char** argv) {
                 (unsigned long long)s.fragments_dropped, (unsigned long long)s.publish_errors,
                 o.solver == plant::PlantSolverKind::kExact ? "exact" : "arkode", rt::DescribeDegraded(s.degraded).c_str(),
                 s.ok ? "" : " error=", s.error.c_str());
-    if (!sc.microgrid.present) {  // (the microgrid node does not measure it)
+    if (!sc.microgrid.present) {
       std::printf("svoc-plant: command latency (measurement published -> its command received) n=%llu p50=%.0f "
                   "p99=%.0f p999=%.0f max=%.1f us\n",
                   (unsigned long long)s.latency.count, s.latency.p50_us, s.latency.p99_us, s.latency.p999_us,
                   s.latency.max_us);
+    }
+    for (std::size_t k = 0; k < s.inverter_latency.size(); ++k) {  // a microgrid run: per inverter
+      const plant_app::CommandLatency& l = s.inverter_latency[k];
+      std::printf("svoc-plant: inverter %zu command latency (its measurement published -> its command received) n=%llu "
+                  "p50=%.0f p99=%.0f p999=%.0f max=%.1f us\n",
+                  k + 1, (unsigned long long)l.count, l.p50_us, l.p99_us, l.p999_us, l.max_us);
     }
     if (!o.lockstep) {
       std::printf("svoc-plant: wall clock: overruns=%llu missed_deadlines=%llu wake-up latency n=%llu p50=%.0f "

@@ -25,6 +25,7 @@
 #include "plant_hil/app/grid_event_msg.hpp"
 #include "plant_hil/app/plant_buses.hpp"
 #include "rt_app/runtime/cyclic_runner.hpp"
+#include "rt_app/runtime/histogram.hpp"
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth.hpp"
 #include "rt_app/security/run_end.hpp"
@@ -54,6 +55,9 @@ struct Port {
   bool trusted = false;          // a status verified with its key arrived
   int key_rejections = 0;        // statuses failing its key before one was verified
   security::Reason last_rejection = security::Reason::kOk;
+  // Command latency: from this sample's measurement first sent to this inverter's first answer.
+  std::int64_t sent_ns = 0;
+  std::unique_ptr<rt::LatencyHistogram> latency = std::make_unique<rt::LatencyHistogram>();
   std::string Name() const { return "svoc-rt of inverter " + std::to_string(index) + " (" + chan.command + ")"; }
 };
 
@@ -151,6 +155,7 @@ void MicrogridNode::OnCommand(Port& p, const std::uint8_t* data, std::size_t siz
   if (!p.guard.Accept(m, &c)) return;
   p.cmd = c;
   if (c.sample == waiting_for_) {
+    if (!p.have_cmd) p.latency->Add(rt::MonotonicNs() - p.sent_ns);
     p.have_cmd = true;
   } else {
     ++sum_.stale_commands;
@@ -363,6 +368,7 @@ void MicrogridNode::End(app::StopCause cause, const std::string& why) {
   for (const Port& p : ports_) {
     sum_.commands_rejected += p.guard.rejected();
     sum_.oc_trips += p.guard.trips();
+    sum_.inverter_latency.push_back(Percentiles(*p.latency));
   }
   sum_.fragments_dropped = buses_.fragments_dropped();
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
@@ -453,7 +459,10 @@ void MicrogridNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* s
     next_free_sample_ = k + 1;
     for (Port& p : ports_) p.have_cmd = false;
     Measure();
-    for (Port& p : ports_) Publish(p);
+    for (Port& p : ports_) {
+      p.sent_ns = rt::MonotonicNs();
+      Publish(p);
+    }
     const std::int64_t waited_since = rt::MonotonicNs();
     std::int64_t resend_at = waited_since + retransmit_ns;
     while (!AllAnswered()) {
