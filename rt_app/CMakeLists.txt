@@ -34,23 +34,15 @@ add_library(svoc_inverter_controller STATIC scenario/inverter_controller.cpp)
 target_link_libraries(svoc_inverter_controller PUBLIC svoc_scenario svoc_control_params)
 svoc_target_options(svoc_inverter_controller)
 
-# The plant side of a microgrid scenario (the N-branch plant's playback, its synchronism-check relay
-# and the one-cycle meters they use): no controller, so svoc-plant runs microgrid scenarios too.
-add_library(svoc_microgrid_playback STATIC sim/metrics.cpp sim/sync_check.cpp sim/microgrid_player.cpp)
-target_link_libraries(svoc_microgrid_playback PUBLIC svoc_config svoc_scenario svoc_plant_playback svoc_plant_solver
-                      svoc_plant_config)
-svoc_target_options(svoc_microgrid_playback)
-# svoc-plant's node for a microgrid scenario (plant_hil/app/microgrid_node.hpp declares it): it runs
-# the playback above, which lives with the simulator; plant_hil/ does not include rt_app/sim, so the
-# node's body is here and svoc-plant links it. No controller.
-add_library(svoc_microgrid_plant_node STATIC sim/microgrid_plant_node.cpp)
-target_link_libraries(svoc_microgrid_plant_node PUBLIC svoc_plant_node svoc_microgrid_playback)
-svoc_target_options(svoc_microgrid_plant_node)
+# The simulator's run metrics (one-cycle series, windows, events, sequence metrics).
+add_library(svoc_metrics STATIC sim/metrics.cpp)
+target_link_libraries(svoc_metrics PUBLIC svoc_scenario svoc_microgrid_playback)
+svoc_target_options(svoc_metrics)
 
 # The in-process lock-step runner, setpoint playback and metrics (offline simulator; not real-time).
 add_library(svoc_sim STATIC sim/setpoint_player.cpp sim/runner.cpp
                              sim/timeseries.cpp sim/verdicts.cpp sim/matrix.cpp sim/microgrid_runner.cpp)
-target_link_libraries(svoc_sim PUBLIC svoc_microgrid_playback svoc_inverter_controller svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
+target_link_libraries(svoc_sim PUBLIC svoc_metrics svoc_microgrid_playback svoc_inverter_controller svoc_control svoc_config svoc_scenario svoc_scenario_fit svoc_plant_playback
                       svoc_plant_solver svoc_output PRIVATE nlohmann_json::nlohmann_json)
 svoc_target_options(svoc_sim)
 

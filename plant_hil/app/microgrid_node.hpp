@@ -20,8 +20,8 @@
 // at their sample and answered then on SVOC_GRID_EVENT_ACK (refused with the check's reading while
 // |df|, |dphi| or |dV| is outside the scenario's [microgrid.sync_check] windows).
 // NOT real-time safe as a whole (LCM publishes allocate), as the single-inverter node.
-// The body is rt_app/sim/microgrid_plant_node.cpp (library svoc_microgrid_plant_node), beside the
-// microgrid playback it runs: plant_hil/ does not include the simulator's folder.
+// The body is plant_hil/app/microgrid_node.cpp (library svoc_microgrid_plant_node); the microgrid
+// playback it runs is plant_hil/playback/microgrid_player.hpp, shared with svoc-sim.
 #pragma once
 
 #include <atomic>

@@ -22,19 +22,13 @@
 #include <string>
 #include <vector>
 
+#include "plant_hil/playback/cycle_meter.hpp"
 #include "rt_app/control/types.hpp"
 #include "rt_app/scenario/scenario.hpp"
 
 namespace svoc::sim {
 
 // kStartupS (scenario/acceptance.hpp): metrics "overall" start there too.
-
-using Phasor = std::complex<double>;
-
-// Phase-a symmetrical components (rms phasors, phase a reference, a-b-c order) of one sample.
-struct SequenceSample {
-  Phasor v_pos, v_neg, i_pos, i_neg;
-};
 
 // Per fault event: sequence components averaged over [t0_s, t1_s) (from 3 cycles after the onset to
 // the clearing or the next event), the pre-fault values averaged over [kStartupS, onset), and the
@@ -79,37 +73,6 @@ struct RunMetrics {
   double i_inst_max_a = 0.0;        // largest instantaneous |i_inv| after start-up
   double f_min_hz = 0, f_max_hz = 0;  // after start-up
   const WindowMetrics* Window(const std::string& name) const;
-};
-
-// One-cycle P, Q, I, V rms and fundamental phasors of three phases from samples of v and i. The
-// phasors are one-cycle DFTs at the nominal frequency referred to t = 0 (rms):
-// X = sqrt2/N * sum x[k] exp(-j 2 pi f_n k Ts); for a steady sinusoid at f_n they are constant.
-class CycleMeter {
- public:
-  CycleMeter(double ts_s, double f_n_hz);
-  void Add(const control::Abc& v, const control::Abc& i);
-  const control::Abc& p_w() const { return p_; }
-  const control::Abc& q_var() const { return q_; }
-  const control::Abc& i_rms_a() const { return irms_; }
-  const control::Abc& v_rms_v() const { return vrms_; }
-  const std::array<Phasor, 3>& v_phasor() const { return vph_; }
-  const std::array<Phasor, 3>& i_phasor() const { return iph_; }
-  SequenceSample Sequences() const;  // symmetrical components of the phasors above
-  bool full() const { return count_ >= n_; }
-  std::size_t samples_per_cycle() const { return n_; }
-
- private:
-  void Resum();
-  std::size_t n_, count_ = 0;
-  double dv_scale_;                                            // 1 / (2 Ts w_n): central difference to -v(t - T/4)
-  std::vector<std::array<double, 3>> v_, pi_, qi_, q1i_, ii_, vi_;  // ring buffers (v: the last 3 samples)
-  control::Abc i_prev_{};
-  std::vector<std::array<Phasor, 3>> dv_, di_;                // DFT terms
-  std::vector<Phasor> rot_;                                   // exp(-j 2 pi k / N)
-  std::array<double, 3> sp_{}, sq_{}, sq2_{}, si_{}, sv_{};
-  std::array<Phasor, 3> sdv_{}, sdi_{};
-  control::Abc p_{}, q_{}, irms_{}, vrms_{};
-  std::array<Phasor, 3> vph_{}, iph_{};
 };
 
 // One sample for the accumulator.

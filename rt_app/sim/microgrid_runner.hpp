@@ -16,7 +16,7 @@
 #include "plant_hil/model/plant_config.hpp"
 #include "rt_app/control/controller.hpp"
 #include "rt_app/scenario/inverter_controller.hpp"
-#include "rt_app/sim/microgrid_player.hpp"
+#include "plant_hil/playback/microgrid_player.hpp"
 #include "rt_app/sim/runner.hpp"
 
 namespace svoc::sim {

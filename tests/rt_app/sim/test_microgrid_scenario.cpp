@@ -7,8 +7,8 @@
 #include <numbers>
 #include <optional>
 
-#include "rt_app/sim/microgrid_player.hpp"
-#include "rt_app/sim/sync_check.hpp"
+#include "plant_hil/playback/microgrid_player.hpp"
+#include "plant_hil/playback/sync_check.hpp"
 #include "tests/support/microgrid_test_util.hpp"
 #include "tests/support/scenario_test_util.hpp"
 

@@ -24,7 +24,7 @@
 #include "plant_hil/playback/scenario_player.hpp"
 #include "plant_hil/solver/microgrid.hpp"
 #include "rt_app/scenario/scenario.hpp"
-#include "rt_app/sim/sync_check.hpp"
+#include "plant_hil/playback/sync_check.hpp"
 
 namespace svoc::sim {
 

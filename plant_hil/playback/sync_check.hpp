@@ -8,12 +8,13 @@
 // 0.5 pu (a dead side has no phase to compare). NOT real-time safe (the offline simulator's relay).
 #pragma once
 
+#include <array>
+
 #include <string>
 #include <vector>
 
-#include "rt_app/control/types.hpp"
 #include "rt_app/scenario/scenario.hpp"
-#include "rt_app/sim/metrics.hpp"
+#include "plant_hil/playback/cycle_meter.hpp"
 
 namespace svoc::sim {
 
@@ -25,7 +26,7 @@ struct SyncReading {
 class SyncCheck {
  public:
   SyncCheck(const SyncCheckSpec& spec, double ts_s, double f_n_hz, double v_n_rms);
-  void Add(const control::Abc& v_bus, const control::Abc& v_grid);
+  void Add(const std::array<double, 3>& v_bus, const std::array<double, 3>& v_grid);
   const SyncReading& reading() const { return r_; }
   // Every window satisfied (and the reading valid).
   bool InWindow() const;

@@ -1,4 +1,4 @@
-#include "rt_app/sim/microgrid_player.hpp"
+#include "plant_hil/playback/microgrid_player.hpp"
 
 #include <cmath>
 #include <stdexcept>

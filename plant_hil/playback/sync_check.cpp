@@ -1,4 +1,4 @@
-#include "rt_app/sim/sync_check.hpp"
+#include "plant_hil/playback/sync_check.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -10,8 +10,8 @@ SyncCheck::SyncCheck(const SyncCheckSpec& spec, double ts_s, double f_n_hz, doub
     : spec_(spec), ts_(ts_s), v_n_(v_n_rms), bus_(ts_s, f_n_hz), grid_(ts_s, f_n_hz),
       ring_(bus_.samples_per_cycle(), 0.0) {}
 
-void SyncCheck::Add(const control::Abc& v_bus, const control::Abc& v_grid) {
-  const control::Abc zero{0.0, 0.0, 0.0};
+void SyncCheck::Add(const std::array<double, 3>& v_bus, const std::array<double, 3>& v_grid) {
+  const std::array<double, 3> zero{0.0, 0.0, 0.0};
   bus_.Add(v_bus, zero);
   grid_.Add(v_grid, zero);
   const Phasor vb = bus_.Sequences().v_pos, vg = grid_.Sequences().v_pos;

@@ -29,7 +29,7 @@
 #include "rt_app/runtime/process_setup.hpp"
 #include "rt_app/security/auth.hpp"
 #include "rt_app/security/run_end.hpp"
-#include "rt_app/sim/microgrid_player.hpp"
+#include "plant_hil/playback/microgrid_player.hpp"
 
 namespace svoc::plant_app {
 namespace ch = io::lcm_channels;
