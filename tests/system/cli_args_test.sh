@@ -34,6 +34,18 @@ for bin in "$RT --frontend loopback" "$PLANT"; do
     expect "$n --steps $v" 2 "--steps: Value $v not in range" $bin -s "$SC" --steps "$v"
   done
 done
+# svoc-plant --inverter-key K=FILE: K in 1..N of a microgrid scenario of 2..4 inverters, a usable key
+# file, once per inverter; anything else is exit 2 naming the option, before any bus is opened.
+MG=$S/scenarios/microgrid/island_two_equal.toml
+expect "svoc-plant --inverter-key 3 of 2" 2 "--inverter-key 3=$d/ops.key: give K=FILE with the inverter K in 1..2" \
+  "$PLANT" -s "$MG" --inverter-key "3=$d/ops.key"
+expect "svoc-plant --inverter-key without K" 2 "give K=FILE with the inverter K in 1..2" "$PLANT" -s "$MG" --inverter-key "$d/ops.key"
+expect "svoc-plant --inverter-key on a single-inverter scenario" 2 "is not a microgrid scenario of 2..4 inverters" \
+  "$PLANT" -s "$SC" --inverter-key "1=$d/ops.key"
+expect "svoc-plant --inverter-key to a missing file" 2 "--inverter-key 2=$d/none.key: inverter 2: $d/none.key" \
+  "$PLANT" -s "$MG" --inverter-key "2=$d/none.key"
+expect "svoc-plant --inverter-key twice for one inverter" 2 "inverter 1's key is given twice" \
+  "$PLANT" -s "$MG" --inverter-key "1=$d/ops.key" --inverter-key "1=$d/ops.key"
 expect "svoc-board-emu --samples -5" 2 "--samples" "$EMU" --serial-fd 99 -s "$SC" --samples -5
 # From another working folder with the default --config: the parameter table is found (then the
 # bogus fd fails to open: exit 1, not a config error).
