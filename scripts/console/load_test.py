@@ -10,9 +10,16 @@ bench would put them: off svoc-rt's core. Measured:
   * svoc-console's resident size (VmRSS) every 10 s; growth from the first sample after WARMUP_S to the
     last. Goal: flat (within 2 %).
   * how often every page was drawn, per minute (the page draws at most once per animation frame with
-    the newest update, so a starved browser draws less often instead of falling behind); goal: every
-    page still drawing in the last minute.
-Exit 0 both goals met, 1 not (the numbers are printed either way), 2 bad arguments / setup.
+    the newest update, so a starved browser draws less often instead of falling behind); goals: every
+    page still drawing in the last minute, the median over pages and minutes >= 20 draws/s.
+  * the CPU seconds per wall second of the console's process tree and of all the browsers' trees
+    (chromedriver, chromium and every child: renderers, GPU / utility processes; by kind), each
+    minute and from the warm-up to the end, and each CPU's busy share (/proc/stat: all the machine's
+    work, so only meaningful on a quiet machine): what the console costs CPU 1, measured in a way the
+    machine's other load distorts much less than a throughput ratio.
+  * the points the pages' plots hold per redraw (all plots, all series) and the page's own draw time.
+  * every thread of the console and the browsers may run only on --console-cpus (goal: none elsewhere).
+Exit 0 all goals met, 1 not (the numbers are printed either way), 2 bad arguments / setup.
 """
 
 import argparse
@@ -25,13 +32,22 @@ import tempfile
 import threading
 import time
 
+from svoc_console import procstat, udpm
+
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 OPS_URL = "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=16777216"
 
 
-def frame_count(drv):
+PAGE_STATS = """const S = window.svoc; let pts = 0;
+for (const k in S.plots) { const u = S.plots[k]; pts += (u.data && u.data[0] ? u.data[0].length : 0) * (u.series.length - 1); }
+return {frames: S.frameCount, points: pts, draw_ms: S.drawMs ? S.drawMs.slice() : null};"""
+
+
+def page_stats(drv):
+    """-> {frames: drawn so far, points: plotted points now (all plots, all series), draw_ms: the page's
+    own timing of its last draws, if it keeps one} or None (no answer within the script timeout)."""
     try:
-        return drv.execute_script("return window.svoc.frameCount")
+        return drv.execute_script(PAGE_STATS)
     except Exception:   # noqa: BLE001 (a page that does not answer within the script timeout)
         return None
 
@@ -45,26 +61,26 @@ def rss_kb(pid):
 
 
 class RtRate(threading.Thread):
+    """svoc-rt's sample counter from its status_t heartbeat, through the console's filtered receive path
+    (udpm.py), so this process is not woken for every fragment of the full-rate telemetry in any phase."""
+
     def __init__(self, build):
         super().__init__(daemon=True)
         sys.path.insert(0, os.path.join(build, "lcm_types", "python"))
-        import lcm
         from svoc_lcm import status_t
         self.status_t = status_t
-        self.lc = lcm.LCM(OPS_URL)
-        self.lc.subscribe("SVOC_STATUS_RT", self._on)
+        self.rx = udpm.Receiver(OPS_URL)
         self.points = []   # (wall s, sample)
         self.lock = threading.Lock()
         self.stop = threading.Event()
 
-    def _on(self, ch, data):
-        s = self.status_t.decode(data)
-        with self.lock:
-            self.points.append((time.time(), s.sample))
-
     def run(self):
         while not self.stop.is_set():
-            self.lc.handle_timeout(100)
+            for channel, data in self.rx.poll(0.1):
+                if channel == "SVOC_STATUS_RT":
+                    s = self.status_t.decode(data)
+                    with self.lock:
+                        self.points.append((time.time(), s.sample))
 
     def rate(self, t0, t1):
         with self.lock:
@@ -74,22 +90,68 @@ class RtRate(threading.Thread):
         return (pts[-1][1] - pts[0][1]) / (pts[-1][0] - pts[0][0])
 
 
-def load_phase(drivers, console, rate, load_s, t_l0):
-    """Console RSS every 10 s; every minute the pages' draws per second and svoc-rt's rate, printed."""
-    rss, page_rates = [], []   # (t, KiB); per minute: frames drawn per s on each page (None: no answer)
-    last = [(time.time(), frame_count(drv)) for drv in drivers]
+class Meters:
+    """CPU seconds per wall second of the console's and the browsers' process trees (procstat.TreeCpu)
+    and each CPU's busy share (/proc/stat, everybody's work on it), over one window."""
+
+    def __init__(self, console_pid, browser_roots):
+        self.server = procstat.TreeCpu([console_pid])
+        self.browsers = procstat.TreeCpu(browser_roots)
+        self.start()
+
+    def start(self):
+        self.t0 = time.time()
+        self.server.start()
+        self.browsers.start()
+        self.busy0 = procstat.cpu_busy()
+
+    def lap(self):
+        """-> {server, browsers: CPU s/s; kinds: {chromium process kind: CPU s/s}; cpus: {cpu: busy
+        share}} since start() or the last lap(); starts the next window."""
+        dt = time.time() - self.t0
+        srv = self.server.lap() / dt
+        kinds = {k: v / dt for k, v in self.browsers.lap(by_kind=True).items()}
+        busy1 = procstat.cpu_busy()
+        cpus = {c: (busy1[c][0] - self.busy0[c][0]) / max(1e-9, busy1[c][1] - self.busy0[c][1]) for c in busy1 if c in self.busy0}
+        self.t0, self.busy0 = time.time(), busy1
+        return {"server": srv, "browsers": sum(kinds.values()), "kinds": kinds, "cpus": cpus, "s": dt}
+
+
+def fmt_cpu(m):
+    kinds = ", ".join(f"{k} {v:.3f}" for k, v in sorted(m["kinds"].items(), key=lambda kv: -kv[1]) if v >= 0.0005)
+    cpus = ", ".join(f"CPU {c} {100 * v:.0f} %" for c, v in sorted(m["cpus"].items()))
+    return (f"CPU s/s: server {m['server']:.3f}, browsers {m['browsers']:.3f} ({kinds}); busy (all work on the "
+            f"machine): {cpus}")
+
+
+def load_phase(drivers, console, rate, meters, load_s, warmup_s, t_l0, report_s=60.0):
+    """Console RSS every 10 s; every report_s the pages' draws per second, svoc-rt's rate and the CPU
+    used, printed. -> rss, per-report page rates, the CPU figures from warm-up to the end, the pages'
+    points per redraw and their draw times (ms)."""
+    rss, page_rates = [], []   # (t, KiB); per report: frames drawn per s on each page (None: no answer)
+    last = [(time.time(), (page_stats(drv) or {}).get("frames")) for drv in drivers]
+    t_rep = time.time()
+    whole, points, draw_ms = None, [], []
     while time.time() < t_l0 + load_s:
-        time.sleep(10.0)
+        time.sleep(min(10.0, max(0.1, t_l0 + load_s - time.time())))
         rss.append((time.time() - t_l0, rss_kb(console.pid)))
-        if len(rss) % 6 == 0:
-            now = [(time.time(), frame_count(drv)) for drv in drivers]
+        if whole is None and time.time() >= t_l0 + warmup_s:
+            whole = Meters(console.pid, meters.browsers.roots)   # from the end of the warm-up to the end
+        if time.time() - t_rep >= report_s - 1.0 or time.time() >= t_l0 + load_s:
+            stats = [page_stats(drv) for drv in drivers]
+            now = [(time.time(), None if st is None else st["frames"]) for st in stats]
             rates = [None if c1 is None or c0 is None else round((c1 - c0) / (t1 - t0), 1)
                      for (t0, c0), (t1, c1) in zip(last, now)]
-            last = now
+            last, t_rep = now, time.time()
             page_rates.append(rates)
+            for st in stats:
+                if st is not None:
+                    points.append(st["points"])
+                    draw_ms.extend(st["draw_ms"] or [])
+            m = meters.lap()
             print(f"  {rss[-1][0]:5.0f} s: console RSS {rss[-1][1]} KiB, pages drawn/s {rates}, svoc-rt "
-                  f"{rate.rate(time.time() - 60, time.time()):.0f} samples/s", flush=True)
-    return rss, page_rates
+                  f"{rate.rate(time.time() - m['s'], time.time()):.0f} samples/s; {fmt_cpu(m)}", flush=True)
+    return rss, page_rates, (whole or meters).lap(), points, draw_ms
 
 
 def main():
@@ -140,19 +202,25 @@ def main():
                                               "--fault-bin", f"{b}/rt_app/app/svoc-fault", "--sim-bin", f"{b}/rt_app/app/svoc-sim"],
                                    env=env, stdout=subprocess.DEVNULL, stderr=open(os.path.join(d, "console.err"), "w"))
         time.sleep(3.0)
+        roots = []
+        cpus = {int(c) for c in a.console_cpus.split(",")}
         for _ in range(a.browsers):
             o = webdriver.ChromeOptions()
             for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                         "--window-size=1400,1400", "--no-first-run", "--disable-extensions"):
                 o.add_argument(arg)
             o.binary_location = "/usr/bin/chromium"
-            drv = webdriver.Chrome(service=Service("/usr/bin/chromedriver", popen_kw={"preexec_fn": lambda: os.sched_setaffinity(0, {int(c) for c in a.console_cpus.split(",")})}), options=o)
+            drv = webdriver.Chrome(service=Service("/usr/bin/chromedriver", popen_kw={"preexec_fn": lambda: os.sched_setaffinity(0, cpus)}), options=o)
             drv.set_script_timeout(10)
+            roots.append(drv.service.process.pid)   # chromedriver: chromium and all its processes are below it
             drv.get(f"http://127.0.0.1:8765/?token={token}")
             drivers.append(drv)
+        stray = procstat.stray_threads([console.pid] + roots, cpus)
         t_l0 = time.time()
-        rss, page_rates = load_phase(drivers, console, rate, a.load_s, t_l0)
+        rss, page_rates, cpu, points, draw_ms = load_phase(drivers, console, rate, Meters(console.pid, roots),
+                                                           a.load_s, a.warmup_s, t_l0)
         t_l1 = time.time()
+        stray += procstat.stray_threads([console.pid] + roots, cpus)
         counts = page_rates[-1] if page_rates else []
         try:
             lost = drivers[0].execute_script("return document.getElementById('tlost').textContent")
@@ -182,9 +250,20 @@ def main():
         drawn = [r for r in flat if r is not None]
         print(f"pages drawn/s, per minute and page: {page_rates} (updates sent 25/s); median "
               f"{statistics.median(drawn) if drawn else float('nan'):.1f}, min {min(drawn) if drawn else float('nan'):.1f}, "
-              f"no answer {len(flat) - len(drawn)} of {len(flat)}; telemetry lost by the console: {lost}")
+              f"no answer {len(flat) - len(drawn)} of {len(flat)} (goal: median >= 20); telemetry lost by the console: {lost}")
+        print(f"CPU used from the {a.warmup_s:.0f} s warm-up to the end ({cpu['s']:.0f} s): {fmt_cpu(cpu)}; console + "
+              f"pages together {cpu['server'] + cpu['browsers']:.3f} CPU s/s = {100 * (cpu['server'] + cpu['browsers']):.0f} % "
+              f"of one CPU (on CPU {a.console_cpus})")
+        print(f"points per redraw (all plots, all series): median {statistics.median(points) if points else float('nan'):.0f}"
+              f" (max {max(points) if points else float('nan')}); page draw time "
+              + (f"median {statistics.median(draw_ms):.2f} ms, p90 {sorted(draw_ms)[int(0.9 * len(draw_ms))]:.2f} ms "
+                 f"({len(draw_ms)} draws)" if draw_ms else "not measured by this page"))
+        print(f"threads of the console and the browsers allowed outside CPU {a.console_cpus}: "
+              + (", ".join(f"{k} pid {p} thread {n} ({t}) on CPU {c}, {s:.2f} CPU s" for p, t, k, n, c, s in stray[-10:])
+                 if stray else "none"))
         print("console: " + open(os.path.join(d, "console.err")).read().strip().splitlines()[-1])
-        ok = abs(ratio - 1.0) <= 0.05 and growth <= 2.0 and bool(counts) and all(c is not None and c > 0 for c in counts)
+        ok = (abs(ratio - 1.0) <= 0.05 and growth <= 2.0 and bool(counts) and all(c is not None and c > 0 for c in counts)
+              and bool(drawn) and statistics.median(drawn) >= 20.0 and not stray)
         print("PASS" if ok else "FAIL")
         rc = 0 if ok else 1
     finally:

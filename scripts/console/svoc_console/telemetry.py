@@ -11,7 +11,15 @@ Outputs (called by the web server's update tick):
   * ``history()``: the whole plot window, for a page that just connected.
 
 Decimation for the plots: one point per ``bucket_s`` (10 ms) of simulated time, the last telemetry
-sample in the bucket. Every plotted quantity is a one-cycle (20 ms) value (P, Q, rms current, rms
+sample in the bucket. The bucket still filling is sent as a provisional last point (``provisional``
+true in the frame's / history's points): the page replaces it with the next points it receives, so it
+holds exactly one point per bucket (before, a frame taken mid-bucket made the page append the bucket
+again: 1.2 - 2.8 points per bucket, depending on the lock-step rate). A page skips points it already
+holds (t not newer than its last point), so history followed by frames never duplicates one.
+
+Per message only what cannot wait is done (the grid estimator, the bucket); the live values are built
+at frame time from the newest message and the plot point of a bucket once, when it closes or is sent
+(1 kHz of telemetry, 25 frames/s: the per-message work is most of the console's CPU). Every plotted quantity is a one-cycle (20 ms) value (P, Q, rms current, rms
 voltages, one-cycle frequency), low-pass by construction, so points every half cycle lose nothing an
 operator can see; a 10 s window is 1000 points per series. The live values are not decimated: they are
 the newest telemetry sample at the time of the frame, with its sample number.
@@ -141,7 +149,10 @@ class ConsoleView:
         self.points = collections.deque()   # (t_s, {series: value or [a, b, c]})
         self.new_points = []                # since the last frame
         self.reset_plots = False            # tell the page to drop its window (new session)
-        self.live = None
+        self.pending = None                 # the newest telemetry message (its bucket still filling)
+        self.pending_dirty = False          # it changed since the last frame
+        self.live_msg = None                # the message the live values were last built from
+        self.live_cache = None              # (message, live dict, plot point) built from it
         self.live_rx_s = None
         self.last_sample = None
         self.last_bucket = None
@@ -165,13 +176,45 @@ class ConsoleView:
         self.last_seq = m["seq"]
         self.telemetry_count += 1
         t = m["t_s"]
+        bucket = math.floor(t / self.bucket_s)
+        if self.pending is not None and bucket != self.last_bucket:
+            self._close_bucket(t)   # its last sample's point, with the grid estimates as of that sample
         self.grid.add(t, m["v_grid_v"])
-        vgrid_rms = self.grid.rms()
-        f_grid = self.grid.frequency_hz()
-        self.live = {
-            "sample": sample, "t_s": t, "utime": m["utime"], "seq": m["seq"],
-            "p": list(m["p_w"]), "q": list(m["q_var"]), "i": list(m["i_inv_rms_a"]),
-            "vpcc": list(m["v_pcc_rms_v"]), "vgrid": vgrid_rms, "fosc": m["freq_hz"], "fgrid": f_grid,
+        self.last_bucket = bucket
+        self.pending = m
+        self.pending_dirty = True
+        self.live_rx_s = now_s
+
+    def _point(self, m):
+        """The plot point of one telemetry message, with the grid estimates as of now (call it before the
+        next sample reaches the estimator)."""
+        return (m["t_s"], {"p": list(m["p_w"]), "q": list(m["q_var"]), "i": list(m["i_inv_rms_a"]),
+                           "vpcc": list(m["v_pcc_rms_v"]), "vgrid": self.grid.rms(), "fosc": m["freq_hz"],
+                           "fgrid": self.grid.frequency_hz()})
+
+    def _close_bucket(self, t_next):
+        """The pending message's point joins the window; the window keeps window_s before t_next, the
+        first sample of the next bucket (as the page trims: before its newest point)."""
+        pt = self._point(self.pending)
+        self.points.append(pt)
+        self.new_points.append(pt)
+        self.pending = None
+        while self.points and self.points[0][0] < t_next - self.window_s:
+            self.points.popleft()
+
+    def _live(self):
+        m = self.pending if self.pending is not None else self.live_msg
+        if m is None:
+            return None
+        self.live_msg = m
+        if self.live_cache is not None and self.live_cache[0] is m:
+            return self.live_cache[1]
+        pt = self._point(m) if m is self.pending else (m["t_s"], self.live_cache[1])
+        vals = pt[1]
+        live = {
+            "sample": m["sample"], "t_s": m["t_s"], "utime": m["utime"], "seq": m["seq"],
+            "p": vals["p"], "q": vals["q"], "i": vals["i"], "vpcc": vals["vpcc"], "vgrid": vals["vgrid"],
+            "fosc": m["freq_hz"], "fgrid": vals["fgrid"],
             "v_dc": m["v_dc_v"], "mode": m["mode"], "mode_name": CTRL_MODES.get(m["mode"], str(m["mode"])),
             "estimator": m["estimator"], "estimator_name": ESTIMATOR.get(m["estimator"], str(m["estimator"])),
             "gates": bool(m["gates_enabled"]), "limiting": [bool(x) for x in m["limiting"]],
@@ -179,27 +222,15 @@ class ConsoleView:
             "q_target": list(m["q_target_var"]), "p_applied": list(m["p_applied_w"]),
             "q_applied": list(m["q_applied_var"]), "dropped": m["dropped"], "overruns": m["overruns"],
         }
-        self.live_rx_s = now_s
-        bucket = math.floor(t / self.bucket_s)
-        if self.last_bucket is None or bucket != self.last_bucket:
-            self.last_bucket = bucket
-            pt = (t, {k: self.live[k] for k in SERIES})
-            self.points.append(pt)
-            self.new_points.append(pt)
-            while self.points and self.points[0][0] < t - self.window_s:
-                self.points.popleft()
-        else:  # the last sample in the bucket represents it
-            pt = (t, {k: self.live[k] for k in SERIES})
-            self.points[-1] = pt
-            if self.new_points:
-                self.new_points[-1] = pt
-            else:
-                self.new_points.append(pt)
+        self.live_cache = (m, live, pt)
+        return live
 
     def _new_session(self, now_s, sample):
         self.session += 1
         self.points.clear()
         self.new_points = []
+        self.pending = None
+        self.pending_dirty = False
         self.reset_plots = True
         self.last_bucket = None
         self.last_seq = None
@@ -234,11 +265,19 @@ class ConsoleView:
 
     # ---- outputs ------------------------------------------------------------------------------
     @staticmethod
-    def _columns(points):
+    def _columns(points, provisional=False):
         out = {"t": [p[0] for p in points]}
         for k in SERIES:
             out[k] = [p[1][k] for p in points]
+        out["provisional"] = provisional   # the last point is the bucket still filling (replaced later)
         return out
+
+    def _open_point(self):
+        """The plot point of the bucket still filling (the same values as the live ones), or None."""
+        if self.pending is None:
+            return None
+        self._live()
+        return self.live_cache[2]
 
     def _status_out(self, now_s):
         out = {}
@@ -254,14 +293,20 @@ class ConsoleView:
         return out
 
     def frame(self, now_s):
-        live = dict(self.live) if self.live else None
+        live = self._live()
+        live = dict(live) if live else None
         if live is not None:
             live["age_s"] = now_s - self.live_rx_s
             live["stale"] = live["age_s"] > self.stale_after_s
         events = [e for e in self.events if e["seq"] > self.sent_event_seq]
         self.sent_event_seq = self.event_seq
+        pts, provisional = list(self.new_points), False
+        if self.pending_dirty and self.pending is not None:
+            pts.append(self._open_point())
+            provisional = True
+        self.pending_dirty = False
         f = {"type": "frame", "session": self.session, "reset": self.reset_plots,
-             "points": self._columns(self.new_points), "live": live, "status": self._status_out(now_s),
+             "points": self._columns(pts, provisional), "live": live, "status": self._status_out(now_s),
              "events": events, "telemetry_count": self.telemetry_count,
              "telemetry_lost": self.telemetry_lost}
         self.new_points = []
@@ -269,6 +314,9 @@ class ConsoleView:
         return f
 
     def history(self, now_s):
+        pts, opened = list(self.points), self._open_point()
+        if opened is not None:
+            pts.append(opened)
         return {"type": "history", "session": self.session, "window_s": self.window_s,
-                "points": self._columns(list(self.points)), "events": list(self.events),
+                "points": self._columns(pts, opened is not None), "events": list(self.events),
                 "status": self._status_out(now_s)}

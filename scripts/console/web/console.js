@@ -4,11 +4,23 @@
 const PH = ["a", "b", "c"];
 const COLORS = ["#d62728", "#2ca02c", "#1f77b4"];
 const S = window.svoc = { frames: [], session: null, data: {}, plots: {}, info: null, messages: [],
-                          commands: [], connected: false, frameCount: 0 };
+                          commands: [], connected: false, frameCount: 0, drawMs: [] };
 const $ = (id) => document.getElementById(id);
 let windowS = 10, ws = null, retryMs = 500, pendingConfirm = null;
 
 function fmt(v, d) { return (v === null || v === undefined || !isFinite(v)) ? "-" : Number(v).toFixed(d); }
+
+// The DOM is written only where a shown text or class changes: a write invalidates style and layout
+// (and a repaint of the damaged area), which is most of a draw's cost when four pages share a core.
+const shown = new Map();   // element -> [text, class] last written
+function put(el, text, cls) {   // text null: the class only
+  let old = shown.get(el);
+  if (old === undefined) { old = [text === null ? null : el.textContent, el.className]; shown.set(el, old); }
+  if (text !== null && old[0] !== text) { el.textContent = text; old[0] = text; }
+  if (cls !== undefined && old[1] !== cls) { el.className = cls; old[1] = cls; }
+}
+const byId = new Map();
+function $c(id) { let el = byId.get(id); if (!el) { el = $(id); byId.set(id, el); } return el; }
 
 function message(text, bad) {
   const m = $("message");
@@ -29,6 +41,7 @@ const PLOTS = {
 };
 
 function emptyData() {
+  S.provisional = false;
   const d = { t: [] };
   for (const k in PLOTS) d[k] = PLOTS[k].series.map(() => []);
   return d;
@@ -40,7 +53,9 @@ function makePlots() {
     const el = $("plot-" + k);
     el.innerHTML = "";
     const series = [{ label: "t (s)" }].concat(PLOTS[k].series.map((s, j) => ({
-      label: s[2], stroke: k === "f" ? ["#9467bd", "#ff7f0e"][j] : COLORS[s[1] % 3], width: 1.5,
+      // 1 px: Skia draws a stroke of at most one device pixel as a hairline, far cheaper to raster
+      // in software than a 1.5 px stroke, which it outlines and fills (25 % of a page's CPU per draw)
+      label: s[2], stroke: k === "f" ? ["#9467bd", "#ff7f0e"][j] : COLORS[s[1] % 3], width: 1,
       dash: s[3] ? [6, 4] : undefined, spanGaps: false })));
     // frequency: at least +-0.1 Hz shown, so a steady 50 Hz is a line, not noise blown up
     const yRange = k === "f" ? (u, lo, hi) => (hi - lo < 0.2 ? [(lo + hi) / 2 - 0.1, (lo + hi) / 2 + 0.1] : [lo, hi]) : undefined;
@@ -50,10 +65,20 @@ function makePlots() {
   }
 }
 
+// The server's points are one per 10 ms bucket; the last one of a message may be the bucket still
+// filling ("provisional"): it is replaced by the next points that arrive. Points not newer than the
+// last one held (a frame overlapping the history the page started from) are skipped.
 function appendPoints(pts) {
   const d = S.data;
   const n = pts.t.length;
+  if (!n) return;
+  if (S.provisional && d.t.length) {
+    d.t.pop();
+    for (const k in PLOTS) d[k].forEach((a) => a.pop());
+  }
+  S.provisional = !!pts.provisional;
   for (let j = 0; j < n; j++) {
+    if (d.t.length && pts.t[j] <= d.t[d.t.length - 1]) continue;
     d.t.push(pts.t[j]);
     for (const k in PLOTS) {
       PLOTS[k].series.forEach((s, m) => {
@@ -80,29 +105,25 @@ function redraw() {
 
 // ---- live values and status ----------------------------------------------------------------------
 function showLive(L) {
-  $("live-sample").textContent = L.sample;
-  $("live-t").textContent = fmt(L.t_s, 3);
+  put($c("live-sample"), String(L.sample));
+  put($c("live-t"), fmt(L.t_s, 3));
   PH.forEach((p, k) => {
-    $("live-p-" + p).textContent = fmt(L.p[k], 1);
-    $("live-q-" + p).textContent = fmt(L.q[k], 1);
-    $("live-i-" + p).textContent = fmt(L.i[k], 3);
-    $("live-vpcc-" + p).textContent = fmt(L.vpcc[k], 2);
-    $("live-vgrid-" + p).textContent = fmt(L.vgrid[k], 2);
-    $("live-sp-" + p).textContent = fmt(L.p_target[k], 0) + " / " + fmt(L.q_target[k], 0);
-    const lim = $("live-lim-" + p), flt = $("live-flt-" + p);
-    lim.textContent = L.limiting[k] ? "LIMITING" : "-"; lim.className = L.limiting[k] ? "warn" : "";
-    flt.textContent = L.faulty[k] ? "FAULTY" : "-"; flt.className = L.faulty[k] ? "warn" : "";
+    put($c("live-p-" + p), fmt(L.p[k], 1));
+    put($c("live-q-" + p), fmt(L.q[k], 1));
+    put($c("live-i-" + p), fmt(L.i[k], 3));
+    put($c("live-vpcc-" + p), fmt(L.vpcc[k], 2));
+    put($c("live-vgrid-" + p), fmt(L.vgrid[k], 2));
+    put($c("live-sp-" + p), fmt(L.p_target[k], 0) + " / " + fmt(L.q_target[k], 0));
+    put($c("live-lim-" + p), L.limiting[k] ? "LIMITING" : "-", L.limiting[k] ? "warn" : "");
+    put($c("live-flt-" + p), L.faulty[k] ? "FAULTY" : "-", L.faulty[k] ? "warn" : "");
   });
-  $("live-fosc").textContent = fmt(L.fosc, 3);
-  $("live-fgrid").textContent = fmt(L.fgrid, 3);
-  $("live-vdc").textContent = fmt(L.v_dc, 1);
-  $("live-mode").textContent = L.mode_name;
-  $("live-mode").className = L.mode === 2 ? "bad" : (L.mode === 1 ? "good" : "warn");
-  $("live-est").textContent = L.estimator_name;
-  $("live-gates").textContent = L.gates ? "on" : "OFF";
-  const st = $("stale");
-  st.textContent = "no telemetry from svoc-rt for " + fmt(L.age_s, 1) + " s";
-  st.className = L.stale ? "bad" : "hidden";
+  put($c("live-fosc"), fmt(L.fosc, 3));
+  put($c("live-fgrid"), fmt(L.fgrid, 3));
+  put($c("live-vdc"), fmt(L.v_dc, 1));
+  put($c("live-mode"), L.mode_name, L.mode === 2 ? "bad" : (L.mode === 1 ? "good" : "warn"));
+  put($c("live-est"), L.estimator_name);
+  put($c("live-gates"), L.gates ? "on" : "OFF");
+  put($c("stale"), "no telemetry from svoc-rt for " + fmt(L.age_s, 1) + " s", L.stale ? "bad" : "hidden");
 }
 
 const STATUS_ROWS = [
@@ -121,8 +142,14 @@ const STATUS_ROWS = [
   ["rss_kb", "RSS (KiB)"], ["log_dropped", "log dropped"], ["resets", "operator resets"],
 ];
 
+let statusCells = null;   // per row: [tr, td svoc-rt, td svoc-plant], built once
+
 function showStatus(st) {
-  const tb = document.querySelector("#status-table tbody");
+  if (!statusCells) {
+    const tb = document.querySelector("#status-table tbody");
+    tb.innerHTML = STATUS_ROWS.map(([key, label]) => `<tr data-key="${key}"><th>${label}</th><td>-</td><td>-</td></tr>`).join("");
+    statusCells = Array.from(tb.rows, (tr) => [tr, tr.cells[1], tr.cells[2]]);
+  }
   const rt = st["svoc-rt"] || {}, pl = st["svoc-plant"] || {};
   const cell = (d, key) => {
     const v = d[key];
@@ -131,20 +158,20 @@ function showStatus(st) {
     if (key === "age_s") return fmt(v, 1);
     return String(v);
   };
-  let html = "";
-  for (const [key, label] of STATUS_ROWS) {
+  STATUS_ROWS.forEach(([key], r) => {
     const a = cell(rt, key), b = cell(pl, key);
     const hot = /rejected|dropped|errors|gaps|stalls|timeouts|auth|overruns/.test(key) && (a !== "0" && a !== "-" || b !== "0" && b !== "-");
-    html += `<tr${hot ? ' class="warn"' : ""} data-key="${key}"><th>${label}</th><td>${a}</td><td>${b}</td></tr>`;
-  }
-  tb.innerHTML = html;
-  const trip = $("trip");
+    const [tr, ta, tb] = statusCells[r];
+    put(ta, a);
+    put(tb, b);
+    put(tr, null, hot ? "warn" : "");
+  });
+  const trip = $c("trip");
   if (rt.trip_cause) {
     const ph = rt.trip_phase >= 0 && rt.trip_phase < 3 ? " phase " + PH[rt.trip_phase] : "";
-    trip.textContent = `TRIPPED: ${rt.trip_name}${ph}: ${fmt(rt.trip_value, 3)} ${rt.trip_unit} (limit ${fmt(rt.trip_limit, 3)} ${rt.trip_unit}) at sample ${rt.trip_sample}`;
-    trip.className = "bad";
+    put(trip, `TRIPPED: ${rt.trip_name}${ph}: ${fmt(rt.trip_value, 3)} ${rt.trip_unit} (limit ${fmt(rt.trip_limit, 3)} ${rt.trip_unit}) at sample ${rt.trip_sample}`, "bad");
   } else {
-    trip.className = "hidden";
+    put(trip, null, "hidden");
   }
 }
 
@@ -196,11 +223,18 @@ function onFrame(f) {
 function draw() {
   drawPending = false;
   const f = latest;
+  const t0 = performance.now();
   redraw();
   if (f.live) showLive(f.live);
   showStatus(f.status);
-  $("tlost").textContent = f.telemetry_lost;
+  put($c("tlost"), String(f.telemetry_lost));
   S.frameCount++;
+  // the draw's own time, uPlot's drawing included (it draws in a microtask queued by setData, before
+  // this one): the script side of a draw; style, layout, paint and compositing come after it
+  queueMicrotask(() => {
+    S.drawMs.push(performance.now() - t0);
+    if (S.drawMs.length > 250) S.drawMs.splice(0, S.drawMs.length - 250);
+  });
   if (f.live) {
     S.frames.push({ sample: f.live.sample, utime: f.live.utime, render_ms: Date.now(), server_ms: f.server_ms, live: f.live });
     if (S.frames.length > 600) S.frames.splice(0, S.frames.length - 600);

@@ -125,6 +125,53 @@ class ConsoleViewTest(unittest.TestCase):
         self.assertEqual(len(v.history(3.0)["points"]["t"]), 1)
         self.assertIn("new controller session", f["events"][-1]["text"])
 
+    @staticmethod
+    def page_take(page, pts):
+        """What console.js's appendPoints does with the points of a history or a frame: the provisional
+        last point it holds is replaced by the next points, points not newer than its last are skipped."""
+        n = len(pts["t"])
+        if not n:
+            return
+        if page["provisional"] and page["t"]:
+            for k in page:
+                if k != "provisional":
+                    page[k].pop()
+        page["provisional"] = pts["provisional"]
+        for j in range(n):
+            if page["t"] and pts["t"][j] <= page["t"][-1]:
+                continue
+            for k in ("t",) + telemetry.SERIES:
+                page.setdefault(k, []).append(pts[k][j])
+
+    def test_FramesTakenMidBucketLeaveThePageOnePointPerBucketEqualToTheServers(self):
+        # 1 kHz telemetry, frames every 37 ms (mostly mid-bucket); a second page connects after 1.3 s
+        v = telemetry.ConsoleView(F_NOM, V_NOM, window_s=10.0, bucket_s=0.01)
+        pages = [{"t": [], "provisional": False}]
+        for n, t, vg in grid_samples(0.0, 3.0, 50.0):
+            v.add_telemetry(telem(n, t, vg, p_w=[float(n)] * 3), now_s=t)
+            if n == 1300:
+                late = {"t": [], "provisional": False}
+                self.page_take(late, v.history(t)["points"])
+                pages.append(late)
+            if n % 37 == 0:
+                f = v.frame(t)
+                for page in pages:
+                    self.page_take(page, f["points"])
+        f = v.frame(3.0)
+        for page in pages:
+            self.page_take(page, f["points"])
+        h = v.history(3.0)["points"]
+        self.assertEqual(len(h["t"]), 300)   # 3 s at 10 ms buckets
+        for page in pages:
+            held = [t for t in page["t"] if t >= pages[-1]["t"][0]]
+            self.assertEqual(held, [t for t in h["t"] if t >= pages[-1]["t"][0]])
+            buckets = [math.floor(t / 0.01) for t in page["t"]]   # the server's bucket of each point
+            self.assertEqual(len(buckets), len(set(buckets)), "a bucket held twice")
+            # each bucket's point is its last sample (the next one is in another bucket), P of that sample
+            for t, p in zip(page["t"][:-1], page["p"]):
+                self.assertNotEqual(math.floor((round(t / DT) + 1) * DT / 0.01), math.floor(t / 0.01))
+                self.assertEqual(p[0], round(t / DT))
+
     def test_TelemetryGoesStaleAfterOneSecondWithoutMessages(self):
         v = self.run_view(1.0)
         self.assertFalse(v.frame(1.5)["live"]["stale"])
