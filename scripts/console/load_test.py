@@ -124,7 +124,7 @@ def fmt_cpu(m):
             f"machine): {cpus}")
 
 
-def load_phase(drivers, console, rate, meters, load_s, warmup_s, t_l0, report_s=60.0):
+def load_phase(drivers, console, rate, meters, load_s, warmup_s, t_l0, on_report, report_s=60.0):
     """Console RSS every 10 s; every report_s the pages' draws per second, svoc-rt's rate and the CPU
     used, printed. -> rss, per-report page rates, the CPU figures from warm-up to the end, the pages'
     points per redraw and their draw times (ms)."""
@@ -148,6 +148,7 @@ def load_phase(drivers, console, rate, meters, load_s, warmup_s, t_l0, report_s=
                 if st is not None:
                     points.append(st["points"])
                     draw_ms.extend(st["draw_ms"] or [])
+            on_report()
             m = meters.lap()
             print(f"  {rss[-1][0]:5.0f} s: console RSS {rss[-1][1]} KiB, pages drawn/s {rates}, svoc-rt "
                   f"{rate.rate(time.time() - m['s'], time.time()):.0f} samples/s; {fmt_cpu(m)}", flush=True)
@@ -215,12 +216,17 @@ def main():
             roots.append(drv.service.process.pid)   # chromedriver: chromium and all its processes are below it
             drv.get(f"http://127.0.0.1:8765/?token={token}")
             drivers.append(drv)
-        stray = procstat.stray_threads([console.pid] + roots, cpus)
+        # chromium's GPU process pins two SwiftShader threads to CPU 0 itself: they are moved to the
+        # console's CPUs (here and at every report, for threads started later) and listed
+        pinned = procstat.pin_strays([console.pid] + roots, cpus)
         t_l0 = time.time()
+        def repin():
+            pinned.extend(p for p in procstat.pin_strays([console.pid] + roots, cpus) if p not in pinned)
         rss, page_rates, cpu, points, draw_ms = load_phase(drivers, console, rate, Meters(console.pid, roots),
-                                                           a.load_s, a.warmup_s, t_l0)
+                                                           a.load_s, a.warmup_s, t_l0, repin)
         t_l1 = time.time()
-        stray += procstat.stray_threads([console.pid] + roots, cpus)
+        repin()
+        stray = procstat.stray_threads([console.pid] + roots, cpus)
         counts = page_rates[-1] if page_rates else []
         try:
             lost = drivers[0].execute_script("return document.getElementById('tlost').textContent")
@@ -258,7 +264,9 @@ def main():
               f" (max {max(points) if points else float('nan')}); page draw time "
               + (f"median {statistics.median(draw_ms):.2f} ms, p90 {sorted(draw_ms)[int(0.9 * len(draw_ms))]:.2f} ms "
                  f"({len(draw_ms)} draws)" if draw_ms else "not measured by this page"))
-        print(f"threads of the console and the browsers allowed outside CPU {a.console_cpus}: "
+        names = sorted({f"{k} {n} (CPU {','.join(map(str, c))}, {s:.2f} CPU s)" for p, t, k, n, c, s in pinned})
+        print(f"threads that had pinned themselves outside CPU {a.console_cpus}, moved there: {len(pinned)} "
+              f"({'; '.join(names) or 'none'}); still outside at the end (goal: none): "
               + (", ".join(f"{k} pid {p} thread {n} ({t}) on CPU {c}, {s:.2f} CPU s" for p, t, k, n, c, s in stray[-10:])
                  if stray else "none"))
         print("console: " + open(os.path.join(d, "console.err")).read().strip().splitlines()[-1])

@@ -154,3 +154,17 @@ def stray_threads(roots, allowed, proc="/proc"):
                 continue
             out.append((pid, tid, process_kind(pid, proc), name, sorted(cpus), ticks / CLK_TCK))
     return out
+
+
+def pin_strays(roots, allowed, proc="/proc"):
+    """Restricts every thread of the roots' trees that may run outside `allowed` to `allowed` (chromium's
+    GPU process starts SwiftShader worker threads that pin themselves to single CPUs, CPU 0 among
+    them). -> the threads it pinned, as stray_threads lists them."""
+    pinned = []
+    for st in stray_threads(roots, allowed, proc):
+        try:
+            os.sched_setaffinity(st[1], set(allowed))
+            pinned.append(st)
+        except OSError:
+            pass   # gone meanwhile
+    return pinned

@@ -30,6 +30,11 @@ WEB = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "web"))
 CHANNELS_OPS = ("SVOC_TELEM", "SVOC_STATUS_RT", "SVOC_STATUS_PLANT", "SVOC_SETPOINT_ACK", "SVOC_RESET_ACK")
 COMMAND_TIMEOUT_S = 600.0
 CLIENT_QUEUE = 50   # frames (2 s at 25 Hz) a slow page may lag before it is disconnected and re-synced
+# The LCM thread takes what arrived, then sleeps this long before it looks again: 1 kHz of telemetry is
+# read in batches of ~5 instead of one wake-up per message. Every wake-up is an IPI sent from the
+# sender's CPU (svoc-rt's: the kernel delivers multicast in the sender's context) to the console's;
+# 5 ms is an eighth of an update period (the pages get the newest sample at most 5 ms later).
+RX_BATCH_S = 0.005
 
 
 def log(msg):
@@ -82,9 +87,12 @@ class LcmListener(threading.Thread):
 
     def run(self):
         while not self.stop.is_set():
-            for channel, data in self.rx.poll(0.1):
+            batch = self.rx.poll(0.1, max_messages=1024)
+            for channel, data in batch:
                 if channel in self.types:
                     self._on_message(channel, data)
+            if batch:
+                time.sleep(RX_BATCH_S)
 
 
 # ---- svoc-fault as a child process -------------------------------------------------------------------

@@ -5,8 +5,8 @@ set(_console_env PYTHONPATH=${PROJECT_SOURCE_DIR}/scripts/console:${CMAKE_CURREN
                  SVOC_BUILD=${PROJECT_BINARY_DIR})
 
 # The pure parts: telemetry view and grid estimator, command -> svoc-fault argv, tokens, past runs,
-# the ops-bus URL and datagram parse.
-foreach(suite GridEstimatorTest ConsoleViewTest CommandsTest AccessTest RunsTest UdpmParseTest)
+# the ops-bus URL and datagram parse, the load test's CPU accounting of process trees.
+foreach(suite GridEstimatorTest ConsoleViewTest CommandsTest AccessTest RunsTest UdpmParseTest ProcStatTest)
   add_test(NAME ConsoleUnit.${suite}
            COMMAND ${CMAKE_COMMAND} -E env ${_console_env} ${SVOC_VENV_PYTHON} -m unittest -v test_console_unit.${suite})
   set_tests_properties(ConsoleUnit.${suite} PROPERTIES LABELS unit TIMEOUT 60)

@@ -10,7 +10,7 @@ import struct
 import tempfile
 import unittest
 
-from svoc_console import access, commands, names, runs, telemetry, udpm
+from svoc_console import access, commands, names, procstat, runs, telemetry, udpm
 
 SVOC_SIM = os.path.join(os.environ.get("SVOC_BUILD", "build"), "rt_app", "app", "svoc-sim")
 
@@ -375,6 +375,43 @@ class UdpmParseTest(unittest.TestCase):
         self.assertIsNone(udpm.parse_datagram(head + b"NO_TERMINATOR"))
         self.assertIsNone(udpm.parse_datagram(b"LC0"))
         self.assertIsNone(udpm.parse_datagram(head + b"\xff\xfe\0x"))   # not ASCII
+
+
+class ProcStatTest(unittest.TestCase):
+    """The load test's CPU accounting over a fake /proc: a tree's utime + stime, every descendant once."""
+
+    def write(self, proc, pid, ppid, ticks, comm="chromium", cmdline=None):
+        os.makedirs(os.path.join(proc, str(pid)), exist_ok=True)
+        # fields 3.. : state ppid pgrp session tty tpgid flags minflt cminflt majflt cmajflt utime stime ...
+        with open(os.path.join(proc, str(pid), "stat"), "w") as f:
+            f.write(f"{pid} ({comm}) S {ppid} 1 1 0 -1 0 0 0 0 0 {ticks} {2 * ticks} 0 0 20 0 1 0\n")
+        path = os.path.join(proc, str(pid), "cmdline")
+        if cmdline is not None or not os.path.exists(path):   # kept when only the times change
+            with open(path, "wb") as f:
+                f.write(cmdline or b"/usr/lib/chromium/chromium\0")
+
+    def test_parse_stat_takes_the_fields_after_the_last_parenthesis(self):
+        self.assertEqual(procstat.parse_stat("42 (a b) c)) R 7 1 1 0 -1 0 0 0 0 0 5 6 0 0\n"), (42, 7, 11))
+
+    def test_a_tree_counts_its_descendants_once_and_a_new_child_from_zero(self):
+        with tempfile.TemporaryDirectory() as proc:
+            self.write(proc, 10, 1, 100, comm="chromedriver", cmdline=b"/usr/bin/chromedriver\0--port=1\0")
+            self.write(proc, 11, 10, 50)                                        # chromium: 150 ticks
+            self.write(proc, 12, 11, 20, cmdline=b"/usr/lib/chromium/chromium --type=renderer --lang=en\0")
+            self.write(proc, 99, 1, 1000)                                       # not in the tree
+            t = procstat.TreeCpu([10], proc=proc)
+            t.start()
+            self.write(proc, 11, 10, 60)                                        # +30 ticks
+            self.write(proc, 12, 11, 25)                                        # +15
+            self.write(proc, 13, 12, 4, cmdline=b"x --renderer-client-id=5 --lang=en\0")   # new: all 12
+            self.write(proc, 99, 1, 2000)
+            kinds = t.lap(by_kind=True)
+            tick = 1.0 / procstat.CLK_TCK
+            self.assertAlmostEqual(kinds["browser"], 30 * tick)
+            self.assertAlmostEqual(kinds["renderer"], (15 + 12) * tick)
+            self.assertAlmostEqual(kinds["chromedriver"], 0.0)
+            self.assertAlmostEqual(t.lap(), 0.0)                                # the next window starts empty
+            self.assertEqual(procstat.children_of(10, procstat.snapshot(proc)), {10, 11, 12, 13})
 
 
 class LcmCodesTest(unittest.TestCase):
