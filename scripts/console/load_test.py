@@ -137,6 +137,7 @@ def load_phase(drivers, console, rate, meters, load_s, warmup_s, t_l0, on_report
         rss.append((time.time() - t_l0, rss_kb(console.pid)))
         if whole is None and time.time() >= t_l0 + warmup_s:
             whole = Meters(console.pid, meters.browsers.roots)   # from the end of the warm-up to the end
+            whole.frames0 = [(page_stats(drv) or {}).get("frames") for drv in drivers]
         if time.time() - t_rep >= report_s - 1.0 or time.time() >= t_l0 + load_s:
             stats = [page_stats(drv) for drv in drivers]
             now = [(time.time(), None if st is None else st["frames"]) for st in stats]
@@ -152,7 +153,15 @@ def load_phase(drivers, console, rate, meters, load_s, warmup_s, t_l0, on_report
             m = meters.lap()
             print(f"  {rss[-1][0]:5.0f} s: console RSS {rss[-1][1]} KiB, pages drawn/s {rates}, svoc-rt "
                   f"{rate.rate(time.time() - m['s'], time.time()):.0f} samples/s; {fmt_cpu(m)}", flush=True)
-    return rss, page_rates, (whole or meters).lap(), points, draw_ms
+    whole = whole or meters
+    cpu = whole.lap()
+    frames1 = [(page_stats(drv) or {}).get("frames") for drv in drivers]
+    counted = [(f1 - f0) for f0, f1 in zip(getattr(whole, "frames0", []), frames1) if f0 is not None and f1 is not None]
+    # all pages' draws per second over the same window, and the browsers' CPU per draw (ms): the cost of
+    # one page draw, which another load on the CPU changes much less than how often a page gets to draw
+    cpu["draws"] = sum(counted) / cpu["s"] if counted else float("nan")
+    cpu["ms_per_draw"] = 1000.0 * cpu["browsers"] / cpu["draws"] if counted and cpu["draws"] > 0 else float("nan")
+    return rss, page_rates, cpu, points, draw_ms
 
 
 def main():
@@ -259,7 +268,8 @@ def main():
               f"no answer {len(flat) - len(drawn)} of {len(flat)} (goal: median >= 20); telemetry lost by the console: {lost}")
         print(f"CPU used from the {a.warmup_s:.0f} s warm-up to the end ({cpu['s']:.0f} s): {fmt_cpu(cpu)}; console + "
               f"pages together {cpu['server'] + cpu['browsers']:.3f} CPU s/s = {100 * (cpu['server'] + cpu['browsers']):.0f} % "
-              f"of one CPU (on CPU {a.console_cpus})")
+              f"of one CPU (on CPU {a.console_cpus}); the pages drew {cpu['draws']:.1f} times/s together: "
+              f"{cpu['ms_per_draw']:.1f} ms of browser CPU per page draw")
         print(f"points per redraw (all plots, all series): median {statistics.median(points) if points else float('nan'):.0f}"
               f" (max {max(points) if points else float('nan')}); page draw time "
               + (f"median {statistics.median(draw_ms):.2f} ms, p90 {sorted(draw_ms)[int(0.9 * len(draw_ms))]:.2f} ms "
