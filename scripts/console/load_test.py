@@ -216,8 +216,10 @@ def main():
         cpus = {int(c) for c in a.console_cpus.split(",")}
         for _ in range(a.browsers):
             o = webdriver.ChromeOptions()
-            for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-                        "--window-size=1400,1400", "--no-first-run", "--disable-extensions"):
+            # --disable-software-rasterizer: no SwiftShader in the GPU process (its worker threads pin
+            # themselves to CPU 0); drawing and compositing stay software, at the same CPU per draw
+            for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-software-rasterizer",
+                        "--disable-dev-shm-usage", "--window-size=1400,1400", "--no-first-run", "--disable-extensions"):
                 o.add_argument(arg)
             o.binary_location = "/usr/bin/chromium"
             drv = webdriver.Chrome(service=Service("/usr/bin/chromedriver", popen_kw={"preexec_fn": lambda: os.sched_setaffinity(0, cpus)}), options=o)
@@ -225,8 +227,8 @@ def main():
             roots.append(drv.service.process.pid)   # chromedriver: chromium and all its processes are below it
             drv.get(f"http://127.0.0.1:8765/?token={token}")
             drivers.append(drv)
-        # chromium's GPU process pins two SwiftShader threads to CPU 0 itself: they are moved to the
-        # console's CPUs (here and at every report, for threads started later) and listed
+        # a thread that pins itself outside the console's CPUs (chromium's SwiftShader workers did, on
+        # CPU 0) is moved to them (here and at every report, for threads started later) and listed
         pinned = procstat.pin_strays([console.pid] + roots, cpus)
         t_l0 = time.time()
         def repin():
