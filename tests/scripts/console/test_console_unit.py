@@ -10,7 +10,7 @@ import struct
 import tempfile
 import unittest
 
-from svoc_console import access, commands, names, runs, telemetry, udpm
+from svoc_console import access, commands, names, procstat, runs, telemetry, udpm
 
 SVOC_SIM = os.path.join(os.environ.get("SVOC_BUILD", "build"), "rt_app", "app", "svoc-sim")
 
@@ -124,6 +124,53 @@ class ConsoleViewTest(unittest.TestCase):
         self.assertEqual(f["session"], 1)
         self.assertEqual(len(v.history(3.0)["points"]["t"]), 1)
         self.assertIn("new controller session", f["events"][-1]["text"])
+
+    @staticmethod
+    def page_take(page, pts):
+        """What console.js's appendPoints does with the points of a history or a frame: the provisional
+        last point it holds is replaced by the next points, points not newer than its last are skipped."""
+        n = len(pts["t"])
+        if not n:
+            return
+        if page["provisional"] and page["t"]:
+            for k in page:
+                if k != "provisional":
+                    page[k].pop()
+        page["provisional"] = pts["provisional"]
+        for j in range(n):
+            if page["t"] and pts["t"][j] <= page["t"][-1]:
+                continue
+            for k in ("t",) + telemetry.SERIES:
+                page.setdefault(k, []).append(pts[k][j])
+
+    def test_FramesTakenMidBucketLeaveThePageOnePointPerBucketEqualToTheServers(self):
+        # 1 kHz telemetry, frames every 37 ms (mostly mid-bucket); a second page connects after 1.3 s
+        v = telemetry.ConsoleView(F_NOM, V_NOM, window_s=10.0, bucket_s=0.01)
+        pages = [{"t": [], "provisional": False}]
+        for n, t, vg in grid_samples(0.0, 3.0, 50.0):
+            v.add_telemetry(telem(n, t, vg, p_w=[float(n)] * 3), now_s=t)
+            if n == 1300:
+                late = {"t": [], "provisional": False}
+                self.page_take(late, v.history(t)["points"])
+                pages.append(late)
+            if n % 37 == 0:
+                f = v.frame(t)
+                for page in pages:
+                    self.page_take(page, f["points"])
+        f = v.frame(3.0)
+        for page in pages:
+            self.page_take(page, f["points"])
+        h = v.history(3.0)["points"]
+        self.assertEqual(len(h["t"]), 300)   # 3 s at 10 ms buckets
+        for page in pages:
+            held = [t for t in page["t"] if t >= pages[-1]["t"][0]]
+            self.assertEqual(held, [t for t in h["t"] if t >= pages[-1]["t"][0]])
+            buckets = [math.floor(t / 0.01) for t in page["t"]]   # the server's bucket of each point
+            self.assertEqual(len(buckets), len(set(buckets)), "a bucket held twice")
+            # each bucket's point is its last sample (the next one is in another bucket), P of that sample
+            for t, p in zip(page["t"][:-1], page["p"]):
+                self.assertNotEqual(math.floor((round(t / DT) + 1) * DT / 0.01), math.floor(t / 0.01))
+                self.assertEqual(p[0], round(t / DT))
 
     def test_TelemetryGoesStaleAfterOneSecondWithoutMessages(self):
         v = self.run_view(1.0)
@@ -328,6 +375,43 @@ class UdpmParseTest(unittest.TestCase):
         self.assertIsNone(udpm.parse_datagram(head + b"NO_TERMINATOR"))
         self.assertIsNone(udpm.parse_datagram(b"LC0"))
         self.assertIsNone(udpm.parse_datagram(head + b"\xff\xfe\0x"))   # not ASCII
+
+
+class ProcStatTest(unittest.TestCase):
+    """The load test's CPU accounting over a fake /proc: a tree's utime + stime, every descendant once."""
+
+    def write(self, proc, pid, ppid, ticks, comm="chromium", cmdline=None):
+        os.makedirs(os.path.join(proc, str(pid)), exist_ok=True)
+        # fields 3.. : state ppid pgrp session tty tpgid flags minflt cminflt majflt cmajflt utime stime ...
+        with open(os.path.join(proc, str(pid), "stat"), "w") as f:
+            f.write(f"{pid} ({comm}) S {ppid} 1 1 0 -1 0 0 0 0 0 {ticks} {2 * ticks} 0 0 20 0 1 0\n")
+        path = os.path.join(proc, str(pid), "cmdline")
+        if cmdline is not None or not os.path.exists(path):   # kept when only the times change
+            with open(path, "wb") as f:
+                f.write(cmdline or b"/usr/lib/chromium/chromium\0")
+
+    def test_parse_stat_takes_the_fields_after_the_last_parenthesis(self):
+        self.assertEqual(procstat.parse_stat("42 (a b) c)) R 7 1 1 0 -1 0 0 0 0 0 5 6 0 0\n"), (42, 7, 11))
+
+    def test_a_tree_counts_its_descendants_once_and_a_new_child_from_zero(self):
+        with tempfile.TemporaryDirectory() as proc:
+            self.write(proc, 10, 1, 100, comm="chromedriver", cmdline=b"/usr/bin/chromedriver\0--port=1\0")
+            self.write(proc, 11, 10, 50)                                        # chromium: 150 ticks
+            self.write(proc, 12, 11, 20, cmdline=b"/usr/lib/chromium/chromium --type=renderer --lang=en\0")
+            self.write(proc, 99, 1, 1000)                                       # not in the tree
+            t = procstat.TreeCpu([10], proc=proc)
+            t.start()
+            self.write(proc, 11, 10, 60)                                        # +30 ticks
+            self.write(proc, 12, 11, 25)                                        # +15
+            self.write(proc, 13, 12, 4, cmdline=b"x --renderer-client-id=5 --lang=en\0")   # new: all 12
+            self.write(proc, 99, 1, 2000)
+            kinds = t.lap(by_kind=True)
+            tick = 1.0 / procstat.CLK_TCK
+            self.assertAlmostEqual(kinds["browser"], 30 * tick)
+            self.assertAlmostEqual(kinds["renderer"], (15 + 12) * tick)
+            self.assertAlmostEqual(kinds["chromedriver"], 0.0)
+            self.assertAlmostEqual(t.lap(), 0.0)                                # the next window starts empty
+            self.assertEqual(procstat.children_of(10, procstat.snapshot(proc)), {10, 11, 12, 13})
 
 
 class LcmCodesTest(unittest.TestCase):
