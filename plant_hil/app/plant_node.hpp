@@ -21,6 +21,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,9 @@ struct PlantNodeOptions {
   // Authentication of SVOC_GRID_EVENT (docs/HIL.md "Security"): with auth.require_auth and no
   // auth.key the node does not start.
   security::AuthSetup auth;
+  // A microgrid run (N >= 2): inverter k's key (index k - 1) for its channels (SVOC_STATUS_RT_k
+  // checked, SVOC_STATUS_PLANT_k signed); absent or null: auth.key (svoc-plant --inverter-key k=FILE).
+  std::vector<std::shared_ptr<const security::Key>> inverter_keys;
 };
 
 // The measurement-to-command latency as the plant sees it: from publishing measurement k (its first
@@ -79,6 +83,9 @@ struct PlantSummary {
   double wall_s = 0.0;
   int inverters = 1;                    // svoc-rt processes served (a microgrid scenario: N)
   CommandLatency latency;
+  // A microgrid run: the same per inverter (index k - 1), from measurement k published for that
+  // inverter (its first transmission) to that inverter's command answering k (its first copy).
+  std::vector<CommandLatency> inverter_latency;
   // Wall clock only (rt::CyclicRunner): steps that ended after the next deadline, the periods they
   // skipped, and the wake-up latency (wake time - deadline, cyclictest's measure).
   std::uint64_t overruns = 0, missed_deadlines = 0;

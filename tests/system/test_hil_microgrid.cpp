@@ -16,6 +16,7 @@
 #include <svoc_lcm/telemetry_t.hpp>
 
 #include "tests/support/auth_test_util.hpp"
+#include "rt_app/security/auth.hpp"
 #include "rt_app/config/controller_config.hpp"
 #include "tests/support/hil_test_util.hpp"
 #include "io_drivers/lcm/lcm_channels.hpp"
@@ -197,6 +198,71 @@ TEST(HilMicrogrid, AKilledInverterProcessStopsTheRunAfterTheGiveUpTimeNamingIt) 
   std::filesystem::remove_all(dir);
 }
 
+// A new key file in dir (as `svoc-fault keygen` writes one).
+std::string NewKey(const std::string& dir, const std::string& name) {
+  const std::string path = dir + "/" + name;
+  std::filesystem::remove(path);
+  security::WriteKeyFile(path);
+  return path;
+}
+
+// Each inverter's channels with their own key: svoc-plant holds inverter k's key (--inverter-key
+// k=FILE), svoc-rt --inverter k is given it (--key-file); the grid events keep the bench key. The run
+// is the in-process one bit for bit.
+TEST(HilMicrogrid, TwoInvertersWithTwoKeysRunAndEqualTheInProcessMicrogridBitForBit) {
+  const std::string path = kRoot + "/scenarios/microgrid/island_two_equal.toml";
+  const std::string dir = TmpDir("mg2keys");
+  UseTestKey(dir);
+  const std::string k1 = NewKey(dir, "inverter_1.key"), k2 = NewKey(dir, "inverter_2.key");
+  MicrogridRun h;
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-s", path, "--solver", "arkode", "--inverter-key", "1=" + k1,
+                       "--inverter-key", "2=" + k2},
+                      dir + "/plant.out");
+  Child rt1 = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--inverter", "1", "--key-file", k1, "--log", dir + "/rt_1.lcmlog"},
+                    dir + "/rt_1.out");
+  Child rt2 = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--inverter", "2", "--key-file", k2, "--log", dir + "/rt_2.lcmlog"},
+                    dir + "/rt_2.out");
+  ASSERT_EQ(Wait(rt1), 0) << Slurp(rt1.log);
+  ASSERT_EQ(Wait(rt2), 0) << Slurp(rt2.log);
+  ASSERT_EQ(Wait(plant), 0) << Slurp(plant.log);
+  EXPECT_NE(Slurp(plant.log).find("auth_rejected=0"), std::string::npos) << Slurp(plant.log);
+  ExpectEqualsInProcess(path, dir, 2);
+  std::filesystem::remove_all(dir);
+}
+
+// svoc-rt of inverter 2 started with inverter 1's key: its signed status fails the key svoc-plant
+// holds for inverter 2, and the plant refuses the run before sample 0, naming inverter 2 and the
+// reason (bad mac), within a few status periods, not after plant_give_up_s (10 s); that svoc-rt
+// refuses too (the plant's status to inverter 2 fails its key); nothing was stepped.
+TEST(HilMicrogrid, AnInverterStartedWithTheOtherInvertersKeyIsRefusedAtOnceNamingIt) {
+  const std::string path = kRoot + "/scenarios/microgrid/island_two_equal.toml";
+  const std::string dir = TmpDir("mgwrongkey");
+  UseTestKey(dir);
+  const std::string k1 = NewKey(dir, "inverter_1.key"), k2 = NewKey(dir, "inverter_2.key");
+  const auto t0 = std::chrono::steady_clock::now();
+  Child plant = Spawn({SVOC_PLANT_BIN, "-s", path, "--inverter-key", "1=" + k1, "--inverter-key", "2=" + k2},
+                      dir + "/plant.out");
+  Child rt1 = Spawn({SVOC_RT_BIN, "-q", "-s", path, "--inverter", "1", "--key-file", k1}, dir + "/rt_1.out");
+  Child rt2 = Spawn({SVOC_RT_BIN, "-s", path, "--inverter", "2", "--key-file", k1}, dir + "/rt_2.out");
+  const int rc_plant = Wait(plant);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const int rc_rt2 = Wait(rt2), rc_rt1 = Wait(rt1);
+  const std::string out = Slurp(plant.log), out2 = Slurp(rt2.log);
+  EXPECT_EQ(rc_plant, 1) << out;
+  EXPECT_NE(out.find("svoc-rt of inverter 2 (SVOC_CMD_2) refused: its status on SVOC_STATUS_RT_2 fails inverter 2's key "
+                     "(bad mac"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find(k2), std::string::npos) << out;
+  EXPECT_EQ(out.find("inverter 1 (SVOC_CMD_1) refused"), std::string::npos) << out;
+  EXPECT_NE(out.find("steps=0 "), std::string::npos) << out;
+  EXPECT_LT(wall, 5.0) << "refused on the key, not waited out (plant_give_up_s = 10 s)";
+  EXPECT_EQ(rc_rt2, 1) << out2;
+  EXPECT_NE(out2.find("svoc-plant holds another key for inverter 2"), std::string::npos) << out2;
+  EXPECT_NE(rc_rt1, 0) << Slurp(rt1.log);  // ended by the plant's (verified) announcement
+  std::filesystem::remove_all(dir);
+}
+
 // svoc-fault against a running microgrid plant; returns its exit code, its output in *out.
 int Fault(const std::string& dir, const std::vector<std::string>& args, std::string* out) {
   std::vector<std::string> a{SVOC_FAULT_BIN};
@@ -218,6 +284,82 @@ BreakerRun StartBreakerRun(const std::string& scenario, const std::string& name,
   b.plant = Spawn({SVOC_PLANT_BIN, "-s", scenario, "--steps", steps}, b.dir + "/plant.out");
   b.rt = Spawn({SVOC_RT_BIN, "-q", "-s", scenario, "--steps", steps}, b.dir + "/rt.out");
   return b;
+}
+
+// The one-cycle P of every sample of inverter k's log and its P* (each the three phases' sum).
+struct InverterPower {
+  std::vector<double> p_w, p_target_w;
+};
+InverterPower PowerOf(const std::string& log, const std::string& channel, const sim::Scenario& sc, const Params& p) {
+  InverterPower r;
+  sim::MetricsAccumulator acc(sc, p.cp.ts_s, p.cp.f_n_hz, p.cp.v_n_rms);
+  for (const auto& t : ReadTelemetry(log, channel)) {
+    acc.Add(static_cast<double>(t.sample) * p.cp.ts_s, {t.v_pcc_v[0], t.v_pcc_v[1], t.v_pcc_v[2]},
+            {t.i_inv_a[0], t.i_inv_a[1], t.i_inv_a[2]}, t.freq_hz, {t.p_target_w[0], t.p_target_w[1], t.p_target_w[2]});
+    r.p_target_w.push_back(t.p_target_w[0] + t.p_target_w[1] + t.p_target_w[2]);
+  }
+  for (const control::Abc& ph : acc.p_w()) r.p_w.push_back(ph[0] + ph[1] + ph[2]);
+  return r;
+}
+
+// Two grid-connected inverters at P* = 200 W each; `svoc-fault setpoint --inverter 2 --p 400W`
+// reaches inverter 2's svoc-rt only (SVOC_SETPOINT_2, signed with its key, acknowledged by it): its
+// P* steps to 400 W and its P follows; inverter 1's P* never moves and its P stays at 200 W (the
+// stiff grid takes the difference).
+TEST(HilMicrogrid, ASetpointToInverterTwoChangesInverterTwosPowerAndNotInverterOnes) {
+  const std::string dir = TmpDir("mgsp");
+  const std::string path = dir + "/two_grid_connected.toml";
+  std::ofstream(path) << "name = \"two_grid_connected\"\n"
+                         "description = \"two inverters at 200 W, grid connected\"\n"
+                         "duration_s = 10.0\n"
+                         "[load]\nr_ohm = 25.0\nl_h = 2e-3\n"
+                         "[initial]\np_total_w = 0.0\n"
+                         "[microgrid]\nbus_c_f = 10e-6\n"
+                         "[[microgrid.inverter]]\nrating_va = 1000.0\nline_r_ohm = 0.1\nline_l_h = 1e-3\np_total_w = 200.0\n"
+                         "[[microgrid.inverter]]\nrating_va = 1000.0\nline_r_ohm = 0.1\nline_l_h = 1e-3\np_total_w = 200.0\n";
+  UseTestKey(dir);
+  const std::string k1 = NewKey(dir, "inverter_1.key"), k2 = NewKey(dir, "inverter_2.key");
+  const std::string steps = "40000";  // 2 s of plant time
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-s", path, "--steps", steps, "--inverter-key", "1=" + k1, "--inverter-key",
+                       "2=" + k2},
+                      dir + "/plant.out");
+  std::vector<Child> rts;
+  for (int k = 1; k <= 2; ++k) {
+    const std::string n = std::to_string(k);
+    rts.push_back(Spawn({SVOC_RT_BIN, "-q", "-s", path, "--steps", steps, "--inverter", n, "--key-file", k == 1 ? k1 : k2,
+                         "--log", dir + "/rt_" + n + ".lcmlog"},
+                        dir + "/rt_" + n + ".out"));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  std::string out;
+  const int rc = Fault(dir, {"setpoint", "--inverter", "2", "--key-file", k2, "--p", "400W"}, &out);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("setpoint acknowledged by svoc-rt of inverter 2 (SVOC_SETPOINT_2) at sample"), std::string::npos) << out;
+  for (const Child& c : rts) EXPECT_EQ(Wait(c), 0) << Slurp(c.log);
+  ASSERT_EQ(Wait(plant), 0) << Slurp(plant.log);
+
+  const Params p = Load();
+  const sim::Scenario sc = sim::LoadScenario(path);
+  const InverterPower inv1 = PowerOf(dir + "/rt_1.lcmlog", io::lcm_channels::ChannelsOf(1, 2).telemetry_full, sc, p);
+  const InverterPower inv2 = PowerOf(dir + "/rt_2.lcmlog", io::lcm_channels::ChannelsOf(2, 2).telemetry_full, sc, p);
+  const std::size_t n = 40000;
+  ASSERT_EQ(inv1.p_target_w.size(), n);
+  ASSERT_EQ(inv2.p_target_w.size(), n);
+  std::size_t step = n;
+  for (std::size_t s = 0; s < n; ++s) {
+    EXPECT_NEAR(inv1.p_target_w[s], 200.0, 1e-9) << "inverter 1's P* moved at sample " << s;
+    if (step == n && inv2.p_target_w[s] > 300.0) step = s;
+  }
+  ASSERT_LT(step, n) << "inverter 2's P* never changed";
+  EXPECT_NEAR(inv2.p_target_w[step - 1], 200.0, 1e-9);
+  EXPECT_NEAR(inv2.p_target_w[n - 1], 400.0, 1e-9);
+  std::printf("setpoint applied at sample %zu; last cycle: P1 = %.1f W, P2 = %.1f W\n", step, inv1.p_w[n - 1], inv2.p_w[n - 1]);
+  ASSERT_LT(step, n - 8000) << "the setpoint came too late in the run to judge the response";
+  // Tracking in steady state: within 5 % of the 1 kVA rating (the S-VOC's grid-connected P tracking).
+  EXPECT_NEAR(inv2.p_w[n - 1], 400.0, 50.0);
+  EXPECT_NEAR(inv1.p_w[n - 1], 200.0, 50.0);
+  EXPECT_NEAR(inv1.p_w[step - 1], 200.0, 50.0);
+  std::filesystem::remove_all(dir);
 }
 
 // island, then reconnect 2 cycles later (plant time): the island carries its own load, so the two
