@@ -111,6 +111,11 @@ bool ParseLinkSpec(const std::string& s, LinkSpec* out, std::string* error) {
   return true;
 }
 
+core::SplitMode ChooseSplitMode(const SplitExchange& ex, double ts_s, double budget_s) noexcept {
+  const double slow_path_s = ex.delay_samples * ts_s + 0.5 * ex.divider * ts_s;
+  return slow_path_s <= budget_s ? core::SplitMode::kSlowOnHost : core::SplitMode::kRegulatorOnBoard;
+}
+
 core::SplitReference QuantizeSplitReference(const SplitReferenceMsg& m, float kp_v, core::SplitVariant v,
                                             std::uint64_t board_sample) noexcept {
   core::SplitReference r;

@@ -34,6 +34,12 @@ struct SplitExchange {
 SplitExchange ChooseSplitExchange(const BusConfig& bus, const std::vector<BusFrame>& frames,
                                   double ts_s = 50e-6, double host_allowance_s = 250e-6);
 
+// Where the split's voltage regulator runs for this exchange (docs/CONTROL_DESIGN.md 13.9): on the
+// host (SplitMode::kSlowOnHost, the regulator at the exchange rate on the board's phasors) while its
+// slow-path delay D T_x + N T_x / 2 is within budget_s (the measured tolerance, [split]
+// slow_path_budget_ms), else on the board (kRegulatorOnBoard: the delay reaches only the oscillators).
+core::SplitMode ChooseSplitMode(const SplitExchange& ex, double ts_s, double budget_s) noexcept;
+
 // A link specification: "per-sample", "can:<rate>" (classic), "canfd:<nominal>/<data>", rates as
 // 125k, 250k, 500k, 800k, 1M (classic and FD nominal; FD nominal also 2M) and 1M, 2M, 4M, 5M, 8M (FD data).
 struct LinkSpec {

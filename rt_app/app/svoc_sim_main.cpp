@@ -44,9 +44,9 @@ void PrintRun(const sim::Scenario& sc, const sim::RunResult& r, const std::strin
   for (const auto& m : sim::FailureLines(r)) std::fprintf(stderr, "svoc-sim: %s: %s\n", sc.name.c_str(), m.c_str());
   if (r.split) {
     const sim::SplitStats& l = *r.split;
-    std::printf("%-28s link %s: split, exchange %.1f Hz (20 kHz / %d), D = %d samples (%.0f us), bus load %.1f %%, "
+    std::printf("%-28s link %s: split (%s), exchange %.1f Hz (20 kHz / %d), D = %d samples (%.0f us), bus load %.1f %%, "
                 "%llu exchanges, lost %llu board->host / %llu host->board, %llu stale samples, %llu board trips\n",
-                sc.name.c_str(), l.link.c_str(), l.rate_hz, l.divider, l.delay_samples, l.latency_s * 1e6, l.load * 100.0,
+                sc.name.c_str(), l.link.c_str(), l.mode.c_str(), l.rate_hz, l.divider, l.delay_samples, l.latency_s * 1e6, l.load * 100.0,
                 static_cast<unsigned long long>(l.exchanges), static_cast<unsigned long long>(l.lost_up),
                 static_cast<unsigned long long>(l.lost_down), static_cast<unsigned long long>(l.stale_samples),
                 static_cast<unsigned long long>(l.board_trips));
@@ -94,6 +94,7 @@ struct LinkArgs {
   double loss = -1.0, loss_up = -1.0, loss_down = -1.0;
   std::uint64_t seed = 1;
   int hold = 0;      // 0: [split] hold_exchanges of the config (default 3)
+  std::string mode = "auto";  // where the split's voltage regulator runs
 };
 
 void AddLinkOptions(CLI::App& app, LinkArgs* a) {
@@ -107,6 +108,9 @@ void AddLinkOptions(CLI::App& app, LinkArgs* a) {
   app.add_option("--link-seed", a->seed, "split: seed of the frame-loss draws")->capture_default_str();
   app.add_option("--link-hold", a->hold, "split: the board holds a reference this many exchanges before it goes stale "
                  "(gates off; default: [split] hold_exchanges of the config, 3 without it)")->check(CLI::Range(1, 100));
+  app.add_option("--split-mode", a->mode, "split: where the voltage regulator runs: auto (the link's slow-path delay "
+                 "decides, docs/CONTROL_DESIGN.md section 13.9), slow-on-host or regulator-on-board")
+      ->check(CLI::IsMember({"auto", "slow-on-host", "regulator-on-board"}))->capture_default_str();
 }
 
 // False (the message printed, exit 2) for a bad --link, loss options without a split link, or a split
@@ -138,6 +142,9 @@ bool ResolveLink(const LinkArgs& a, const app::SplitTableConfig& cfg, const std:
   so.seed = a.seed;
   so.hold_exchanges = a.hold > 0 ? a.hold : cfg.hold_exchanges;
   so.host_allowance_s = cfg.host_allowance_s;
+  so.mode = a.mode == "slow-on-host"         ? sim::SplitLinkOptions::Mode::kSlowOnHost
+            : a.mode == "regulator-on-board" ? sim::SplitLinkOptions::Mode::kRegulatorOnBoard
+                                             : sim::SplitLinkOptions::Mode::kAuto;
   so.link.bus.max_load = cfg.max_load;
   opt->split = so;
   return true;

@@ -171,6 +171,7 @@ class ControllerBase : public Controller {
     }
     out->omega_rad_s = Omega();
     out->gates_enabled = true;
+    out->island_integral = loops_islanded_;
     tel_.freq_hz = Omega() / (2.0 * kPi);
     last_ph_ = *out;
     return true;

@@ -85,6 +85,7 @@ struct PhasorOutputs {
   Abc scale{};
   double omega_rad_s = 0.0;
   bool gates_enabled = false;
+  bool island_integral = false;  // the voltage loops run the island's integral gain (island.hpp)
 };
 
 struct Telemetry {

@@ -66,6 +66,7 @@ void SplitHost::Step(const SplitFeedback& fb, SplitCommand* cmd) noexcept {
   cmd->valid_from = expected_k_ + static_cast<std::uint64_t>(timing_.delay_samples);
   cmd->omega_rad_s = out.omega_rad_s;
   cmd->gate_enable = out.gates_enabled;
+  cmd->island_integral = out.island_integral;
   for (int x = 0; x < 3; ++x) {
     cmd->v_ref[x] = out.v_ref[x] * rot;
     cmd->a[x] = out.a[x] * rot;

@@ -43,6 +43,7 @@ struct SplitCommand {
   AbcZ a{};                     // A(n0)
   Abc scale{};                  // s in [0, 1]; the board's gain is kp_v s
   bool gate_enable = false;
+  bool island_integral = false; // the regulator on the board: the island's integral gain
 };
 
 struct SplitTiming {

@@ -187,7 +187,7 @@ std::string MetricsJson(const Scenario& sc, const RunOptions& opt, const RunResu
   j["rejected_setpoints"] = r.rejected_setpoints;
   if (r.split) {
     const SplitStats& s = *r.split;
-    j["link"] = {{"mode", "split"}, {"link", s.link}, {"exchange_hz", s.rate_hz}, {"divider", s.divider},
+    j["link"] = {{"mode", "split"}, {"link", s.link}, {"regulator", s.mode}, {"exchange_hz", s.rate_hz}, {"divider", s.divider},
                  {"delay_samples", s.delay_samples}, {"latency_s", s.latency_s}, {"bus_load", s.load},
                  {"exchanges", s.exchanges}, {"lost_board_to_host", s.lost_up}, {"lost_host_to_board", s.lost_down},
                  {"stale_samples", s.stale_samples}, {"board_trips", s.board_trips}};

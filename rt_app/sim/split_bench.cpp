@@ -6,8 +6,35 @@
 namespace svoc::sim {
 namespace {
 
-board::core::SplitConfig SplitCfg(const control::ControllerParams& cp, const board::SplitExchange& ex, int hold) {
+board::core::BoardRegulatorConfig RegulatorCfg(const control::ControllerParams& cp) {
+  board::core::BoardRegulatorConfig c;
+  const control::Complex ki = std::polar(cp.loop.ki_v, -cp.loop.ki_v_rotation_deg * control::kPi / 180.0);
+  const control::Complex ki_isl = std::polar(cp.island.ki_v, -cp.island.ki_v_rotation_deg * control::kPi / 180.0);
+  c.ts_s = static_cast<float>(cp.ts_s);
+  c.kp_v = static_cast<float>(cp.loop.kp_v);
+  c.ki_re = static_cast<float>(ki.real());
+  c.ki_im = static_cast<float>(ki.imag());
+  c.ki_island_re = static_cast<float>(ki_isl.real());
+  c.ki_island_im = static_cast<float>(ki_isl.imag());
+  c.k_aw = static_cast<float>(cp.loop.k_aw);
+  c.c_ff_f = static_cast<float>(cp.loop.c_ff_f);
+  c.i_max_pk_a = static_cast<float>(control::kSqrt2 * cp.loop.i_max_rms_a);
+  return c;
+}
+
+board::core::SplitMode ModeFor(const SplitLinkOptions& opt, const board::SplitExchange& ex, double ts_s) {
+  switch (opt.mode) {
+    case SplitLinkOptions::Mode::kSlowOnHost: return board::core::SplitMode::kSlowOnHost;
+    case SplitLinkOptions::Mode::kRegulatorOnBoard: return board::core::SplitMode::kRegulatorOnBoard;
+    default: return board::ChooseSplitMode(ex, ts_s, opt.slow_path_budget_s);
+  }
+}
+
+board::core::SplitConfig SplitCfg(const control::ControllerParams& cp, const board::SplitExchange& ex, int hold,
+                                  board::core::SplitMode mode) {
   board::core::SplitConfig c;
+  c.mode = mode;
+  c.reg = RegulatorCfg(cp);
   c.ts_s = static_cast<float>(cp.ts_s);
   c.kp_i = static_cast<float>(cp.loop.kp_i);
   c.i_max_pk_a = static_cast<float>(control::kSqrt2 * cp.loop.i_max_rms_a);
@@ -40,10 +67,11 @@ SplitBench::SplitBench(control::ControllerKind kind, const control::ControllerPa
     : ts_s_(cp.ts_s),
       exchange_(SplitExchangeFor(opt, cp.ts_s)),
       opt_(opt),
+      mode_(ModeFor(opt, exchange_, cp.ts_s)),
       host_(kind, cp, control::SplitTiming{exchange_.divider, exchange_.delay_samples, cp.ts_s}),
       core_(board::core::Config{}),
       qsg_(QsgCfg(cp)),
-      split_(SplitCfg(cp, exchange_, opt.hold_exchanges)),
+      split_(SplitCfg(cp, exchange_, opt.hold_exchanges, mode_)),
       kp_v_(static_cast<float>(cp.loop.kp_v)),
       variant_(opt.link.bus.kind == board::LinkKind::kFd ? board::core::SplitVariant::kFd : board::core::SplitVariant::kClassic),
       rng_(opt.seed) {
@@ -103,7 +131,9 @@ void SplitBench::Exchange(std::uint64_t k, std::uint16_t status, float v_dc) {
   }
   // It arrives within the worst-case latency, i.e. by n0; the board decodes it against its counter then.
   const std::uint64_t arrival = cmd.valid_from;
-  in_flight_.push_back({arrival, board::QuantizeSplitReference(msg, kp_v_, variant_, arrival)});
+  board::core::SplitReference ref = board::QuantizeSplitReference(msg, kp_v_, variant_, arrival);
+  ref.island_integral = cmd.island_integral;
+  in_flight_.push_back({arrival, ref});
 }
 
 plant::PlantInputs SplitBench::Step(std::uint64_t k, const plant::PlantMeasurements& m) {
@@ -129,7 +159,9 @@ plant::PlantInputs SplitBench::Step(std::uint64_t k, const plant::PlantMeasureme
   }
   qsg_.Step(i, v, g);
   if (k % static_cast<std::uint64_t>(exchange_.divider) == 0) Exchange(k, status, v_dc);
-  const board::core::SplitOutput& o = split_.Step(k, i, v, v_dc);
+  board::core::Phasor z[3];
+  for (int x = 0; x < 3; ++x) z[x] = qsg_.phasor(3 + x);
+  const board::core::SplitOutput& o = split_.Step(k, i, v, v_dc, z);
   plant::PlantInputs in;
   in.gates_enabled = o.gate_request && !split_.stale() && core_.gates_allowed();
   for (int x = 0; x < 3; ++x) in.u_inv_v[x] = in.gates_enabled ? static_cast<double>(o.u_leg_v[x]) : 0.0;
@@ -141,6 +173,7 @@ SplitStats SplitBench::stats() const {
   s.link = opt_.link.text;
   s.divider = exchange_.divider;
   s.delay_samples = exchange_.delay_samples;
+  s.mode = mode_ == board::core::SplitMode::kRegulatorOnBoard ? "regulator-on-board" : "slow-on-host";
   s.rate_hz = exchange_.rate_hz;
   s.latency_s = exchange_.latency_s;
   s.load = exchange_.load;

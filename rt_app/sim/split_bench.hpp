@@ -33,11 +33,17 @@ struct SplitLinkOptions {
   double outage_down_t0_s = -1.0, outage_down_s = 0.0;
   int hold_exchanges = 3;               // the board's reference goes stale this many exchanges after its n0
   double host_allowance_s = 250e-6;
+  // Where the voltage regulator runs: chosen per link (board::ChooseSplitMode: on the host while the
+  // slow path's delay D T_x + N T_x / 2 is within slow_path_budget_s, else on the board), or forced.
+  enum class Mode : std::uint8_t { kAuto, kSlowOnHost, kRegulatorOnBoard };
+  Mode mode = Mode::kAuto;
+  double slow_path_budget_s = 1.4e-3;
 };
 
 struct SplitStats {
   std::string link;               // "can:1M", ...
   int divider = 0, delay_samples = 0;
+  std::string mode;               // "slow-on-host" or "regulator-on-board"
   double rate_hz = 0.0, latency_s = 0.0, load = 0.0;
   std::uint64_t exchanges = 0, lost_up = 0, lost_down = 0;
   std::uint64_t stale_samples = 0, board_trips = 0;
@@ -70,6 +76,7 @@ class SplitBench {
   double ts_s_;
   board::SplitExchange exchange_;
   SplitLinkOptions opt_;
+  board::core::SplitMode mode_;
   control::SplitHost host_;
   board::core::BoardCore core_;
   board::core::BoardQsg qsg_;

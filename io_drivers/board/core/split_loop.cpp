@@ -48,22 +48,35 @@ void SplitLoop::Rotate() noexcept {
 }
 
 const SplitOutput& SplitLoop::Step(uint64_t sample, const float i[3], const float v_pcc[3], float v_dc) noexcept {
+  static constexpr Phasor kZero[3]{};
+  return Step(sample, i, v_pcc, v_dc, kZero);
+}
+
+const SplitOutput& SplitLoop::Step(uint64_t sample, const float i[3], const float v_pcc[3], float v_dc,
+                                   const Phasor z_pcc[3]) noexcept {
   while (pending_ > 0 && buf_[(cur_ + 1) % kSlots].valid_from <= sample) Activate();
   const SplitReference& cur = buf_[cur_];
   // To this sample: one rotation per sample; more after a late reference or a skipped sample
   // (bounded by the hold limit, beyond which the reference is stale anyway).
   while (active_ && at_ < sample && sample - cur.valid_from <= cfg_.max_hold_samples) Rotate();
   stale_ = !active_ || sample - cur.valid_from > cfg_.max_hold_samples || at_ != sample;
-  if (stale_) {
-    ++stale_samples_;
-    out_ = SplitOutput{};
-    return out_;
+  const bool on_board = cfg_.mode == SplitMode::kRegulatorOnBoard;
+  if (stale_ || (on_board && !cur.gate_enable)) {
+    // The host's safe state (or no fresh reference): the board's integrators start again from zero.
+    if (on_board) reg_.Reset();
+    if (stale_) {
+      ++stale_samples_;
+      out_ = SplitOutput{};
+      return out_;
+    }
   }
   const float half = 0.5f * v_dc;
   const float inv_half = half > 1.0f ? 1.0f / half : 0.0f;
   for (int x = 0; x < 3; ++x) {
     const PhaseReference& p = cur.ph[x];
-    const float i_ref = Clamp(p.kp_v_s * (p.v_re - v_pcc[x]) + p.a_re, -cfg_.i_max_pk_a, cfg_.i_max_pk_a);
+    const float i_ref = on_board ? reg_.Step(x, p.v_re, p.v_im, z_pcc[x].re, z_pcc[x].im, v_pcc[x], cur.omega_rad_s,
+                                             cur.island_integral)
+                                 : Clamp(p.kp_v_s * (p.v_re - v_pcc[x]) + p.a_re, -cfg_.i_max_pk_a, cfg_.i_max_pk_a);
     const float v = v_pcc[x] + cfg_.kp_i * (i_ref - i[x]);
     const float m = Clamp(v * inv_half, -1.0f, 1.0f);
     out_.i_ref_a[x] = i_ref;

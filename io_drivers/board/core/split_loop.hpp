@@ -19,7 +19,17 @@
 
 #include <stdint.h>
 
+#include "io_drivers/board/core/board_qsg.hpp"
+#include "io_drivers/board/core/board_regulator.hpp"
+
 namespace svoc::board::core {
+
+// Where the per-phase voltage regulator runs (docs/CONTROL_DESIGN.md 13.2, 13.9):
+//   kSlowOnHost       the host sends V*, A = s (X + j w C_ff |v*|) u and s kp_v (the regulator on the host);
+//   kRegulatorOnBoard the host sends V* only (plus omega, n0, gate and the island flag); the board runs
+//                     BoardRegulator every sample on its QSG's v_pcc phasor (PhaseReference's a and
+//                     kp_v_s are unused).
+enum class SplitMode : uint8_t { kSlowOnHost = 0, kRegulatorOnBoard = 1 };
 
 // One phase of the host's reference, valid at sample valid_from (SplitReference).
 struct PhaseReference {
@@ -34,6 +44,7 @@ struct SplitReference {
   float omega_rad_s = 0.0f;        // the oscillator's frequency (the phasors turn at it)
   PhaseReference ph[3];
   bool gate_enable = false;
+  bool island_integral = false;    // kRegulatorOnBoard: the island's integral gain (the host's island logic)
 };
 
 struct SplitConfig {
@@ -41,6 +52,8 @@ struct SplitConfig {
   float kp_i = 12.0f;              // V/A, the inner current loop
   float i_max_pk_a = 14.142136f;   // sqrt2 Imax, the instantaneous current-reference clamp
   uint32_t max_hold_samples = 64;  // a reference older than this (from its n0) is stale
+  SplitMode mode = SplitMode::kSlowOnHost;
+  BoardRegulatorConfig reg{};      // kRegulatorOnBoard only
 };
 
 struct SplitOutput {
@@ -53,7 +66,7 @@ struct SplitOutput {
 
 class SplitLoop {
  public:
-  constexpr explicit SplitLoop(const SplitConfig& cfg = SplitConfig{}) noexcept : cfg_(cfg) {}
+  constexpr explicit SplitLoop(const SplitConfig& cfg = SplitConfig{}) noexcept : cfg_(cfg), reg_(cfg.reg) {}
 
   // A new reference (decoded, checked). It takes over at its n0 (or at once if n0 is already past:
   // the phasors are then turned forward to the present sample). Up to three wait for their n0 (the
@@ -62,6 +75,11 @@ class SplitLoop {
   bool OnReference(const SplitReference& r) noexcept;
   // Sample n: the ADC values (A, V; v_pcc to the dc midpoint; V_dc total) -> the leg references.
   const SplitOutput& Step(uint64_t sample, const float i_inv_a[3], const float v_pcc_v[3], float v_dc_v) noexcept;
+  // The same with the board QSG's v_pcc phasors of this sample (z_pcc[x] = BoardQsg::phasor(3 + x)),
+  // which kRegulatorOnBoard needs (kSlowOnHost ignores them; the overload above passes zeros).
+  const SplitOutput& Step(uint64_t sample, const float i_inv_a[3], const float v_pcc_v[3], float v_dc_v,
+                          const Phasor z_pcc[3]) noexcept;
+  const BoardRegulator& regulator() const noexcept { return reg_; }
 
   bool active() const noexcept { return active_; }
   bool stale() const noexcept { return stale_; }
@@ -91,6 +109,7 @@ class SplitLoop {
   float rot_re_ = 1.0f, rot_im_ = 0.0f;  // e^{j omega T_x}
   uint64_t references_ = 0, stale_samples_ = 0;
   SplitOutput out_{};
+  BoardRegulator reg_;
 };
 
 }  // namespace svoc::board::core
