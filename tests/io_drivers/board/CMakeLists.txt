@@ -17,7 +17,7 @@ svoc_add_test(test_board_session LABELS unit
 # The board's portable core (io_drivers/board/core): the per-sample mode's logic on a fake sample
 # clock, the split's inner loop and QSGs against the controller's double-precision code.
 svoc_add_test(test_board_core LABELS unit
-  SOURCES test_board_core.cpp test_board_split_loop.cpp test_board_qsg.cpp
+  SOURCES test_board_core.cpp test_board_split_loop.cpp test_board_qsg.cpp test_board_regulator.cpp
   LIBS svoc_board_core svoc_control svoc_malloc_guard)
 
 # Protocol v2's split frames (io_drivers/board/core/split_frames.*): round trips, saturation, every

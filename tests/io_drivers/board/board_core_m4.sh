@@ -25,7 +25,7 @@ flags=(-mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb -ffreestanding
        -fno-threadsafe-statics -fno-math-errno -O2 -std=c++20 -Wall -Wextra -Wconversion -Wdouble-promotion
        -Werror -I"$src")
 objs=()
-for f in "$core/board_core.cpp" "$core/split_loop.cpp" "$core/board_qsg.cpp" "$core/split_frames.cpp" "$core/split_board.cpp" "$port/startup.cpp" "$port/bench.cpp"; do
+for f in "$core/board_core.cpp" "$core/split_loop.cpp" "$core/board_regulator.cpp" "$core/board_qsg.cpp" "$core/split_frames.cpp" "$core/split_board.cpp" "$port/startup.cpp" "$port/bench.cpp"; do
   o=$out/$(basename "${f%.cpp}").o
   arm-none-eabi-g++ "${flags[@]}" -c "$f" -o "$o" || fail "$f does not compile freestanding for the Cortex-M4F"
   objs+=("$o")
@@ -33,12 +33,12 @@ done
 elf=$out/board_core_bench.elf
 arm-none-eabi-g++ "${flags[@]}" -nostdlib -T "$port/mps2_an386.ld" "${objs[@]}" -lgcc -o "$elf" \
   || fail "the core does not link -nostdlib (a dependency beyond the start-up's memcpy / memset)"
-bad=$(arm-none-eabi-nm "$out/board_core.o" "$out/split_loop.o" "$out/board_qsg.o" "$out/split_frames.o" "$out/split_board.o" "$elf" |
+bad=$(arm-none-eabi-nm "$out/board_core.o" "$out/split_loop.o" "$out/board_regulator.o" "$out/board_qsg.o" "$out/split_frames.o" "$out/split_board.o" "$elf" |
       grep -E ' [UTtWw] (malloc|free|calloc|realloc|_Znw|_Zna|_Zdl|_Zda|__cxa_|__gxx_personality|_Unwind|_ZTI|_ZTV|__aeabi_d|printf|abort|__errno)' || true)
 [[ -z $bad ]] || fail "forbidden symbols (heap, exceptions, RTTI, double soft-float, libc):"$'\n'"$bad"
 echo "board_core_m4: the core compiles and links freestanding for the Cortex-M4F (-nostdlib, no heap / exceptions / RTTI / double)"
 echo "board_core_m4: size (arm-none-eabi-size; the core's objects, then the bench image with start-up and bench):"
-arm-none-eabi-size "$out/board_core.o" "$out/split_loop.o" "$out/board_qsg.o" "$out/split_frames.o" "$out/split_board.o" "$elf" || fail "arm-none-eabi-size"
+arm-none-eabi-size "$out/board_core.o" "$out/split_loop.o" "$out/board_regulator.o" "$out/board_qsg.o" "$out/split_frames.o" "$out/split_board.o" "$elf" || fail "arm-none-eabi-size"
 [[ $cost == --cost ]] || exit 0
 
 command -v qemu-system-arm >/dev/null || fail "qemu-system-arm not found (scripts/setup.sh)"

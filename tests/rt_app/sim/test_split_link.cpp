@@ -63,11 +63,33 @@ TEST(SplitLink, EveryPaperScenarioPassesItsAcceptanceOverCanFdOneFive) {
     ASSERT_TRUE(r.split.has_value());
     EXPECT_EQ(r.split->divider, 8);
     EXPECT_EQ(r.split->delay_samples, 16);
+    EXPECT_EQ(r.split->mode, "slow-on-host");  // FD 1/5's slow path (1.0 ms) is within the budget
     EXPECT_TRUE(r.completed) << e.path();
     EXPECT_TRUE(r.ok) << e.path() << Failures(r);
     EXPECT_EQ(r.split->board_trips, 0u) << e.path();
     // Gates stay off until the first reference takes over at n0 = 0 + D; never stale afterwards.
     EXPECT_EQ(r.split->stale_samples, 16u) << e.path();
+    ++n;
+  }
+  EXPECT_EQ(n, 10);
+}
+
+// Classic CAN 1 Mbit/s: 513 Hz, D = 41 (a slow path of 3.0 ms, beyond the regulator's tolerance on
+// the host): the exchange choice puts the voltage regulator on the board (section 13.9).
+TEST(SplitLink, EveryPaperScenarioPassesItsAcceptanceOverClassicCanWithTheRegulatorOnTheBoard) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(Root() + "/scenarios/paper")) {
+    if (e.path().extension() != ".toml") continue;
+    const sim::RunResult r = RunSplit(e.path().stem().string(), Link("can:1M"));
+    ASSERT_TRUE(r.split.has_value());
+    EXPECT_EQ(r.split->divider, 39);
+    EXPECT_EQ(r.split->delay_samples, 41);
+    EXPECT_EQ(r.split->mode, "regulator-on-board");
+    EXPECT_TRUE(r.completed) << e.path();
+    EXPECT_TRUE(r.ok) << e.path() << Failures(r);
+    EXPECT_TRUE(r.trips.empty()) << e.path();
+    EXPECT_EQ(r.split->board_trips, 0u) << e.path();
+    EXPECT_EQ(r.split->stale_samples, 41u) << e.path();
     ++n;
   }
   EXPECT_EQ(n, 10);
@@ -111,9 +133,7 @@ TEST(SplitLink, OnePercentLossOfEitherDirectionTripsNothingAndIsCounted) {
       EXPECT_EQ(dir == 0 ? r.split->lost_down : r.split->lost_up, 0u);
       EXPECT_TRUE(r.trips.empty()) << spec << " dir " << dir << Failures(r);
       EXPECT_EQ(r.split->board_trips, 0u);
-      if (std::string(spec) == "canfd:1M/5M") {
-        EXPECT_TRUE(r.ok) << spec << " dir " << dir << Failures(r);
-      }
+      EXPECT_TRUE(r.ok) << spec << " dir " << dir << Failures(r);
     }
   }
 }
