@@ -36,6 +36,7 @@ constexpr int kExitAllPassed = 0, kExitSomeFailed = 1, kExitBadInput = 2;
 struct Args {
   std::string matrix, out_dir, config = app::DataPath("config/svoc.toml");
   std::string controller = "svoc", solver = "exact", filter, link;
+  std::string split_mode = "auto";
   int jobs = 0;
   double timeout_s = 300.0, reference_s = 0.0;
   bool list = false, check = false, no_plots = false, quiet = false;
@@ -82,6 +83,9 @@ bool ParseArgs(int argc, char** argv, Args* a, int* rc) {
       ->check(CLI::Range(1, 256));
   app.add_option("--link", a->link, std::string("the link every case runs over (svoc-sim --link): ") + board::kLinkForms +
                  " (default: [split] link of the config, per-sample without it)");
+  app.add_option("--split-mode", a->split_mode, "split: where the voltage regulator runs (svoc-sim --split-mode): "
+                 "auto, slow-on-host or regulator-on-board")
+      ->check(CLI::IsMember({"auto", "slow-on-host", "regulator-on-board"}))->capture_default_str();
   app.add_option("--filter", a->filter, "run only the cases whose name matches this regular expression");
   app.add_option("--timeout-s", a->timeout_s, "per case, wall clock: a case still running is killed and counted "
                  "as not completed (default 300)")->check(CLI::Range(1.0, 36000.0));
@@ -171,6 +175,10 @@ bool SetLink(Args& a, const app::SplitTableConfig& cfg, sim::RunOptions* opt) {
     so.link.bus.max_load = cfg.max_load;
     so.hold_exchanges = cfg.hold_exchanges;
     so.host_allowance_s = cfg.host_allowance_s;
+    so.slow_path_budget_s = cfg.slow_path_budget_s;
+    so.mode = a.split_mode == "slow-on-host"         ? sim::SplitLinkOptions::Mode::kSlowOnHost
+              : a.split_mode == "regulator-on-board" ? sim::SplitLinkOptions::Mode::kRegulatorOnBoard
+                                                     : sim::SplitLinkOptions::Mode::kAuto;
     opt->split = so;
   }
   return true;

@@ -142,6 +142,7 @@ bool ResolveLink(const LinkArgs& a, const app::SplitTableConfig& cfg, const std:
   so.seed = a.seed;
   so.hold_exchanges = a.hold > 0 ? a.hold : cfg.hold_exchanges;
   so.host_allowance_s = cfg.host_allowance_s;
+  so.slow_path_budget_s = cfg.slow_path_budget_s;
   so.mode = a.mode == "slow-on-host"         ? sim::SplitLinkOptions::Mode::kSlowOnHost
             : a.mode == "regulator-on-board" ? sim::SplitLinkOptions::Mode::kRegulatorOnBoard
                                              : sim::SplitLinkOptions::Mode::kAuto;

@@ -411,7 +411,6 @@ class SvocController final : public ControllerBase {
     return estimator_ ? ControllerKind::kSvoc : ControllerKind::kSvocNoEstimator;
   }
   void SetResync(bool on) noexcept override { resync_ = on; }
-  void SetRegulatorOnBoard(bool on) noexcept override { regulator_on_board_ = on; }
 
  protected:
   double Omega() const noexcept override { return ref_.omega(); }
@@ -436,16 +435,6 @@ class SvocController final : public ControllerBase {
     const AbcZ v_ref = References();
     const double w = ref_.omega();
     for (int x = 0; x < 3; ++x) {
-      if (regulator_on_board_) {
-        // The board limits; the host sees it in the measured current (within 3 % of sqrt2 Imax).
-        out->v_ref[x] = v_ref[x];
-        out->a[x] = {};
-        out->scale[x] = 1.0;
-        tel_.i_ref_a[x] = zi_[x].real();
-        tel_.i_ref_dq_pk_a[x] = Mag(zi_[x]);
-        tel_.limiting[x] = Mag(zi_[x]) >= kOnBoardLimitingShare * reg_[x].i_max_pk();
-        continue;
-      }
       const double vm = Mag(v_ref[x]);
       const Complex u = UnitReference(v_ref[x]);
       const Complex e_dq = Complex{vm, 0.0} - ToSync(zv_[x], u);
@@ -575,8 +564,6 @@ class SvocController final : public ControllerBase {
     }
   }
 
-  static constexpr double kOnBoardLimitingShare = 0.97;
-  bool regulator_on_board_ = false;
   bool estimator_;
   SvocReference ref_;
   FaultDetector detector_;

@@ -131,10 +131,6 @@ class Controller {
   // Islanded: resynchronise the island to the grid side of the open breaker (island.hpp) while on.
   // Controllers without islanding support ignore it.
   virtual void SetResync(bool on) noexcept { (void)on; }
-  // The split's "regulator on the board" mode (docs/CONTROL_DESIGN.md 13.9): StepPhasors then leaves
-  // the per-phase voltage regulators to the board (PhasorOutputs::a = 0, scale = 1) and takes a phase
-  // as limiting when the board's measured current phasor is at the limit.
-  virtual void SetRegulatorOnBoard(bool on) noexcept { (void)on; }
   // The host half of the split (split_host.hpp): one step on the board's phasors, for a controller
   // built with Ts = the exchange period. False (safe outputs) for a controller without a host half.
   virtual bool StepPhasors(const PhasorInputs& in, PhasorOutputs* out) noexcept {

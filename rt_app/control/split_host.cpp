@@ -23,7 +23,6 @@ SplitHost::SplitHost(ControllerKind kind, const ControllerParams& p, const Split
   }
   timing_.ts_s = p.ts_s;
   ctrl_ = MakeController(kind, SplitHostParams(p, timing.divider));
-  ctrl_->SetRegulatorOnBoard(timing.regulator_on_board);
 }
 
 void SplitHost::Reset() noexcept {

@@ -50,7 +50,6 @@ struct SplitTiming {
   int divider = 35;             // N: one exchange every N samples of T_x
   int delay_samples = 38;       // D: the reference of sample k is valid from k + D
   double ts_s = 50e-6;          // T_x
-  bool regulator_on_board = false;  // the board runs the voltage regulators (SplitMode::kRegulatorOnBoard)
 };
 
 class SplitHost {

@@ -84,6 +84,7 @@ SplitTableConfig LoadSplitConfig(config::TableReader& r) {
   c.hold_exchanges = static_cast<int>(r.Integer("hold_exchanges", 1, 100));
   c.host_allowance_s = r.Number("host_allowance_us", 0.0, 10000.0, "us") * 1e-6;
   c.max_load = r.Number("max_load", 0.1, 1.0, "");
+  c.slow_path_budget_s = r.NumberOr("slow_path_budget_ms", 1.4, 0.0, 100.0, "ms") * 1e-3;
   r.Finish();
   return c;
 }

@@ -54,6 +54,7 @@ struct SplitTableConfig {
   int hold_exchanges = 3;            // the board holds a reference this many exchanges, then goes stale
   double host_allowance_s = 250e-6;  // the host's receive + step + send in the latency budget, s
   double max_load = 0.8;             // the highest bus load the exchange rate may need (0..1)
+  double slow_path_budget_s = 1.4e-3;  // the regulator stays on the host while D T_x + N T_x / 2 is within it
 };
 
 RtConfig LoadRtConfig(config::TableReader& rt);   // calls Finish()
