@@ -13,7 +13,13 @@ void SplitBoardEmulator::Poll() noexcept {
   CanFrame f;
   while (link_.Receive(&f)) {
     if (IsSplitId(f.id)) {
-      board_.OnFrame(FromCanFrame(f));
+      if (!cfg_.deliver_at_n0) {
+        board_.OnFrame(FromCanFrame(f));
+      } else if (held_n_ < kHeldFrames) {
+        held_[(held_head_ + held_n_++) % kHeldFrames] = FromCanFrame(f);
+      } else {
+        ++stats_.held_overflow;
+      }
       continue;
     }
     Decoded d;
@@ -49,6 +55,21 @@ void SplitBoardEmulator::SendTx(const core::SplitBoardTx& tx) noexcept {
   }
 }
 
+// At n = k + D - 1 the reference answering exchange k (its frames, waited for) goes to the board.
+void SplitBoardEmulator::DeliverHeld() noexcept {
+  const std::uint32_t div = cfg_.board.divider, d = cfg_.reference_delay_samples;
+  if (div == 0 || d < 2 || n_ + 1 < d || (n_ + 1 - d) % div != 0) return;
+  const int want = cfg_.board.variant == core::SplitVariant::kFd ? 1 : core::kSplitRefFrames;
+  if (!rt::PollUntil(
+          cfg_.reference_wait_ns, [this] { Poll(); }, [this, want] { return held_n_ >= want; },
+          [this](std::int64_t left) { link_.WaitReadable(left); }))
+    ++stats_.waits_timed_out;
+  for (int j = 0; j < want && held_n_ > 0; ++j, --held_n_) {
+    board_.OnFrame(held_[held_head_]);
+    held_head_ = (held_head_ + 1) % kHeldFrames;
+  }
+}
+
 plant::StepStatus SplitBoardEmulator::RunSample() noexcept {
   const plant::PlantMeasurements m = plant_.Measure();
   float i[3], v[3], g[3];
@@ -58,10 +79,11 @@ plant::StepStatus SplitBoardEmulator::RunSample() noexcept {
     g[x] = static_cast<float>(m.v_grid_v[static_cast<std::size_t>(x)]);
   }
   Poll();
+  if (cfg_.deliver_at_n0) DeliverHeld();
   SendTx(board_.BeginSample(n_, i, v, g, static_cast<float>(m.v_dc_v)));
   // Lock-step: at k + D the reference answering exchange k must be in.
   const std::uint32_t div = cfg_.board.divider, d = cfg_.reference_delay_samples;
-  if (div > 0 && n_ >= d && (n_ - d) % div == 0) {
+  if (!cfg_.deliver_at_n0 && div > 0 && n_ >= d && (n_ - d) % div == 0) {
     const std::uint64_t want = (n_ - d) / div + 1;  // references of the exchanges 0 .. (n - D) / div
     auto in = [this, want] {
       const core::SplitRxCounters& c = board_.decoder().counters();

@@ -6,7 +6,14 @@
 // valid from k + D (D = reference_delay_samples); the emulator waits for it (up to
 // reference_wait_ns of wall-clock time) at sample k + D before applying that sample, so a run
 // does not depend on the host's or the transport's timing. RunSample() is allocation-free.
-// Not yet a mode of svoc-board-emu (its CAN transport and CLI are later work): used in-process.
+// svoc-board-emu --mode split runs it over SocketCAN (can_split_link.hpp, split_emu.hpp).
+//
+// deliver_at_n0 (svoc-board-emu's lock-step HIL): the link delay in simulated time exactly as the
+// simulator's link model (rt_app/sim/split_bench.hpp) has it. The reference frames received are held
+// (in arrival order, up to kHeldFrames) and handed to the board in sample n0 - 1 = k + D - 1 (waited
+// for there), so that the reference takes effect at n0 and the QSGs retune to its omega
+// (SplitBoard::Background after sample n0 - 1) for sample n0: when the simulator's board sees it.
+// Needs D >= 2 and a lossless link (each exchange's reference is the next group held).
 #pragma once
 
 #include <cstdint>
@@ -31,11 +38,12 @@ struct SplitBoardEmulatorConfig {
   core::SplitBoardConfig board{};
   std::uint32_t reference_delay_samples = 4;  // D: < 3 board.divider (SplitLoop keeps three pending)
   std::int64_t reference_wait_ns = 1000000000;
+  bool deliver_at_n0 = false;
 };
 
 struct SplitBoardEmulatorStats {
   std::uint64_t samples = 0, waits_timed_out = 0, heartbeats_rx = 0, heartbeats_wrong_mode = 0;
-  std::uint64_t frames_rejected = 0, plant_errors = 0;
+  std::uint64_t frames_rejected = 0, plant_errors = 0, held_overflow = 0;
 };
 
 class SplitBoardEmulator {
@@ -55,6 +63,9 @@ class SplitBoardEmulator {
  private:
   void Poll() noexcept;
   void SendTx(const core::SplitBoardTx& tx) noexcept;
+  void DeliverHeld() noexcept;
+
+  static constexpr int kHeldFrames = 64;
 
   plant::Plant& plant_;
   SplitBoardTransport& link_;
@@ -64,6 +75,8 @@ class SplitBoardEmulator {
   CanDecoder dec_;
   SplitBoardEmulatorStats stats_;
   std::uint64_t n_ = 0;
+  core::SplitFrame held_[kHeldFrames]{};
+  int held_head_ = 0, held_n_ = 0;
 };
 
 }  // namespace svoc::board

@@ -50,6 +50,7 @@ bool MakeSplitEmuSetup(const app::ParameterTable& t, const std::string& link_tex
   b.qsg.retune_rad_s = static_cast<float>(2.0 * kPi * cp.qsg.retune_hz);
   e.reference_delay_samples = static_cast<std::uint32_t>(s.exchange.delay_samples);
   e.reference_wait_ns = static_cast<std::int64_t>(wait_ms * 1e6);
+  e.deliver_at_n0 = true;  // the simulator's link delay in simulated time
   *out = s;
   return true;
 }

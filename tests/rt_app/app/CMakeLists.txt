@@ -32,3 +32,9 @@ foreach(case NoHeapCallsOnTheRtThreadOver1e5CyclesWithTelemetryOn NoHeapCallsOnT
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_rt_alloc> --gtest_filter=RtThreadAllocation.${case})
   set_tests_properties(RtThreadAllocation.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()
+
+# svoc-rt's split host half (split_can_host.hpp) against svoc-board-emu's split mode over an in-process
+# CAN frame link, side by side with the simulator's link model on the same scenario plant.
+svoc_add_test(test_split_can_host LABELS integration TIMEOUT 300 SOURCES test_split_can_host.cpp
+  LIBS svoc_rt_node svoc_board_emulator svoc_plant_playback)
+target_compile_definitions(test_split_can_host PRIVATE ${_defs})
