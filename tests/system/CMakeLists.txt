@@ -122,6 +122,20 @@ foreach(case CanFdLockStepMatchesTheInProcessSimulator CanClassicLockStepMatches
   add_test(NAME BoardHil.${case} COMMAND test_board_hil --gtest_filter=BoardHil.${case})
   set_tests_properties(BoardHil.${case} PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
 endforeach()
+# The split HIL over vcan0 (label vcan, VM): svoc-board-emu --mode split <-> the host half in the test,
+# the board's frames equal to the in-process run's, the candump -l log decoded with cantools and the DBC.
+add_executable(test_split_hil test_split_hil.cpp)
+target_link_libraries(test_split_hil PRIVATE svoc_rt_node svoc_board_emulator svoc_plant_playback svoc_lcm_types
+                      GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_split_hil PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SVOC_BOARD_EMU_BIN="$<TARGET_FILE:svoc-board-emu>" SVOC_CANTOOLS_PYTHON="${CMAKE_BINARY_DIR}/venv/bin/python")
+add_dependencies(test_split_hil svoc-board-emu)
+svoc_target_options(test_split_hil)
+foreach(case OverVcanCanFdOneFiveTheBoardProcessSendsWhatTheInProcessRunSendsAndTheCandumpLogDecodes
+             OverVcanClassicCanOneMegabitTheBoardProcessSendsWhatTheInProcessRunSendsAndTheCandumpLogDecodes)
+  add_test(NAME SplitHil.${case} COMMAND test_split_hil --gtest_filter=SplitHil.${case})
+  set_tests_properties(SplitHil.${case} PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
+endforeach()
 add_test(NAME BoardHil.SerialPtyLockStepMatchesTheInProcessSimulator
          COMMAND test_board_hil --gtest_filter=BoardHil.SerialPtyLockStepMatchesTheInProcessSimulator)
 set_tests_properties(BoardHil.SerialPtyLockStepMatchesTheInProcessSimulator PROPERTIES LABELS integration TIMEOUT 300)
