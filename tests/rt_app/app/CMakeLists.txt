@@ -36,5 +36,5 @@ endforeach()
 # svoc-rt's split host half (split_can_host.hpp) against svoc-board-emu's split mode over an in-process
 # CAN frame link, side by side with the simulator's link model on the same scenario plant.
 svoc_add_test(test_split_can_host LABELS integration TIMEOUT 300 SOURCES test_split_can_host.cpp
-  LIBS svoc_rt_node svoc_board_emulator svoc_plant_playback)
+  LIBS svoc_rt_node svoc_board_emulator svoc_plant_playback svoc_malloc_guard)
 target_compile_definitions(test_split_can_host PRIVATE ${_defs})

@@ -18,6 +18,7 @@
 #include "rt_app/param_table/param_table.hpp"
 #include "rt_app/scenario/scenario.hpp"
 #include "rt_app/sim/split_bench.hpp"
+#include "tests/support/malloc_guard.hpp"
 
 namespace svoc::app {
 namespace {
@@ -127,6 +128,52 @@ TEST(SplitCanHost, TheHilOverCanFdOneFiveAppliesWhatTheSimulatorAppliesBitForBit
 
 TEST(SplitCanHost, TheHilOverClassicCanOneMegabitAppliesWhatTheSimulatorAppliesBitForBit) {
   ExpectBitIdentical(RunBoth("can:1M", "fig11_fault_a_0p1", 0.0));
+}
+
+// A frame ring of fixed size (no heap): the exchange path under the allocation guard.
+struct RingLink final : board::SplitBoardTransport {
+  SplitCanHost* host;
+  board::CanFrame ring[64];
+  int head = 0, n = 0;
+  explicit RingLink(SplitCanHost* h) : host(h) {}
+  void Send(const board::CanFrame& f) noexcept override {
+    const SplitHostTx& tx = host->OnFrame(f);
+    for (int j = 0; j < tx.n && n < 64; ++j) ring[(head + n++) % 64] = tx.frames[j];
+  }
+  bool Receive(board::CanFrame* f) noexcept override {
+    if (n == 0) return false;
+    *f = ring[head];
+    head = (head + 1) % 64;
+    --n;
+    return true;
+  }
+  void WaitReadable(std::int64_t) noexcept override {}
+};
+
+TEST(SplitCanHost, TheExchangePathOfHostAndBoardMakesNoHeapCallsOverTwentyThousandSamples) {
+  const ParameterTable t = LoadParameterTable(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");
+  const sim::Scenario sc =
+      sim::LoadScenario(std::string(SVOC_SOURCE_DIR) + "/scenarios/paper/fig11_fault_a_0p1.toml", t.controller);
+  for (const char* link : {"canfd:1M/5M", "can:1M"}) {
+    board::SplitEmuSetup su;
+    std::string err;
+    ASSERT_TRUE(board::MakeSplitEmuSetup(t, link, 1000.0, &su, &err)) << err;
+    SplitCanHost host(control::ControllerKind::kSvoc, t.controller, su.exchange, su.emu.board.variant);
+    ASSERT_TRUE(host.controller().SetSetpoint(sc.initial).ok());
+    sim::ScenarioPlant plant(sc, t.plant.params, plant::PlantSolverKind::kArkode);
+    RingLink wire(&host);
+    board::SplitBoardEmulator emu(plant.plant(), wire, su.emu);
+    for (int k = 0; k < 2000; ++k) (void)emu.RunSample();  // start-up outside the guard
+    std::size_t calls = 0;
+    {
+      test::MallocGuard guard;
+      for (int k = 0; k < 20000; ++k) (void)emu.RunSample();
+      calls = guard.Count();
+    }
+    EXPECT_EQ(calls, 0u) << link;
+    EXPECT_GT(host.exchanges(), 20000u / static_cast<unsigned>(su.exchange.divider)) << link;
+    EXPECT_EQ(emu.stats().waits_timed_out, 0u) << link;
+  }
 }
 
 }  // namespace
