@@ -47,6 +47,14 @@ expect "svoc-plant --inverter-key to a missing file" 2 "--inverter-key 2=$d/none
 expect "svoc-plant --inverter-key twice for one inverter" 2 "inverter 1's key is given twice" \
   "$PLANT" -s "$MG" --inverter-key "1=$d/ops.key" --inverter-key "1=$d/ops.key"
 expect "svoc-board-emu --samples -5" 2 "--samples" "$EMU" --serial-fd 99 -s "$SC" --samples -5
+# svoc-board-emu --mode split: a link that is not a split one, an unknown form, --link without the
+# split mode, the split mode on serial: exit 2 naming the option, before any socket is opened.
+expect "svoc-board-emu --mode split --link per-sample" 2 "--link per-sample: --mode split needs a split link" \
+  "$EMU" --can vcan0 --mode split --link per-sample -s "$SC"
+expect "svoc-board-emu --mode split --link bogus" 2 "--link 'bogus': allowed forms: per-sample, can:<rate>" \
+  "$EMU" --can vcan0 --mode split --link bogus -s "$SC"
+expect "svoc-board-emu --link without --mode split" 2 "--link: needs --mode split" "$EMU" --can vcan0 --link can:1M -s "$SC"
+expect "svoc-board-emu --mode split on serial" 2 "--mode split runs over --can only" "$EMU" --serial-fd 99 --mode split -s "$SC"
 # From another working folder with the default --config: the parameter table is found (then the
 # bogus fd fails to open: exit 1, not a config error).
 expect "svoc-board-emu's default config from /" 1 "svoc-board-emu" "$EMU" --serial-fd 99 -s "$SC" --samples 10
