@@ -23,6 +23,7 @@
 #include "io_drivers/lcm/udpm_sender.hpp"
 #include "plant_hil/app/command_guard.hpp"
 #include "plant_hil/app/grid_event_msg.hpp"
+#include "plant_hil/app/lock_step.hpp"
 #include "plant_hil/app/plant_buses.hpp"
 #include "rt_app/runtime/cyclic_runner.hpp"
 #include "rt_app/runtime/histogram.hpp"
@@ -483,19 +484,9 @@ void MicrogridNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* s
       Port& p = ports_[b];
       in.branch[b] = plant::PlantInputs{p.cmd.v_inv_ref_v, p.guard.Gate(p.cmd.gates_enabled)};
     }
-    const plant::StepStatus st = plant_.Step(in);
-    if (st != plant::StepStatus::kOk) {
-      return End(app::StopCause::kFailed, "t=" + std::to_string(static_cast<double>(k) * ts_) +
-                                              " s: plant step failed: " + plant::ToString(st));
-    }
-    ++sum_.steps;
-    if ((sum_.steps & 255) == 0) {
-      const std::int64_t now = rt::MonotonicNs();
-      if (now >= next_status_ns) {
-        PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
-        next_status_ns = now + 100'000'000;
-      }
-    }
+    const std::string failed = StepLockStep(plant_, in, ts_, &sum_.steps, &next_status_ns,
+                                            [this] { PublishStatus(svoc_lcm::status_t::STATE_RUNNING); });
+    if (!failed.empty()) return End(app::StopCause::kFailed, failed);
   }
   End(app::StopCause::kEnd, "");
 }

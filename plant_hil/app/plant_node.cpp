@@ -23,6 +23,7 @@
 #include "io_drivers/lcm/udpm_receiver.hpp"
 #include "io_drivers/lcm/udpm_sender.hpp"
 #include "plant_hil/app/command_guard.hpp"
+#include "plant_hil/app/lock_step.hpp"
 #include "plant_hil/app/plant_buses.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
 #include "rt_app/runtime/cyclic_runner.hpp"
@@ -246,19 +247,9 @@ void PlantNode::RunLockStep(const std::atomic<bool>* stop) {
       }
       Pump(static_cast<int>(std::clamp<std::int64_t>((resend_at - now) / 1'000'000, 1, 10)));
     }
-    const plant::StepStatus st = plant_.Step(Inputs(cmd_, true));
-    if (st != plant::StepStatus::kOk) {
-      return End(app::StopCause::kFailed, "t=" + std::to_string(static_cast<double>(k) * ts_) +
-                                              " s: plant step failed: " + plant::ToString(st));
-    }
-    ++sum_.steps;
-    if ((sum_.steps & 255) == 0) {
-      const std::int64_t now = rt::MonotonicNs();
-      if (now >= next_status_ns) {
-        PublishStatus(svoc_lcm::status_t::STATE_RUNNING);
-        next_status_ns = now + 100'000'000;
-      }
-    }
+    const std::string failed = StepLockStep(plant_, Inputs(cmd_, true), ts_, &sum_.steps, &next_status_ns,
+                                            [this] { PublishStatus(svoc_lcm::status_t::STATE_RUNNING); });
+    if (!failed.empty()) return End(app::StopCause::kFailed, failed);
   }
   End(app::StopCause::kEnd, "");
 }
