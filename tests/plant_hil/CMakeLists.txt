@@ -1,4 +1,4 @@
-# Tests of plant_hil/: model/, solver/, app/ (svoc-plant's node), board_emulator/.
+# Tests of plant_hil/: model/, solver/, playback/, app/ (svoc-plant's node), board_emulator/.
 
 # Virtual plant tests (label unit) and the plant step benchmark (label benchmark).
 svoc_add_test(test_plant_hil LABELS unit
@@ -18,6 +18,13 @@ target_link_libraries(bench_plant PRIVATE svoc_plant_solver benchmark::benchmark
 svoc_target_options(bench_plant)
 add_test(NAME bench_plant COMMAND bench_plant --benchmark_min_time=0.01)
 set_tests_properties(bench_plant PROPERTIES LABELS benchmark TIMEOUT 120)
+
+# The plant side of a scenario's playback (plant_hil/playback/): the one-cycle meter, the microgrid's
+# synchronism-check relay and the N-branch scenario plant's events (label unit).
+svoc_add_test(test_plant_playback LABELS unit
+  SOURCES playback/test_cycle_meter.cpp playback/test_microgrid_playback.cpp
+  LIBS svoc_microgrid_playback svoc_plant_config)
+target_compile_definitions(test_plant_playback PRIVATE SVOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The virtual plant's command watchdog on the wall clock (in-process plant node, real LCM, netns).
 add_executable(test_plant_watchdog app/test_plant_watchdog.cpp)

@@ -15,7 +15,8 @@ target_compile_definitions(test_matrix PRIVATE ${_defs})
 # Result files written whole or not at all, on a full and a read-only tmpfs (private mount namespace).
 svoc_add_test(test_output_set LABELS unit SOURCES test_output_set.cpp LIBS svoc_output svoc_private_disks)
 
-# Microgrid scenarios: format, synchronism check, per-rating controllers, the N-branch scenario plant.
+# Microgrid scenarios: format, per-rating controllers (the synchronism check and the N-branch scenario
+# plant: tests/plant_hil/playback/).
 svoc_add_test(test_microgrid_scenario LABELS unit SOURCES test_microgrid_scenario.cpp
   LIBS svoc_sim svoc_controller_config svoc_plant_config)
 target_compile_definitions(test_microgrid_scenario PRIVATE ${_defs})
