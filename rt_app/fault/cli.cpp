@@ -48,8 +48,8 @@ struct Options {
   std::string clear_phases = "abc";
   // run / show
   std::string scenario, name;
-  // setpoint
-  std::string p_total, q_total, p_phase, q_phase;
+  // setpoint (setpoint_scenario: the microgrid scenario the bench runs, for inverter k's rating)
+  std::string p_total, q_total, p_phase, q_phase, setpoint_scenario;
   // command authentication (docs/HIL.md "Security")
   std::string key_file, keygen_path;
   // a microgrid inverter (1..kMaxInverters) for setpoint / reset / run's setpoints; 0: the single-inverter channels
@@ -242,11 +242,13 @@ class Runner {
       throw InputError("setpoint: P*, Q* go to the running controller, which only the virtual target (LCM) "
                        "reaches; an AC source has no controller");
     }
-    const control::SetpointCheck c = control::ValidateSetpoint(sp, table_->s_rated_va);
-    if (!c.ok()) throw InputError("setpoint: " + control::Describe(c) + " (" + o_.config + ": controller.s_rated_va)");
+    const SetpointRating rating = RatingOfSetpoint();
+    const control::SetpointCheck c = control::ValidateSetpoint(sp, rating.va);
+    if (!c.ok()) throw InputError("setpoint: " + control::Describe(c) + " (" + rating.source + ")");
     Plan plan = MakeSetpointPlan(sp, At());
     if (o_.dry_run) {
       PrintVirtualDryRun(plan);
+      out_ << "checked against " << rating.source << " = " << rating.va << " VA (S/3 per phase)\n";
       return kExitOk;
     }
     auto v = MakeVirtual();
@@ -286,6 +288,48 @@ class Runner {
     auto v = MakeVirtual();
     out_ << v->Breaker(action, At()) << "\n";
     return kExitOk;
+  }
+
+  // The rating a setpoint is checked against before anything is sent, and where it comes from.
+  // setpoint --scenario FILE (the microgrid scenario svoc-plant and every svoc-rt run): inverter k's
+  // rating_va, as svoc-rt --inverter k is built from it (k: --inverter, or 1 when FILE has one
+  // inverter). Without it: the table's controller.s_rated_va, which is svoc-rt's own rating in a
+  // single-inverter run; with --inverter k, inverter k's rating is its scenario's, which svoc-fault
+  // then does not know: svoc-rt k checks the setpoint against it and its refusal (over rating) comes
+  // back as REJECTED, exit 1.
+  struct SetpointRating {
+    double va;
+    std::string source;
+  };
+  SetpointRating RatingOfSetpoint() const {
+    SetpointRating table{table_->s_rated_va, o_.config + ": controller.s_rated_va"};
+    if (o_.inverter != 0 && o_.setpoint_scenario.empty()) {
+      table.source += "; inverter " + std::to_string(o_.inverter) +
+                      "'s own rating is its scenario's: give --scenario FILE to check against it here, else its svoc-rt does";
+    }
+    if (o_.setpoint_scenario.empty()) return table;
+    sim::Scenario sc;
+    try {
+      sc = sim::LoadScenario(o_.setpoint_scenario);
+    } catch (const config::ConfigError& e) {
+      throw InputError(std::string("argument --scenario: ") + e.what() + "; nothing sent");
+    }
+    const int n = static_cast<int>(sc.microgrid.inverters.size());
+    if (!sc.microgrid.present) {
+      if (o_.inverter != 0) {
+        throw InputError("argument --scenario: " + sc.file + " is not a microgrid scenario (no [microgrid]): --inverter " +
+                         std::to_string(o_.inverter) + " needs the microgrid's; nothing sent");
+      }
+      return table;  // a single-inverter scenario: svoc-rt has the table's rating
+    }
+    const int k = o_.inverter != 0 ? o_.inverter : (n == 1 ? 1 : 0);
+    if (k < 1 || k > n) {
+      throw InputError("argument --inverter: " + sc.file + " has " + std::to_string(n) + " inverters: give --inverter 1.." +
+                       std::to_string(n) + (o_.inverter != 0 ? " (got " + std::to_string(o_.inverter) + ")" : std::string()) +
+                       "; nothing sent");
+    }
+    return {sc.microgrid.inverters[static_cast<std::size_t>(k - 1)].rating_va,
+            sc.file + ": microgrid.inverter[" + std::to_string(k - 1) + "].rating_va (inverter " + std::to_string(k) + ")"};
   }
 
   double At() const { return ParseOffsetS("--at", o_.at, nominal_.hz); }
@@ -701,6 +745,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   setp->add_option("--p-phase", o.p_phase, "P* per phase a,b,c, e.g. 200W,100W,300W");
   setp->add_option("--q-phase", o.q_phase, "Q* per phase a,b,c, e.g. 0var,50var,0var");
   setp->add_option("--at", o.at, "start: now, or an offset +2s")->capture_default_str();
+  setp->add_option("--scenario", o.setpoint_scenario, "the microgrid scenario the bench runs: P*, Q* are checked against "
+                   "inverter K's rating_va (--inverter K) before sending; without it against [controller] s_rated_va");
 
   auto* reset = app.add_subcommand("reset", "operator reset of svoc-rt's latched trip (protection, measurement "
                                    "timeout, overrun): the controller synchronises again, then enables the gates");

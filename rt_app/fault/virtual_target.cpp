@@ -359,6 +359,10 @@ void VirtualTarget::SendEventsImpl(const Plan& plan, std::ostream& progress,
       if (a.error >= 4) {
         std::snprintf(buf, sizeof buf, "virtual: %s REJECTED the setpoint %s: error %d, %s", o_.rt_name.c_str(),
                       DescribeSetpoint(s.sp).c_str(), a.error, AuthRejection(a.error));
+      } else if (a.error == svoc_lcm::setpoint_ack_t::ERROR_OVER_RATING && a.phase >= 0 && a.phase < 3) {
+        std::snprintf(buf, sizeof buf, "virtual: %s REJECTED the setpoint %s: error %d, over its rating: phase %c |S| = %.1f VA > "
+                      "%.1f VA (its S_rated / 3); nothing changed", o_.rt_name.c_str(), DescribeSetpoint(s.sp).c_str(), a.error,
+                      static_cast<char>('a' + a.phase), a.value, a.limit_va);
       } else {
         std::snprintf(buf, sizeof buf, "virtual: %s REJECTED the setpoint %s: error %d (phase %d, value %g, limit %g VA)",
                       o_.rt_name.c_str(), DescribeSetpoint(s.sp).c_str(), a.error, a.phase, a.value, a.limit_va);

@@ -246,7 +246,8 @@ foreach(case TwoInverterProcessesInLockStepEqualTheInProcessMicrogridBitForBit
              AnOperatorReconnectOfADriftedIslandResynchronisesAndCloses
              TwoInvertersWithTwoKeysRunAndEqualTheInProcessMicrogridBitForBit
              AnInverterStartedWithTheOtherInvertersKeyIsRefusedAtOnceNamingIt
-             ASetpointToInverterTwoChangesInverterTwosPowerAndNotInverterOnes)
+             ASetpointToInverterTwoChangesInverterTwosPowerAndNotInverterOnes
+             ASetpointOverInverterTwosOwnRatingIsRefusedByItsSvocRtAndReportedAsRejected)
   add_test(NAME HilMicrogrid.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh $<TARGET_FILE:test_hil_microgrid> --gtest_filter=HilMicrogrid.${case})
   set_tests_properties(HilMicrogrid.${case} PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)

@@ -362,6 +362,57 @@ TEST(HilMicrogrid, ASetpointToInverterTwoChangesInverterTwosPowerAndNotInverterO
   std::filesystem::remove_all(dir);
 }
 
+// Ratings 2:1, grid connected at 100 W each. `svoc-fault setpoint --inverter 2 --p 600W` without the
+// scenario: 200 W per phase fits the table's 1000 VA (333.3 VA per phase), so it is sent, and inverter
+// 2's svoc-rt, built for its 500 VA, refuses it (200 > 166.7 VA): svoc-fault reports the refused
+// acknowledgement (REJECTED, over its rating, the values) and exits 1; inverter 2's P* never moves and
+// the run ends normally. With the scenario (--scenario) the same setpoint is refused before sending (exit 2).
+TEST(HilMicrogrid, ASetpointOverInverterTwosOwnRatingIsRefusedByItsSvocRtAndReportedAsRejected) {
+  const std::string dir = TmpDir("mgsprej");
+  const std::string path = dir + "/two_ratings_grid_connected.toml";
+  std::ofstream(path) << "name = \"two_ratings_grid_connected\"\n"
+                         "description = \"1000 VA and 500 VA at 100 W each, grid connected\"\n"
+                         "duration_s = 10.0\n"
+                         "[load]\nr_ohm = 25.0\nl_h = 2e-3\n"
+                         "[initial]\np_total_w = 0.0\n"
+                         "[microgrid]\nbus_c_f = 10e-6\n"
+                         "[[microgrid.inverter]]\nrating_va = 1000.0\nline_r_ohm = 0.1\nline_l_h = 1e-3\np_total_w = 100.0\n"
+                         "[[microgrid.inverter]]\nrating_va = 500.0\nline_r_ohm = 0.1\nline_l_h = 1e-3\np_total_w = 100.0\n";
+  UseTestKey(dir);
+  const std::string k1 = NewKey(dir, "inverter_1.key"), k2 = NewKey(dir, "inverter_2.key");
+  std::string out;
+  EXPECT_EQ(Fault(dir, {"setpoint", "--inverter", "2", "--key-file", k2, "--scenario", path, "--p", "600W"}, &out), 2) << out;
+  EXPECT_NE(out.find("microgrid.inverter[1].rating_va (inverter 2)"), std::string::npos) << out;
+  const std::string steps = "40000";  // 2 s of plant time
+  Child plant = Spawn({SVOC_PLANT_BIN, "-q", "-s", path, "--steps", steps, "--inverter-key", "1=" + k1, "--inverter-key",
+                       "2=" + k2},
+                      dir + "/plant.out");
+  std::vector<Child> rts;
+  for (int k = 1; k <= 2; ++k) {
+    const std::string n = std::to_string(k);
+    rts.push_back(Spawn({SVOC_RT_BIN, "-q", "-s", path, "--steps", steps, "--inverter", n, "--key-file", k == 1 ? k1 : k2,
+                         "--log", dir + "/rt_" + n + ".lcmlog"},
+                        dir + "/rt_" + n + ".out"));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const int rc = Fault(dir, {"setpoint", "--inverter", "2", "--key-file", k2, "--p", "600W"}, &out);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("svoc-rt of inverter 2 (SVOC_SETPOINT_2) REJECTED the setpoint"), std::string::npos) << out;
+  EXPECT_NE(out.find("error 2, over its rating: phase a |S| = 200.0 VA > 166.7 VA"), std::string::npos) << out;
+  EXPECT_EQ(out.find("setpoint acknowledged"), std::string::npos) << out;
+  for (const Child& c : rts) EXPECT_EQ(Wait(c), 0) << Slurp(c.log);
+  ASSERT_EQ(Wait(plant), 0) << Slurp(plant.log);
+
+  const Params p = Load();
+  const sim::Scenario sc = sim::LoadScenario(path);
+  const InverterPower inv2 = PowerOf(dir + "/rt_2.lcmlog", io::lcm_channels::ChannelsOf(2, 2).telemetry_full, sc, p);
+  ASSERT_EQ(inv2.p_target_w.size(), 40000u);
+  for (std::size_t s = 0; s < inv2.p_target_w.size(); ++s) {
+    ASSERT_NEAR(inv2.p_target_w[s], 100.0, 1e-9) << "inverter 2's P* moved at sample " << s;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 // island, then reconnect 2 cycles later (plant time): the island carries its own load, so the two
 // sides stay within the windows and the reconnection closes the breaker; both acknowledged.
 TEST(HilMicrogrid, IslandAndReconnectFromSvocFaultAreSignedAppliedAndAcknowledged) {

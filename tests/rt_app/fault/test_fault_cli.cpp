@@ -216,6 +216,45 @@ TEST(FaultCli, InverterKAddressesThatInvertersSetpointAndResetChannels) {
   EXPECT_TRUE(Has(r.out, "SVOC_RESET reset_t{seq} and wait for SVOC_RESET_ACK\n")) << r.out;
 }
 
+// setpoint --scenario: the microgrid scenario the bench runs gives inverter k's rating, and P*, Q* are
+// checked against it before anything is sent. island_two_ratings_2to1: inverter 1 1000 VA, inverter 2
+// 500 VA (S/3 = 166.7 VA per phase): 450 W (150 W per phase) fits inverter 2, 600 W (200 W) does not,
+// though both fit the table's 1000 VA; inverter 1 takes 600 W.
+TEST(FaultCli, ASetpointWithTheMicrogridScenarioIsCheckedAgainstInverterKsOwnRating) {
+  const std::string sc = std::string(SVOC_SOURCE_DIR) + "/scenarios/microgrid/island_two_ratings_2to1.toml";
+  CliResult r = Cli({"--dry-run", "--inverter", "2", "setpoint", "--scenario", sc, "--p", "450W"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "SVOC_SETPOINT_2 setpoint_t{p_w = [150, 150, 150]")) << r.out;
+  EXPECT_TRUE(Has(r.out, "checked against " + sc + ": microgrid.inverter[1].rating_va (inverter 2) = 500 VA")) << r.out;
+  ExpectBad({"--dry-run", "--inverter", "2", "setpoint", "--scenario", sc, "--p", "600W"}, "setpoint",
+            "microgrid.inverter[1].rating_va (inverter 2)");
+  r = Cli({"--dry-run", "--inverter", "1", "setpoint", "--scenario", sc, "--p", "600W"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "microgrid.inverter[0].rating_va (inverter 1) = 1000 VA")) << r.out;
+  // Without --scenario svoc-fault knows only the table's rating: 600 W passes here (inverter 2's
+  // svoc-rt refuses it, tests/system: HilMicrogrid) and the dry run says so.
+  r = Cli({"--dry-run", "--inverter", "2", "setpoint", "--p", "600W"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "controller.s_rated_va; inverter 2's own rating is its scenario's")) << r.out;
+}
+
+TEST(FaultCliErrors, ASetpointScenarioThatCannotNameInverterKsRatingIsRefused) {
+  const std::string dir = std::string(SVOC_SOURCE_DIR) + "/scenarios/";
+  const std::string two = dir + "microgrid/island_two_ratings_2to1.toml";
+  ExpectBad({"--dry-run", "--inverter", "3", "setpoint", "--scenario", two, "--p", "100W"}, "--inverter",
+            "has 2 inverters: give --inverter 1..2 (got 3)");
+  ExpectBad({"--dry-run", "setpoint", "--scenario", two, "--p", "100W"}, "--inverter", "give --inverter 1..2");
+  ExpectBad({"--dry-run", "--inverter", "2", "setpoint", "--scenario", dir + "paper/fig09_power_step.toml", "--p",
+             "100W"},
+            "--scenario", "is not a microgrid scenario");
+  ExpectBad({"--dry-run", "--inverter", "2", "setpoint", "--scenario", dir + "no_such_file.toml", "--p", "100W"},
+            "--scenario", "no_such_file.toml");
+  // One inverter: --inverter may be left out (svoc-rt's default), its rating is checked.
+  const CliResult r = Cli({"--dry-run", "setpoint", "--scenario", dir + "microgrid/island_load_step.toml", "--p", "600W"});
+  EXPECT_EQ(r.rc, kExitOk) << r.err;
+  EXPECT_TRUE(Has(r.out, "microgrid.inverter[0].rating_va (inverter 1) = 1000 VA")) << r.out;
+}
+
 TEST(FaultCli, HelpPerSubcommandDocumentsExitCodes) {
   for (const char* sub : {"sag", "fault", "clear", "run", "list", "show", "status", "setpoint"}) {
     const CliResult r = Cli({sub, "--help"});
