@@ -15,7 +15,7 @@ svoc_target_options(svoc-sim)
 # svoc-rt: the real-time controller process (docs/HIL.md). The wiring is a library so tests can run it
 # in-process (zero-allocation test).
 add_library(svoc_rt_node STATIC rt_node.cpp stream_supervisor.cpp control_cycle.cpp ops_bridge.cpp log_writer.cpp
-            split_can_host.cpp)
+            split_can_host.cpp split_rt_loop.cpp)
 target_link_libraries(svoc_rt_node PUBLIC svoc_sim svoc_control svoc_config svoc_runtime svoc_lcm_types
                       svoc_io_lcm svoc_security svoc_param_table svoc_lcm_log svoc_board_split)
 svoc_target_options(svoc_rt_node)

@@ -19,7 +19,9 @@
 #include <iostream>
 
 #include "io_drivers/board/bus_budget.hpp"
+#include "io_drivers/board/split_budget.hpp"
 #include "io_drivers/can/can_frontend.hpp"
+#include "io_drivers/can/can_socket.hpp"
 #include "io_drivers/lcm/lcm_frontend.hpp"
 #include "io_drivers/lcm/lcm_url.hpp"
 #include "io_drivers/serial/serial_frontend.hpp"
@@ -28,6 +30,7 @@
 #include "rt_app/app/log_writer.hpp"
 #include "rt_app/app/program_util.hpp"
 #include "rt_app/app/rt_node.hpp"
+#include "rt_app/app/split_rt_loop.hpp"
 #include "rt_app/config/data_dir.hpp"
 #include "rt_app/control/protection.hpp"
 #include "rt_app/output/output_set.hpp"
@@ -41,6 +44,7 @@ namespace {
 
 using namespace svoc;
 std::atomic<app::RtNode*> g_node{nullptr};
+volatile std::sig_atomic_t g_split_signal = 0;
 void OnSignal(int sig) {
   if (auto* n = g_node.load()) n->RequestStop(app::StopCause::kSignal, sig);
 }
@@ -104,6 +108,7 @@ struct Args {
   double can_bitrate = 0.0, can_dbitrate = 5e6, link_max_load = -1.0;
   std::uint32_t baud = 5000000;
   bool no_budget = false, arm = false;
+  std::string link;  // --frontend can: empty = [split] link (per-sample: the 20 kHz exchange)
   std::string ops_url, key_file;
   int inverter = 0;  // a microgrid scenario's inverter, 1..N (0: not given)
 };
@@ -132,6 +137,8 @@ void AddOptions(CLI::App& cli, Args& a) {
   cli.add_option("--key-file", a.key_file, "command authentication key (default: $SVOC_KEY_FILE, else [security] key_file; "
                  "`svoc-fault keygen` makes one); with --inverter K of a microgrid of N >= 2: inverter K's key (the "
                  "one svoc-plant holds for it: --inverter-key K=FILE, else its --key-file)");
+  cli.add_option("--link", a.link, std::string("can: the link, ") + board::kLinkForms + "; can / canfd run the split "
+                 "control at the highest exchange rate the bus allows (default: [split] link, per-sample without it)");
   cli.add_flag("--no-budget", a.no_budget, "serial: do not check the baud rate against the exchange rate (a pty has no rate)");
   cli.add_option("--clock", a.clock, "cycle clock (default: [rt] clock)")->check(CLI::IsMember({"lockstep", "wallclock"}));
   cli.add_option("--lcm-io", a.lcm_io, "LCM socket I/O on the loop thread or an I/O thread (default: [rt] lcm_io)")
@@ -195,6 +202,7 @@ struct Tables {
   plant::PlantConfig pc;  // loopback front end
   sim::Scenario sc;
   security::SecurityConfig sec;
+  app::SplitTableConfig split;
 };
 
 // "" (empty) and v unchanged; "none": no pinning; else a CPU list. False if it is not one.
@@ -233,6 +241,7 @@ int Configure(const Args& a, app::RtNodeOptions* o, Tables* t) {
     t->hil = pt.hil;
     t->pc = pt.plant;
     t->sec = pt.security;
+    t->split = pt.split;
     if (!a.scenario_path.empty()) {
       t->sc = sim::LoadScenario(a.scenario_path, o->cp);
     }
@@ -463,6 +472,95 @@ int WriteHistogram(const std::string& path, const app::RtNode& node, int rc) {
   }
 }
 
+std::atomic<app::SplitRtLoop*> g_split{nullptr};
+void OnSplitSignal(int sig) {
+  g_split_signal = sig;
+  if (auto* l = g_split.load()) l->RequestStop();
+}
+
+// --frontend can with a split link: -1 not split (the per-sample front end), else the exit code.
+int RunSplitIfAsked(const Args& a, const Tables& t, const app::RtNodeOptions& o) {
+  if (a.frontend != "can") return -1;
+  const std::string text = a.link.empty() ? t.split.link : a.link;
+  board::LinkSpec spec;
+  std::string err;
+  if (!board::ParseLinkSpec(text, &spec, &err)) {
+    std::cerr << "svoc-rt: --link " << err << "\n";
+    return 2;
+  }
+  if (!spec.split) return -1;
+  spec.bus.max_load = a.link_max_load > 0.0 ? a.link_max_load : t.split.max_load;
+  const board::SplitExchange ex =
+      board::ChooseSplitExchange(spec.bus, board::SplitFrames(spec.bus.kind), o.cp.ts_s, t.split.host_allowance_s);
+  if (!ex.ok) {
+    std::cerr << "svoc-rt: --link " << text << ": " << ex.reason << " (nothing was opened)\n";
+    return 2;
+  }
+  const bool hardware = a.can_if.rfind("vcan", 0) != 0;
+  if (hardware && !a.arm) {
+    std::cerr << "svoc-rt: --frontend can on " << a.can_if
+              << " drives REAL hardware (not vcan): refusing without --arm (nothing was opened)\n";
+    return 2;
+  }
+  if (hardware) std::fprintf(stderr, "svoc-rt: ARMED: driving real hardware on %s\n", a.can_if.c_str());
+  const board::core::SplitVariant v =
+      spec.bus.kind == board::LinkKind::kFd ? board::core::SplitVariant::kFd : board::core::SplitVariant::kClassic;
+  app::SplitCanHost host(o.kind, o.cp, ex, v);
+  if (o.scenario) {
+    const auto init = host.controller().SetSetpoint(o.scenario->initial);
+    if (!init.ok()) {
+      std::cerr << "svoc-rt: " << o.scenario->file << ": [initial]: " << control::Describe(init) << "\n";
+      return 2;
+    }
+  }
+  struct SocketLink final : app::SplitFrameLink {
+    io::CanSocket sock;
+    bool Send(const board::CanFrame& f) noexcept override { return sock.Send(f); }
+    bool Receive(board::CanFrame* f) noexcept override {
+      io::CanRxFrame rx;
+      for (;;) {
+        const io::CanRxKind k = sock.Receive(&rx);
+        if (k == io::CanRxKind::kData) {
+          *f = rx.frame;
+          return true;
+        }
+        if (k != io::CanRxKind::kError) return false;
+      }
+    }
+    void WaitReadable(std::int64_t ns) noexcept override { sock.WaitReadable(ns); }
+  } link;
+  io::CanSocketConfig cc;
+  cc.ifname = a.can_if;
+  cc.fd = spec.bus.kind == board::LinkKind::kFd;
+  if (!link.sock.Open(cc, &err)) {
+    std::cerr << "svoc-rt: --link " << text << " on " << a.can_if << ": " << err << "\n";
+    return 1;
+  }
+  std::printf("svoc-rt: split link %s on %s: exchange %.1f Hz (20 kHz / %d), D = %d samples (%.0f us), bus load %.1f %%\n",
+              text.c_str(), a.can_if.c_str(), ex.rate_hz, ex.divider, ex.delay_samples, ex.latency_s * 1e6, ex.load * 100.0);
+  std::fflush(stdout);
+  app::SplitRtLoop loop(host, link, o.scenario, o.cp.ts_s, o.stop_after_samples);
+  g_split = &loop;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, OnSplitSignal);
+  int rc = loop.Run();
+  g_split = nullptr;
+  const app::SplitRtStats& s = loop.stats();
+  const control::TripInfo& trip = host.controller().telemetry().trip;
+  std::printf("svoc-rt: split run ended: exchanges=%llu last_sample=%llu frames_rx=%llu frames_tx=%llu tx_dropped=%llu "
+              "heartbeats=%llu rx_rejected=%u setpoint_events=%llu trip=%s\n",
+              (unsigned long long)host.exchanges(), (unsigned long long)host.last_sample(),
+              (unsigned long long)s.frames_rx, (unsigned long long)s.frames_tx, (unsigned long long)s.tx_dropped,
+              (unsigned long long)host.heartbeats_sent(), host.rx_counters().rejected(),
+              (unsigned long long)s.setpoint_events, control::TripCauseName(trip.cause));
+  if (s.idle_timeout) std::fprintf(stderr, "svoc-rt: split: no frame from the board for 10 s: the run failed\n");
+  if (const int sig = g_split_signal; sig != 0) return 128 + sig;
+  if (rc == 0 && trip.tripped()) {
+    std::fprintf(stderr, "svoc-rt: ended TRIPPED: %s\n", control::Describe(trip).c_str());
+    rc = 3;
+  }
+  return rc;
+}
+
 int Main(int argc, char** argv) {
   CLI::App cli{"svoc-rt: the real-time S-VOC controller process (HIL over LCM; the board over SocketCAN or serial)"};
   Args a;
@@ -476,6 +574,7 @@ int Main(int argc, char** argv) {
   app::RtNodeOptions o;
   Tables t;  // outlives the node (o.scenario points into it)
   if (const int rc = Configure(a, &o, &t); rc != 0) return rc;
+  if (const int rc = RunSplitIfAsked(a, t, o); rc >= 0) return rc;
   std::unique_ptr<io::FrontEnd> fe = MakeFrontEnd(a, t, &o);
   if (!fe) return 2;
   if (const int rc = CheckArmAndAuth(a, t, &o); rc != 0) return rc;

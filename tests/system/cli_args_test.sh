@@ -55,6 +55,13 @@ expect "svoc-board-emu --mode split --link bogus" 2 "--link 'bogus': allowed for
   "$EMU" --can vcan0 --mode split --link bogus -s "$SC"
 expect "svoc-board-emu --link without --mode split" 2 "--link: needs --mode split" "$EMU" --can vcan0 --link can:1M -s "$SC"
 expect "svoc-board-emu --mode split on serial" 2 "--mode split runs over --can only" "$EMU" --serial-fd 99 --mode split -s "$SC"
+# svoc-rt --frontend can --link: a bad form, a bus on which no exchange fits, a physical interface
+# without --arm: exit 2 naming the reason, nothing opened.
+expect "svoc-rt --link bogus" 2 "--link 'bogus': allowed forms" "$RT" --frontend can -s "$SC" --link bogus
+expect "svoc-rt --link that does not fit" 2 "--link can:125k: the periodic frames alone exceed" \
+  "$RT" --frontend can -s "$SC" --link can:125k --link-max-load 0.05
+expect "svoc-rt --link on can0 without --arm" 2 "drives REAL hardware (not vcan): refusing without --arm" \
+  "$RT" --frontend can --can-if can0 -s "$SC" --link can:1M
 # From another working folder with the default --config: the parameter table is found (then the
 # bogus fd fails to open: exit 1, not a config error).
 expect "svoc-board-emu's default config from /" 1 "svoc-board-emu" "$EMU" --serial-fd 99 -s "$SC" --samples 10

@@ -7,7 +7,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <condition_variable>
 #include <deque>
+#include <mutex>
+#include <thread>
 #include <string>
 
 #include "io_drivers/board/split_budget.hpp"
@@ -15,6 +18,7 @@
 #include "plant_hil/board_emulator/split_emu.hpp"
 #include "plant_hil/playback/scenario_plant.hpp"
 #include "rt_app/app/split_can_host.hpp"
+#include "rt_app/app/split_rt_loop.hpp"
 #include "rt_app/param_table/param_table.hpp"
 #include "rt_app/scenario/scenario.hpp"
 #include "rt_app/sim/split_bench.hpp"
@@ -174,6 +178,107 @@ TEST(SplitCanHost, TheExchangePathOfHostAndBoardMakesNoHeapCallsOverTwentyThousa
     EXPECT_GT(host.exchanges(), 20000u / static_cast<unsigned>(su.exchange.divider)) << link;
     EXPECT_EQ(emu.stats().waits_timed_out, 0u) << link;
   }
+}
+
+// Two threads: a frame queue each way.
+struct Queue {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<board::CanFrame> q;
+  void Push(const board::CanFrame& f) {
+    {
+      std::lock_guard<std::mutex> l(mu);
+      q.push_back(f);
+    }
+    cv.notify_all();
+  }
+  bool Pop(board::CanFrame* f) {
+    std::lock_guard<std::mutex> l(mu);
+    if (q.empty()) return false;
+    *f = q.front();
+    q.pop_front();
+    return true;
+  }
+  void Wait(std::int64_t ns) {
+    std::unique_lock<std::mutex> l(mu);
+    cv.wait_for(l, std::chrono::nanoseconds(ns), [this] { return !q.empty(); });
+  }
+};
+struct BoardEnd final : board::SplitBoardTransport {
+  Queue *up, *down;
+  std::vector<board::CanFrame> meas;
+  void Send(const board::CanFrame& f) noexcept override {
+    if (f.id >= board::core::split_id::kMeasClassic0 && f.id <= board::core::split_id::kMeasFd) meas.push_back(f);
+    up->Push(f);
+  }
+  bool Receive(board::CanFrame* f) noexcept override { return down->Pop(f); }
+  void WaitReadable(std::int64_t ns) noexcept override { down->Wait(ns); }
+};
+struct HostEnd final : SplitFrameLink {
+  Queue *up, *down;
+  bool Send(const board::CanFrame& f) noexcept override {
+    down->Push(f);
+    return true;
+  }
+  bool Receive(board::CanFrame* f) noexcept override { return up->Pop(f); }
+  void WaitReadable(std::int64_t ns) noexcept override { up->Wait(ns); }
+};
+
+// svoc-rt --link's loop (SplitRtLoop) in its own thread against the board emulator over frame queues:
+// the board's leg voltages equal those of the simulator's link model in every sample, and the loop
+// ends by itself once the last exchange of the scenario is answered.
+TEST(SplitCanHost, SvocRtsSplitLoopInItsOwnThreadDrivesTheBoardExactlyAsTheSimulatorDoes) {
+  const ParameterTable t = LoadParameterTable(std::string(SVOC_SOURCE_DIR) + "/config/svoc.toml");
+  const sim::Scenario sc = sim::LoadScenario(std::string(SVOC_SOURCE_DIR) + "/scenarios/hil/fig11_fault_a_0p1_short.toml",
+                                             t.controller);
+  const std::string link = "canfd:1M/5M";
+  const auto n = static_cast<std::uint64_t>(std::llround(sc.duration_s / t.plant.params.ts_s));
+  sim::SplitLinkOptions so;
+  std::string err;
+  ASSERT_TRUE(board::ParseLinkSpec(link, &so.link, &err)) << err;
+  so.link.bus.max_load = t.split.max_load;
+  so.hold_exchanges = t.split.hold_exchanges;
+  so.host_allowance_s = t.split.host_allowance_s;
+  sim::SplitBench bench(control::ControllerKind::kSvoc, t.controller, so);
+  ASSERT_TRUE(bench.controller().SetSetpoint(sc.initial).ok());
+  sim::ScenarioPlant plant_a(sc, t.plant.params, plant::PlantSolverKind::kArkode);
+  board::SplitEmuSetup su;
+  ASSERT_TRUE(board::MakeSplitEmuSetup(t, link, 5000.0, &su, &err)) << err;
+  SplitCanHost host(control::ControllerKind::kSvoc, t.controller, su.exchange, su.emu.board.variant);
+  ASSERT_TRUE(host.controller().SetSetpoint(sc.initial).ok());
+  Queue up, down;
+  HostEnd he;
+  he.up = &up;
+  he.down = &down;
+  SplitRtLoop loop(host, he, &sc, t.plant.params.ts_s, n, 20'000'000'000LL);
+  int loop_rc = -1;
+  std::thread th([&] { loop_rc = loop.Run(); });
+  sim::ScenarioPlant plant_b(sc, t.plant.params, plant::PlantSolverKind::kArkode);
+  sim::GridEventPlayer events(sc);
+  BoardEnd be;
+  be.up = &up;
+  be.down = &down;
+  board::SplitBoardEmulator emu(plant_b.plant(), be, su.emu);
+  std::uint64_t diffs = 0;
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const plant::PlantInputs pa = bench.Step(k, plant_a.Measure());
+    (void)plant_a.Step(pa);
+    events.Apply(static_cast<double>(k) * t.plant.params.ts_s, plant_b.plant().grid());
+    (void)emu.RunSample();
+    const board::core::SplitBoardOutput& o = emu.board().output();
+    for (int x = 0; x < 3; ++x)
+      if (pa.u_inv_v[static_cast<std::size_t>(x)] != static_cast<double>(o.u_leg_v[x])) ++diffs;
+    if (pa.gates_enabled != o.gates_enabled) ++diffs;
+  }
+  th.join();
+  EXPECT_EQ(loop_rc, 0);
+  EXPECT_FALSE(loop.stats().idle_timeout);
+  EXPECT_EQ(diffs, 0u);
+  EXPECT_EQ(emu.stats().waits_timed_out, 0u);
+  EXPECT_EQ(host.exchanges(), bench.stats().exchanges);
+  std::printf("%s: %llu samples, %llu exchanges, %llu frames in / %llu out, differences %llu\n", link.c_str(),
+              (unsigned long long)n, (unsigned long long)host.exchanges(), (unsigned long long)loop.stats().frames_rx,
+              (unsigned long long)loop.stats().frames_tx, (unsigned long long)diffs);
 }
 
 }  // namespace
