@@ -33,10 +33,12 @@ struct SplitLinkOptions {
   double outage_down_t0_s = -1.0, outage_down_s = 0.0;
   int hold_exchanges = 3;               // the board's reference goes stale this many exchanges after its n0
   double host_allowance_s = 250e-6;
-  // Where the voltage regulator runs: chosen per link (board::ChooseSplitMode: on the host while the
-  // slow path's delay D T_x + N T_x / 2 is within slow_path_budget_s, else on the board), or forced.
+  // Where the voltage regulator runs: kAuto chooses per link (board::ChooseSplitMode: on the host
+  // while the slow path's delay D T_x + N T_x / 2 is within slow_path_budget_s, else on the board;
+  // svoc-sim's and svoc-envelope's default), or forced. The default here stays the first mode, which
+  // the split HIL (svoc-board-emu --mode split, svoc-rt --link) runs.
   enum class Mode : std::uint8_t { kAuto, kSlowOnHost, kRegulatorOnBoard };
-  Mode mode = Mode::kAuto;
+  Mode mode = Mode::kSlowOnHost;
   double slow_path_budget_s = 1.4e-3;
 };
 

@@ -35,6 +35,7 @@ const Config& Cfg() {
 
 sim::SplitLinkOptions Link(const std::string& spec) {
   sim::SplitLinkOptions o;
+  o.mode = sim::SplitLinkOptions::Mode::kAuto;  // svoc-sim's default: the mode the link's delay allows
   std::string err;
   EXPECT_TRUE(board::ParseLinkSpec(spec, &o.link, &err)) << err;
   return o;
