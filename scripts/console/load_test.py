@@ -39,8 +39,9 @@ OPS_URL = "udpm://239.255.76.67:7668?ttl=0&recv_buf_size=16777216"
 
 
 PAGE_STATS = """const S = window.svoc; let pts = 0;
-for (const k in S.plots) { const u = S.plots[k]; pts += (u.data && u.data[0] ? u.data[0].length : 0) * (u.series.length - 1); }
-return {frames: S.frameCount, points: pts, draw_ms: S.drawMs ? S.drawMs.slice() : null};"""
+for (const k in S.data) if (k !== "t" && k !== "provisional") for (const a of S.data[k]) pts += a.length;
+return {frames: S.frameCount, points: pts, draw_ms: S.drawMs ? S.drawMs.slice() : null,
+        scope: S.scope ? Object.assign({}, S.scope.stats) : null};"""
 
 
 def page_stats(drv):

@@ -419,7 +419,7 @@ async def serve(a, token):
     real = a.target in commands.REAL_TARGETS
     assets = {"uPlot.iife.min.js": os.path.join(a.assets, "uPlot.iife.min.js"),
               "uPlot.min.css": os.path.join(a.assets, "uPlot.min.css")}
-    for n in ("console.js", "console.css"):
+    for n in ("console.js", "scope.js", "console.css"):
         assets[n] = os.path.join(WEB, n)
     info = {"target": a.target, "real_target": real, "target_options": " ".join(opts), "presets": presets,
             "update_hz": a.update_hz, "window_s": a.window_s, "ops_url": ops_url, "f_nom_hz": f_nom,

@@ -1,6 +1,8 @@
 // svoc-console page: live view of the ops bus (WebSocket frames from svoc-console) and the commands,
-// which the server runs through svoc-fault. No third-party requests: uPlot is served by the console.
+// which the server runs through svoc-fault. No third-party requests: every asset is served by the console.
 // An ES module (index.html loads it with type="module"): its top level is its own scope, strict.
+import { Scope } from "/static/scope.js";
+
 const PH = ["a", "b", "c"];
 const COLORS = ["#d62728", "#2ca02c", "#1f77b4"];
 const S = window.svoc = { frames: [], session: null, data: {}, plots: {}, info: null, messages: [],
@@ -42,27 +44,24 @@ const PLOTS = {
 
 function emptyData() {
   S.provisional = false;
+  if (S.scope) S.scope.clear();
   const d = { t: [] };
   for (const k in PLOTS) d[k] = PLOTS[k].series.map(() => []);
   return d;
 }
 
+// One canvas for all plots, scrolled by whole pixel columns at each draw (scope.js): only the new
+// points are drawn, not the 17 000 of the window
 function makePlots() {
-  const width = Math.max(400, Math.min(900, window.innerWidth - 40));
-  for (const k in PLOTS) {
-    const el = $("plot-" + k);
-    el.innerHTML = "";
-    const series = [{ label: "t (s)" }].concat(PLOTS[k].series.map((s, j) => ({
-      // 1 px: Skia draws a stroke of at most one device pixel as a hairline, far cheaper to raster
-      // in software than a 1.5 px stroke, which it outlines and fills (25 % of a page's CPU per draw)
-      label: s[2], stroke: k === "f" ? ["#9467bd", "#ff7f0e"][j] : COLORS[s[1] % 3], width: 1,
-      dash: s[3] ? [6, 4] : undefined, spanGaps: false })));
-    // frequency: at least +-0.1 Hz shown, so a steady 50 Hz is a line, not noise blown up
-    const yRange = k === "f" ? (u, lo, hi) => (hi - lo < 0.2 ? [(lo + hi) / 2 - 0.1, (lo + hi) / 2 + 0.1] : [lo, hi]) : undefined;
-    const opts = { title: PLOTS[k].title, width: width, height: 170, series: series,
-                   scales: { x: { time: false }, y: yRange ? { range: yRange } : {} }, legend: { live: false } };
-    S.plots[k] = new uPlot(opts, [[]].concat(PLOTS[k].series.map(() => [])), el);
-  }
+  const width = Math.max(400, Math.min(900, window.innerWidth - 520));
+  const plots = Object.keys(PLOTS).map((k) => ({
+    key: k, title: PLOTS[k].title,
+    // frequency: at least 0.2 Hz shown, so a steady 50 Hz is a line, not noise blown up
+    minSpan: k === "f" ? 0.2 : 0,
+    series: PLOTS[k].series.map((s, j) => ({ label: s[2], color: k === "f" ? ["#9467bd", "#ff7f0e"][j] : COLORS[s[1] % 3],
+                                             dash: s[3] ? [6, 4] : null })) }));
+  S.scope = new Scope($("plots-canvas"), plots, windowS);
+  S.scope.resize(width, 170);
 }
 
 // The server's points are one per 10 ms bucket; the last one of a message may be the bucket still
@@ -100,7 +99,8 @@ function appendPoints(pts) {
 }
 
 function redraw() {
-  for (const k in PLOTS) S.plots[k].setData([S.data.t].concat(S.data[k]));
+  S.data.provisional = S.provisional;
+  S.scope.draw(S.data);
 }
 
 // ---- live values and status ----------------------------------------------------------------------
@@ -188,6 +188,7 @@ function addEvent(text, cls) {
 function onHistory(h) {
   S.session = h.session;
   windowS = h.window_s;
+  S.scope.setWindow(windowS);
   S.info = h.info;
   $("target").textContent = h.info.target + (h.info.real_target ? " (REAL: confirmation needed)" : "");
   $("session").textContent = h.session;
