@@ -203,7 +203,13 @@ function onHistory(h) {
 
 // Frames are taken in as they come (cheap: append the points); the page is drawn at most once per
 // animation frame with the newest one, so a busy browser draws less often instead of queueing frames.
-let latest = null, drawPending = false;
+let latest = null, drawPending = false, lastTextMs = -Infinity;
+// The live numbers and the status table are written at most 10 times/s, the plots at every update
+// (25/s): a reader takes in a changing number no faster (a digit that changes 25 times/s is a blur),
+// and the text writes with their style, layout, raster and compositing were ~3 ms of a ~10 ms page
+// draw, most of what is left once the plots draw only their new columns. Each text update shows the
+// newest sample at that moment (window.svoc.frames lists those, so the tests compare what is shown).
+const TEXT_MS = 100;
 
 function onFrame(f) {
   if (f.reset || f.session !== S.session) {
@@ -226,9 +232,14 @@ function draw() {
   const f = latest;
   const t0 = performance.now();
   redraw();
-  if (f.live) showLive(f.live);
-  showStatus(f.status);
-  put($c("tlost"), String(f.telemetry_lost));
+  // the numbers at most every TEXT_MS, the plots at every draw: see TEXT_MS
+  const text = t0 - lastTextMs >= TEXT_MS;
+  if (text) {
+    lastTextMs = t0;
+    if (f.live) showLive(f.live);
+    showStatus(f.status);
+    put($c("tlost"), String(f.telemetry_lost));
+  }
   S.frameCount++;
   // the draw's own time, uPlot's drawing included (it draws in a microtask queued by setData, before
   // this one): the script side of a draw; style, layout, paint and compositing come after it
@@ -236,7 +247,7 @@ function draw() {
     S.drawMs.push(performance.now() - t0);
     if (S.drawMs.length > 250) S.drawMs.splice(0, S.drawMs.length - 250);
   });
-  if (f.live) {
+  if (text && f.live) {   // the frames whose values are on screen
     S.frames.push({ sample: f.live.sample, utime: f.live.utime, render_ms: Date.now(), server_ms: f.server_ms, live: f.live });
     if (S.frames.length > 600) S.frames.splice(0, S.frames.length - 600);
   }
