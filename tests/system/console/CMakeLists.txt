@@ -8,7 +8,8 @@ set(_console_env PYTHONPATH=${PROJECT_SOURCE_DIR}/scripts/console:${CMAKE_CURREN
 foreach(case LiveValuesMatchTheTelemetryWithinOneUpdate
              AFaultInjectedFromThePageReachesThePlantAndShowsInThePlots
              CommandsWithoutTheTokenOrWithABadValueAreRefusedVisibly
-             ThePageKeepsWorkingWhenSvocRtRestarts)
+             ThePageKeepsWorkingWhenSvocRtRestarts
+             TheScrolledPlotsShowWhatAWholeRedrawOfTheSameDataShows)
   add_test(NAME Console.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns.sh ${CMAKE_COMMAND} -E env ${_console_env}
                    ${SVOC_VENV_PYTHON} -m unittest -v test_console_browser.Console.test_${case})

@@ -370,6 +370,38 @@ class Console(ConsoleBench):
         self.driver.get(f"http://127.0.0.1:{PORT}/?token={self.token}")
         wait_for(lambda: self.js("return window.svoc && window.svoc.frames.length > 5"), 30, "the page again")
 
+    def test_TheScrolledPlotsShowWhatAWholeRedrawOfTheSameDataShows(self):
+        """The plots draw only their new columns at each update (scope.js): after a sag (steps, ringing)
+        and many scrolled draws, the canvas equals a whole redraw of the same points, except for the
+        pixels where the two differ by construction: the phase of the dashed grid lines, restarted at
+        each strip, and the antialiasing at a strip's edges, a few pixels per series and draw."""
+        self.set_value("sag-residual", "0.3")
+        self.set_value("sag-for", "1.0")
+        n0 = self.js("return window.svoc.commands.length")
+        self.click("btn-sag")
+        self.assertEqual(self.wait_command_done(n0)["body"]["rc"], 0)
+        time.sleep(1.0)   # ~25 more scrolled draws after the clear
+        r = self.js("""const S = window.svoc, sc = S.scope, c = sc.canvas, ctx = sc.ctx;
+            S.data.provisional = S.provisional;
+            sc.draw(S.data);   // up to date with the points already received (one script: no frame between)
+            const inc = sc.stats.incremental, a = ctx.getImageData(0, 0, c.width, c.height).data;
+            sc.clear(); sc.draw(S.data);
+            const b = ctx.getImageData(0, 0, c.width, c.height).data;
+            let differ = 0, ink = 0;
+            for (let k = 0; k < a.length; k += 4) {
+              const d = Math.abs(a[k] - b[k]) + Math.abs(a[k + 1] - b[k + 1]) + Math.abs(a[k + 2] - b[k + 2]);
+              if (d > 96) differ++;
+              if (b[k] + b[k + 1] + b[k + 2] < 600) ink++;
+            }
+            return {differ: differ, ink: ink, pixels: a.length / 4, incremental: inc, held: S.data.t.length};""")
+        print(f"scrolled vs whole redraw: {r['differ']} of {r['pixels']} pixels differ, {r['ink']} drawn; "
+              f"{r['incremental']} scrolled draws, {r['held']} points per series", file=sys.stderr)
+        self.assertGreater(r["incremental"], 25)
+        self.assertGreater(r["held"], 100)   # > 1 s of points: the sag's steps scrolled through
+        self.assertGreater(r["ink"], 0.02 * r["pixels"])   # lines, axes and text are there
+        # the grid lines' dashes (3 series x ~800 columns at most) and strip edges: well below 0.5 %
+        self.assertLess(r["differ"], 0.005 * r["pixels"])
+
     def test_ThePageKeepsWorkingWhenSvocRtRestarts(self):
         before = self.rendered_frames(50)
         self.assert_live_matches_telemetry(before)
