@@ -65,7 +65,7 @@ export class Scope {
     let lo = Infinity, hi = -Infinity;
     for (const a of cols) for (let j = 0; j < a.length; j++) { const v = a[j]; if (v !== null && v < lo) lo = v; if (v !== null && v > hi) hi = v; }
     const r = p.range;
-    if (lo > hi) return r || [0, 1, 0.25];
+    if (lo > hi) return r || (p.range = [0, 1, 0.25]);   // no value yet: a fixed range, no redraw per draw
     if (r && lo >= r[0] && hi <= r[1] && (hi - lo) >= (r[1] - r[0]) / 3) return r;
     const mid = (lo + hi) / 2;
     let span = Math.max(hi - lo, p.minSpan || 0, 1e-6 * Math.abs(mid), 1e-9);
