@@ -24,5 +24,5 @@ expect "--link-loss 0.9" 2 "--link-loss" "$SIM" -s "$SC" --no-timeseries --link 
 mg=$(ls "$S"/scenarios/microgrid/*.toml | head -1)
 expect "a split link with a microgrid scenario" 2 "is a microgrid scenario" "$SIM" -s "$mg" --no-timeseries --link canfd:1M/5M
 expect "a split run over CAN FD 1/5 says which link" 0 \
-  "link canfd:1M/5M: split, exchange 2500.0 Hz (20 kHz / 8), D = 16 samples" "$SIM" -s "$SC" --no-timeseries --link canfd:1M/5M
+  "link canfd:1M/5M: split (slow-on-host), exchange 2500.0 Hz (20 kHz / 8), D = 16 samples" "$SIM" -s "$SC" --no-timeseries --link canfd:1M/5M
 exit $fail
