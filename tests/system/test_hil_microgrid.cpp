@@ -453,7 +453,17 @@ TEST(HilMicrogrid, IslandWithoutTheKeyIsRefusedAndChangesNothing) {
   EXPECT_EQ(Wait(b.plant), 0) << Slurp(b.plant.log);
   const std::string plant_out = Slurp(b.plant.log);
   EXPECT_NE(plant_out.find("grid_events=0"), std::string::npos) << plant_out;
-  EXPECT_NE(plant_out.find("auth_rejected=1"), std::string::npos) << plant_out;
+  // The forged island is the one grid event rejected. auth_rejected counts every rejected signed
+  // message, so it may also hold an svoc-rt status signed before svoc-plant's receiver started (refused
+  // as stale by design): count the grid-event rejections themselves.
+  std::size_t grid_rejections = 0;
+  for (auto at = plant_out.find("grid event on SVOC_GRID_EVENT REJECTED: bad mac"); at != std::string::npos;
+       at = plant_out.find("grid event on SVOC_GRID_EVENT REJECTED", at + 1))
+    ++grid_rejections;
+  EXPECT_EQ(grid_rejections, 1u) << plant_out;
+  const auto ar = plant_out.find("auth_rejected=");
+  ASSERT_NE(ar, std::string::npos) << plant_out;
+  EXPECT_GE(std::stoi(plant_out.substr(ar + 14)), 1) << plant_out;
   std::filesystem::remove_all(b.dir);
 }
 
