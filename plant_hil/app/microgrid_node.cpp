@@ -496,11 +496,7 @@ void MicrogridNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* s
 PlantSummary RunMicrogridPlantNode(const sim::Scenario& sc, const plant::PlantConfig& pc, const PlantNodeOptions& o,
                                    const std::atomic<bool>* stop, const std::atomic<int>* signal) {
   if (!o.lockstep) throw config::ConfigError("svoc-plant: a microgrid scenario runs on the lock-step clock only (--clock lockstep)");
-  rt::RtSetupOptions so;
-  so.lock_memory = o.fifo_priority > 0;
-  so.fifo_priority = o.fifo_priority;
-  so.cpus = o.cpus;
-  const std::uint32_t degraded = rt::SetupProcess(so, "svoc-plant").degraded | rt::SetupThread(so, "svoc-plant").degraded;
+  const std::uint32_t degraded = SetupPlantProcess(o);
   MicrogridNode node(sc, pc, o);
   node.summary().degraded = degraded;
   node.summary().inverters = static_cast<int>(sc.microgrid.inverters.size());

@@ -323,13 +323,17 @@ void PlantNode::Run(const std::atomic<bool>* stop, const std::atomic<int>* signa
 
 }  // namespace
 
-PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o,
-                          const std::atomic<bool>* stop, const std::atomic<int>* signal) {
+std::uint32_t SetupPlantProcess(const PlantNodeOptions& o) {
   rt::RtSetupOptions so;
   so.lock_memory = o.fifo_priority > 0;
   so.fifo_priority = o.fifo_priority;
   so.cpus = o.cpus;
-  const std::uint32_t degraded = rt::SetupProcess(so, "svoc-plant").degraded | rt::SetupThread(so, "svoc-plant").degraded;
+  return rt::SetupProcess(so, "svoc-plant").degraded | rt::SetupThread(so, "svoc-plant").degraded;
+}
+
+PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o,
+                          const std::atomic<bool>* stop, const std::atomic<int>* signal) {
+  const std::uint32_t degraded = SetupPlantProcess(o);
   PlantNode node(sc, pp, o);
   node.summary().degraded = degraded;
   if (!node.Open()) return node.summary();

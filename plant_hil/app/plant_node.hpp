@@ -100,6 +100,10 @@ struct PlantSummary {
 
 // Runs to the end (or until *stop; *signal, if given, names the signal that set it). Throws
 // config::ConfigError for an impossible scenario.
+// The process and thread set-up both plant nodes run before opening their buses (memory lock and
+// SCHED_FIFO when o.fifo_priority > 0, o.cpus): the rt::Degraded flags of what could not be had.
+std::uint32_t SetupPlantProcess(const PlantNodeOptions& o);
+
 PlantSummary RunPlantNode(const sim::Scenario& sc, const plant::PlantParams& pp, const PlantNodeOptions& o,
                           const std::atomic<bool>* stop = nullptr, const std::atomic<int>* signal = nullptr);
 
